@@ -1,0 +1,63 @@
+"""The `occupant` command: simulate | replay | play | tune.
+
+Each subcommand lives in its own module (``add_arguments`` + ``run``), imported
+only when used, so `occupant simulate` never loads rclpy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+from . import __version__
+from .errors import OccupantError
+
+COMMANDS = {
+    "simulate": ("occupant_ros.simulate", "simulate a CSV manoeuvre"),
+    "replay": ("occupant_ros.replay", "replay MCAP volunteer recordings and score the model"),
+    "play": ("occupant_ros.play", "publish a recording on live ROS topics"),
+    "tune": ("occupant_ros.tuning", "tune parameter sets by particle swarm optimisation"),
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    # argparse exits with 2 and one usage line: keep that, drop the usage dump
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = _Parser(prog="occupant", description="Occupant kinematics in evasive manoeuvres.")
+    parser.add_argument("--version", action="version", version=f"occupant_ros {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    chosen = next((a for a in argv if a in COMMANDS), None)
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        if name == chosen:
+            _load(module).add_arguments(p)
+    args = parser.parse_args(argv)
+    prog = f"occupant {args.command}"
+    try:
+        return int(_load(COMMANDS[args.command][0]).run(args))
+    except OccupantError as exc:
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _load(module: str):  # noqa: ANN202 - a module object
+    return importlib.import_module(module)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,334 @@
+"""Load and validate the YAML configuration into :class:`ModelConfig` objects.
+
+``config/model.yaml`` holds the constants (each leaf ``{value, unit, source}``),
+``config/parameter_sets.yaml`` the tunable sets. Loading refuses unknown or
+missing keys, wrong units and out-of-range values, naming the key.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .errors import ConfigError
+from .model.params import (
+    Arms, Belt, Body, Err, ModelConfig, ParameterSet, Posture, Seat,
+)
+from .paths import config_dir
+
+MODELS = ("single", "double")
+OCCUPANTS = ("passenger", "driver")
+DRIVES = ("lhd", "rhd")
+BELTS = ("standard", "err")
+DEFAULT_MODEL = "double"
+DEFAULT_OCCUPANT = "passenger"
+DEFAULT_DRIVE = "lhd"
+DEFAULT_BELT = "standard"
+
+
+@dataclass(frozen=True)
+class Spec:
+    unit: str
+    kind: str  # float | bool | vec3 | floats | optional_float
+    lo: float = -math.inf
+    hi: float = math.inf
+
+
+# every key of model.yaml, its unit and its admissible range
+SCHEMA: dict[str, Spec] = {
+    "gravity": Spec("m/s^2", "float", 9.0, 10.0),
+    "body.upper_body_mass": Spec("kg", "float", 10.0, 150.0),
+    "body.head_mass": Spec("kg", "float", 1.0, 15.0),
+    "body.sternum_distance": Spec("m", "float", 0.1, 1.0),
+    "body.t1_distance": Spec("m", "float", 0.1, 1.0),
+    "body.head_distance_single": Spec("m", "float", 0.1, 1.5),
+    "body.t1_head_distance": Spec("m", "float", 0.05, 0.5),
+    "posture.theta1": Spec("deg", "float", 60.0, 150.0),
+    "posture.phi": Spec("deg", "float", 45.0, 135.0),
+    "posture.theta2": Spec("deg", "float", 30.0, 150.0),
+    "vehicle.sensor_to_hip_x": Spec("m", "float", -10.0, 10.0),
+    "vehicle.sensor_to_hip_y": Spec("m", "float", -5.0, 5.0),
+    "vehicle.yaw_filter_tau": Spec("s", "float", 0.0, 1.0),
+    "seat.enabled": Spec("-", "bool"),
+    "seat.back_angle": Spec("deg", "float", 60.0, 150.0),
+    "seat.stiffness": Spec("N/m", "float", 100.0, 1e6),
+    "seat.damping": Spec("N*s/m", "float", 0.0, 1e5),
+    "belt.enabled": Spec("-", "bool"),
+    "belt.d_ring": Spec("m", "vec3", -2.0, 2.0),
+    "belt.buckle": Spec("m", "vec3", -2.0, 2.0),
+    "belt.lock_acceleration": Spec("m/s^2", "float", 0.1, 100.0),
+    "belt.lock_payout_rate": Spec("m/s", "float", 0.001, 10.0),
+    "belt.film_spool_slack": Spec("m", "float", 0.0, 0.3),
+    "belt.unlock_hold": Spec("s", "float", 0.0, 10.0),
+    "belt.force_elongation.elongation": Spec("m", "floats", 0.0, 1.0),
+    "belt.force_elongation.force": Spec("N", "floats", 0.0, 1e5),
+    "err.activation_time": Spec("s", "optional_float", -1e6, 1e6),
+    "err.peak_force": Spec("N", "float", 1.0, 1000.0),
+    "err.ramp_slope": Spec("N/s", "float", 1.0, 1e6),
+    "err.duration": Spec("s", "float", 0.0, 1e4),
+    "arms.enabled": Spec("-", "bool"),
+    "arms.wheel": Spec("m", "vec3", -2.0, 2.0),
+    "arms.stiffness": Spec("N/m", "float", 0.0, 1e6),
+    "arms.damping": Spec("N*s/m", "float", 0.0, 1e5),
+    "numerics.dt": Spec("s", "float", 1e-5, 0.01),
+    "numerics.max_rate": Spec("rad/s", "float", 1.0, 1e4),
+}
+
+PARAMETER_KEYS = {
+    "single": ("k_theta", "k_phi", "c_theta", "c_phi", "gamma_seat"),
+    "double": ("k_theta1", "k_phi", "k_theta2", "c_theta1", "c_phi", "c_theta2", "gamma_seat"),
+}
+DEFAULT_PARAMETER_SET = {"single": "SD", "double": "DD"}
+
+
+def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Leaves {value, unit, source} keyed by dotted path."""
+    flat: dict[str, Any] = {}
+    for key, node in tree.items():
+        path = f"{prefix}{key}"
+        if isinstance(node, Mapping) and "value" in node:
+            flat[path] = node
+        elif isinstance(node, Mapping):
+            flat.update(_flatten(node, path + "."))
+        else:
+            raise ConfigError(f"{path}: expected {{value, unit, source}}, got {node!r}")
+    return flat
+
+
+def _coerce(path: str, spec: Spec, value: Any) -> Any:
+    def num(v: Any) -> float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ConfigError(f"{path}: expected a number, got {v!r}")
+        f = float(v)
+        if not math.isfinite(f) or not spec.lo <= f <= spec.hi:
+            raise ConfigError(f"{path}: {v!r} {spec.unit} is outside [{spec.lo:g}, {spec.hi:g}]")
+        return f
+
+    if spec.kind == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(f"{path}: expected true or false, got {value!r}")
+        return value
+    if spec.kind == "optional_float":
+        return math.nan if value is None else num(value)
+    if spec.kind == "float":
+        return num(value)
+    if not isinstance(value, (list, tuple)):
+        raise ConfigError(f"{path}: expected a list, got {value!r}")
+    if spec.kind == "vec3" and len(value) != 3:
+        raise ConfigError(f"{path}: expected 3 numbers [x, y, z], got {len(value)}")
+    return tuple(num(v) for v in value)
+
+
+def parse_model_yaml(tree: Any, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Validate a model.yaml tree (+ overrides by dotted key) into {path: SI-ish value}."""
+    if not isinstance(tree, Mapping):
+        raise ConfigError("model configuration: expected a mapping at the top level")
+    flat = _flatten(tree)
+    for path in flat:
+        if path not in SCHEMA:
+            raise ConfigError(f"{path}: unknown key")
+    for path in SCHEMA:
+        if path not in flat:
+            raise ConfigError(f"{path}: missing")
+    values: dict[str, Any] = {}
+    for path, leaf in flat.items():
+        spec = SCHEMA[path]
+        extra = set(leaf) - {"value", "unit", "source"}
+        if extra:
+            raise ConfigError(f"{path}: unknown field {sorted(extra)[0]!r}")
+        if leaf.get("unit") != spec.unit:
+            raise ConfigError(f"{path}: unit must be {spec.unit!r}, got {leaf.get('unit')!r}")
+        if not isinstance(leaf.get("source"), str) or not leaf["source"].strip():
+            raise ConfigError(f"{path}: a source is required (seed section, reference or 'assumed')")
+        values[path] = _coerce(path, spec, leaf["value"])
+    for path, value in (overrides or {}).items():
+        if path not in SCHEMA:
+            raise ConfigError(f"{path}: unknown key")
+        values[path] = _coerce(path, SCHEMA[path], value)
+    xs, fs = values["belt.force_elongation.elongation"], values["belt.force_elongation.force"]
+    if len(xs) != len(fs) or not 2 <= len(xs) <= 16:
+        raise ConfigError("belt.force_elongation: elongation and force need the same length, 2 to 16 points")
+    if any(b <= a for a, b in zip(xs, xs[1:])) or any(b < a for a, b in zip(fs, fs[1:])):
+        raise ConfigError("belt.force_elongation: elongation must increase and force must not decrease")
+    if fs[0] != 0.0:
+        raise ConfigError("belt.force_elongation.force: the first point must be 0 N (tension-only belt)")
+    return values
+
+
+def parse_parameter_sets(tree: Any) -> dict[str, dict[str, ParameterSet]]:
+    """Validate parameter_sets.yaml into {model: {name: ParameterSet}}."""
+    if not isinstance(tree, Mapping):
+        raise ConfigError("parameter sets: expected a mapping at the top level")
+    allowed = {"status", "source", "units", "bounds", "single", "double", "provenance"}
+    for key in tree:
+        if key not in allowed:
+            raise ConfigError(f"parameter sets: {key}: unknown key")
+    bounds = tree.get("bounds", {})
+    out: dict[str, dict[str, ParameterSet]] = {}
+    for model, keys in PARAMETER_KEYS.items():
+        sets = tree.get(model)
+        if not isinstance(sets, Mapping) or not sets:
+            raise ConfigError(f"parameter sets: {model}: missing or empty")
+        out[model] = {}
+        for name, values in sets.items():
+            where = f"parameter sets: {model}.{name}"
+            if not isinstance(values, Mapping):
+                raise ConfigError(f"{where}: expected a mapping")
+            for key in values:
+                if key not in keys:
+                    raise ConfigError(f"{where}.{key}: unknown key")
+            vals = {}
+            for key in keys:
+                if key not in values:
+                    raise ConfigError(f"{where}.{key}: missing")
+                v = values[key]
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise ConfigError(f"{where}.{key}: expected a number, got {v!r}")
+                lo, hi = bounds.get(model, {}).get(key, (-math.inf, math.inf))
+                if not lo <= v <= hi:
+                    raise ConfigError(f"{where}.{key}: {v!r} is outside the search bounds [{lo}, {hi}]")
+                vals[key] = float(v)
+            out[model][str(name)] = parameter_set_from_values(model, str(name), vals)
+    return out
+
+
+def parameter_set_from_values(model: str, name: str, v: Mapping[str, float]) -> ParameterSet:
+    """ParameterSet from the YAML names (gamma_seat in degrees)."""
+    if model == "single":
+        k = (v["k_theta"], v["k_phi"], 0.0)
+        c = (v["c_theta"], v["c_phi"], 0.0)
+    else:
+        k = (v["k_theta1"], v["k_phi"], v["k_theta2"])
+        c = (v["c_theta1"], v["c_phi"], v["c_theta2"])
+    return ParameterSet(name=name, stiffness=k, damping=c, gamma_seat=math.radians(v["gamma_seat"]))
+
+
+def parameter_set_values(model: str, ps: ParameterSet) -> dict[str, float]:
+    """Inverse of parameter_set_from_values (gamma_seat back to degrees)."""
+    if model == "single":
+        vals = [ps.stiffness[0], ps.stiffness[1], ps.damping[0], ps.damping[1]]
+    else:
+        vals = [ps.stiffness[0], ps.stiffness[1], ps.stiffness[2], ps.damping[0], ps.damping[1], ps.damping[2]]
+    vals.append(math.degrees(ps.gamma_seat))
+    return dict(zip(PARAMETER_KEYS[model], vals))
+
+
+def _read_yaml(path: Path) -> Any:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.safe_load(fh)
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"{path}:{where} not valid YAML") from None
+
+
+def load_parameter_sets(path: Path | None = None) -> dict[str, dict[str, ParameterSet]]:
+    return parse_parameter_sets(_read_yaml(path or config_dir() / "parameter_sets.yaml"))
+
+
+def _choice(name: str, value: str, options: tuple[str, ...]) -> str:
+    if value not in options:
+        raise ConfigError(f"{name}: {value!r} is not one of {', '.join(options)}")
+    return value
+
+
+def build_config(
+    values: Mapping[str, Any],
+    parameters: ParameterSet,
+    model: str = DEFAULT_MODEL,
+    occupant: str = DEFAULT_OCCUPANT,
+    belt: str = DEFAULT_BELT,
+    drive: str = DEFAULT_DRIVE,
+) -> ModelConfig:
+    """Assemble a ModelConfig from validated model.yaml values and one parameter set."""
+    v = values
+    rad = math.radians
+    total, head = v["body.upper_body_mass"], v["body.head_mass"]
+    if head >= total:
+        raise ConfigError("body.head_mass: must be less than body.upper_body_mass")
+    body = Body(
+        sternum_mass=total - head, head_mass=head,
+        sternum_distance=v["body.sternum_distance"], t1_distance=v["body.t1_distance"],
+        head_distance=v["body.head_distance_single"] if model == "single" else v["body.t1_head_distance"],
+    )
+    return ModelConfig(
+        model=model, occupant=occupant, drive=drive, belt_kind=belt,  # type: ignore[arg-type]
+        body=body,
+        posture=Posture(rad(v["posture.theta1"]), rad(v["posture.phi"]), rad(v["posture.theta2"])),
+        parameters=parameters,
+        seat=Seat(v["seat.enabled"], rad(v["seat.back_angle"]), v["seat.stiffness"], v["seat.damping"]),
+        belt=Belt(
+            enabled=v["belt.enabled"], d_ring=v["belt.d_ring"], buckle=v["belt.buckle"],
+            lock_acceleration=v["belt.lock_acceleration"], lock_payout_rate=v["belt.lock_payout_rate"],
+            film_spool_slack=v["belt.film_spool_slack"], unlock_hold=v["belt.unlock_hold"],
+            elongation=v["belt.force_elongation.elongation"], force=v["belt.force_elongation.force"],
+        ),
+        err=Err(
+            enabled=belt == "err", activation_time=v["err.activation_time"],
+            ramp_slope=v["err.ramp_slope"], peak_force=v["err.peak_force"], duration=v["err.duration"],
+        ),
+        arms=Arms(v["arms.enabled"], v["arms.wheel"], v["arms.stiffness"], v["arms.damping"]),
+        gravity=v["gravity"],
+        sensor_to_hip=(v["vehicle.sensor_to_hip_x"], v["vehicle.sensor_to_hip_y"]),
+        yaw_filter_tau=v["vehicle.yaw_filter_tau"],
+        dt=v["numerics.dt"],
+        max_rate=v["numerics.max_rate"],
+    )
+
+
+def load_model_config(
+    model: str = DEFAULT_MODEL,
+    parameter_set: str | None = None,
+    occupant: str = DEFAULT_OCCUPANT,
+    belt: str = DEFAULT_BELT,
+    drive: str = DEFAULT_DRIVE,
+    overrides: Mapping[str, Any] | None = None,
+    model_yaml: Path | None = None,
+    parameter_sets_yaml: Path | None = None,
+) -> ModelConfig:
+    """The one way every entry point builds a configuration (shared defaults).
+
+    overrides: dotted model.yaml keys (``seat.stiffness``) in the file's units,
+    or ``parameters.<key>`` to change one value of the chosen parameter set.
+    """
+    _choice("model", model, MODELS)
+    _choice("occupant", occupant, OCCUPANTS)
+    _choice("belt", belt, BELTS)
+    _choice("drive", drive, DRIVES)
+    overrides = dict(overrides or {})
+    param_over = {k.split(".", 1)[1]: overrides.pop(k) for k in list(overrides) if k.startswith("parameters.")}
+    values = parse_model_yaml(_read_yaml(model_yaml or config_dir() / "model.yaml"), overrides)
+    sets = load_parameter_sets(parameter_sets_yaml)[model]
+    name = parameter_set or DEFAULT_PARAMETER_SET[model]
+    if name not in sets:
+        raise ConfigError(f"parameter set {name!r} is not a {model}-pendulum set ({', '.join(sets)})")
+    ps = sets[name]
+    if param_over:
+        current = parameter_set_values(model, ps)
+        for key, val in param_over.items():
+            if key not in current:
+                raise ConfigError(f"parameters.{key}: unknown key for the {model} pendulum")
+            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val < 0:
+                raise ConfigError(f"parameters.{key}: expected a non-negative number, got {val!r}")
+            current[key] = float(val)
+        ps = parameter_set_from_values(model, name + "*", current)
+    return build_config(values, ps, model=model, occupant=occupant, belt=belt, drive=drive)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` from the command line; VALUE is YAML (number, true, [x, y, z], null)."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text!r}: expected KEY=VALUE")
+    key, raw = text.split("=", 1)
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise ConfigError(f"--set {key}: cannot parse value {raw!r}") from None
+    return key.strip(), value

@@ -1,0 +1,204 @@
+"""The one object that advances the occupant model by input samples.
+
+The live node calls :meth:`Stepper.step` per message; offline tools call
+:meth:`Stepper.run` over a whole manoeuvre. Both go through the same compiled
+sample loop (:func:`kernel.run_lanes_serial` / ``_parallel``, which share
+``advance_lane``), so the same input stream gives the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import InputError, OccupantError
+from . import kernel
+from . import layout as L
+from .params import ModelConfig, pack
+
+# lanes from which spreading over the cores pays for the thread start-up
+_PARALLEL_FROM = 32
+
+
+class EquilibriumError(OccupantError):
+    """The configuration has no static equilibrium against the seat."""
+
+
+class SampleError(InputError):
+    """An input sample was rejected; the stepper's state is unchanged."""
+
+
+@dataclass(frozen=True)
+class StepOutput:
+    """Model outputs at one sample time, one row per lane.
+
+    head, t1: (N, 3) displacement from the pre-manoeuvre posture [m], vehicle frame.
+    belt_force: (N,) shoulder-belt tension [N]; err_force: (N,) ERR part of it [N].
+    q: (N, 3) generalized coordinates (theta1, phi, theta2) [rad].
+    locked, diverged: (N,) bool.
+    """
+
+    t: float
+    head: np.ndarray
+    t1: np.ndarray
+    belt_force: np.ndarray
+    err_force: np.ndarray
+    q: np.ndarray
+    locked: np.ndarray
+    diverged: np.ndarray
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Outputs over a run: t (T,) [s]; other arrays (N, T, ...) as in StepOutput."""
+
+    t: np.ndarray
+    head: np.ndarray
+    t1: np.ndarray
+    belt_force: np.ndarray
+    err_force: np.ndarray
+    q: np.ndarray
+    locked: np.ndarray
+    diverged: np.ndarray
+
+    @classmethod
+    def from_rows(cls, t: np.ndarray, out: np.ndarray) -> "SimulationResult":
+        return cls(
+            t=t,
+            head=out[..., L.O_HEAD_X:L.O_HEAD_Z + 1],
+            t1=out[..., L.O_T1_X:L.O_T1_Z + 1],
+            belt_force=out[..., L.O_BELT],
+            err_force=out[..., L.O_ERR],
+            q=out[..., L.O_Q0:L.O_Q2 + 1],
+            locked=out[..., L.O_LOCKED] != 0.0,
+            diverged=out[..., L.O_DIVERGED] != 0.0,
+        )
+
+
+def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Static equilibrium against the seat for packed parameters p (N_PARAM,).
+
+    Returns the state (6,) and p with the initial head/T1 positions filled in.
+    """
+    q0 = p[L.P_Q0_0:L.P_Q0_0 + 3].copy()
+    q, ok = kernel.static_equilibrium(p, q0, 1e-9, 100)
+    if not ok or not np.all(np.isfinite(q)) or abs(q[0] - q0[0]) > 0.5:
+        raise EquilibriumError(
+            "no static equilibrium against the seat near the initial posture "
+            "(muscle springs too weak for gravity, or the seat is off?)"
+        )
+    p = p.copy()
+    e1 = _unit(q[0], q[1])
+    e2 = _unit(q[2], q[1])
+    p[L.P_HEAD0_X:L.P_HEAD0_X + 3] = p[L.P_A_H] * e1 + p[L.P_B_H] * e2
+    p[L.P_T10_X:L.P_T10_X + 3] = p[L.P_A_T1] * e1
+    x = np.zeros(L.N_STATE)
+    x[:3] = q
+    return x, p
+
+
+def _unit(theta: float, phi: float) -> np.ndarray:
+    return np.array([math.cos(theta), math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi)])
+
+
+class Stepper:
+    """Advance N occupant lanes through vehicle input samples.
+
+    ``configs``: one ModelConfig per lane, or a single one; ``lanes`` repeats a
+    single config N times (e.g. N manoeuvres for one occupant). Lanes sharing
+    a config share its packed parameters.
+    """
+
+    def __init__(self, configs: ModelConfig | Sequence[ModelConfig], lanes: int | None = None) -> None:
+        if isinstance(configs, ModelConfig):
+            configs = [configs]
+        configs = list(configs)
+        if not configs:
+            raise OccupantError("a Stepper needs at least one configuration")
+        if lanes is not None and len(configs) != 1:
+            raise OccupantError("lanes= repeats a single configuration; pass one config")
+        self.configs: tuple[ModelConfig, ...] = tuple(configs)
+        self.n = lanes if lanes is not None else len(configs)
+        packed = [initial_state(pack(c)) for c in configs]
+        self._x0 = np.array([x for x, _ in packed])
+        self._p = np.ascontiguousarray(np.array([p for _, p in packed]))
+        if len(configs) == 1 and self.n > 1:
+            self._x0 = np.repeat(self._x0, self.n, axis=0)
+        self._x = np.empty((self.n, L.N_STATE))
+        self._aux = np.empty((self.n, L.N_AUX))
+        self.reset()
+
+    # -- state ------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the static-equilibrium posture; the next sample sets the time origin."""
+        self._x[:] = self._x0
+        self._aux[:] = 0.0
+        self._aux[:, L.A_ERR_ON] = self._p[:, L.P_ERR_T_ACT] if self._p.shape[0] == self.n else self._p[0, L.P_ERR_T_ACT]
+        self._aux[:, L.A_ERR_OFF] = math.nan
+
+    @property
+    def time(self) -> float | None:
+        """Time of the last accepted sample [s], None before the first."""
+        return float(self._aux[0, L.A_T]) if self._aux[0, L.A_STARTED] else None
+
+    @property
+    def state(self) -> np.ndarray:
+        """Copy of the continuous state (N, 6): q [rad], qdot [rad/s]."""
+        return self._x.copy()
+
+    @property
+    def initial_q(self) -> np.ndarray:
+        """Static-equilibrium coordinates (N, 3) [rad]."""
+        return self._x0[:, :3].copy()
+
+    # -- stepping ---------------------------------------------------------
+    def step(self, sample: np.ndarray) -> StepOutput:
+        """Advance to one sample: (6,) shared by all lanes, or (N, 6)."""
+        s = np.asarray(sample, dtype=float)
+        s = s.reshape(1, 1, L.N_SAMPLE) if s.ndim == 1 else s.reshape(s.shape[0], 1, L.N_SAMPLE)
+        res = self._advance(s)
+        return StepOutput(
+            t=float(res.t[0]), head=res.head[:, 0], t1=res.t1[:, 0], belt_force=res.belt_force[:, 0],
+            err_force=res.err_force[:, 0], q=res.q[:, 0], locked=res.locked[:, 0], diverged=res.diverged[:, 0],
+        )
+
+    def run(self, samples: np.ndarray) -> SimulationResult:
+        """Advance through samples (T, 6) shared by all lanes, or (N, T, 6)."""
+        s = np.asarray(samples, dtype=float)
+        if s.ndim == 2:
+            s = s[None]
+        return self._advance(s)
+
+    def _advance(self, s: np.ndarray) -> SimulationResult:
+        if s.ndim != 3 or s.shape[2] != L.N_SAMPLE or s.shape[0] not in (1, self.n):
+            raise SampleError(f"samples must have shape (T, 6) or ({self.n}, T, 6), got {s.shape}")
+        self._check(s)
+        s = np.ascontiguousarray(s)
+        out = np.empty((self.n, s.shape[1], L.N_OUT))
+        run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
+        run(self._x, self._aux, self._p, s, out)
+        return SimulationResult.from_rows(s[0, :, L.S_T].copy(), out)
+
+    def _check(self, s: np.ndarray) -> None:
+        core = s[:, :, :L.S_YAW_ACC]
+        if not np.all(np.isfinite(core)):
+            lane, row, col = np.argwhere(~np.isfinite(core))[0]
+            raise SampleError(f"sample {row}: {_FIELD[col]} is not a finite number")
+        for col in (L.S_YAW_ACC, L.S_ERR):
+            bad = np.isinf(s[:, :, col])
+            if bad.any():
+                raise SampleError(f"sample {np.argwhere(bad)[0][1]}: {_FIELD[col]} is infinite")
+        t = s[:, :, L.S_T]
+        if s.shape[1] > 1 and np.any(np.diff(t, axis=1) <= 0.0):
+            row = int(np.argwhere(np.diff(t, axis=1) <= 0.0)[0][1]) + 1
+            raise SampleError(f"sample {row}: time does not increase")
+        if self._aux[0, L.A_STARTED] and np.any(t[:, 0] <= self._aux[:, L.A_T]):
+            raise SampleError(
+                f"sample time {t[0, 0]!r} s is not after the previous sample ({self._aux[0, L.A_T]!r} s)"
+            )
+
+
+_FIELD = L.SAMPLE_FIELDS
