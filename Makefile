@@ -1,0 +1,46 @@
+# occupant_ros: pip route into a local .venv (what CI uses). A colcon build needs none of this.
+
+PYTHON ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+PYTEST_ARGS ?= -q
+
+# The ROS wheels install their ament index under the venv prefix. Tests also pick
+# their own ROS_DOMAIN_ID (test/conftest.py); DDS never leaves loopback.
+ROS_ENV := AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+
+.PHONY: venv test demo bench clean
+
+venv: $(STAMP)
+
+$(VPY):
+	$(PYTHON) -m venv $(VENV)
+
+# Reinstall whenever the requirements or the package metadata change.
+$(STAMP): requirements.txt requirements-dev.txt setup.py setup.cfg package.xml | $(VPY)
+	$(VPY) -m pip install --quiet --upgrade pip
+	$(VPY) -m pip install --quiet -r requirements.txt -r requirements-dev.txt
+	$(VPY) -m pip install --quiet --no-deps -e .
+	touch $@
+
+# pytest exits 5 when it collected nothing: that is a failure here, not a pass.
+test: venv
+	@rc=0; $(ROS_ENV) $(VPY) -m pytest test $(PYTEST_ARGS) || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests (exit 5) - treating as failure" >&2; fi; \
+	exit $$rc
+
+demo: venv
+	$(ROS_ENV) VENV=$(CURDIR)/$(VENV) bash tools/demo.sh
+
+bench: venv
+	@found=0; for script in bench/*.py; do \
+		[ -e "$$script" ] || continue; found=1; \
+		echo "== $$script"; \
+		$(ROS_ENV) $(VPY) "$$script" || exit $$?; \
+	done; \
+	if [ $$found -eq 0 ]; then echo "make bench: no bench/*.py scripts yet"; fi
+
+clean:
+	rm -rf $(VENV) build dist *.egg-info .pytest_cache .hypothesis
+	find . -name __pycache__ -type d -prune -not -path './.git/*' -exec rm -rf {} +
