@@ -1,0 +1,175 @@
+"""Write recordings that follow the convention (MCAP, ROS 2 CDR, `dataset` metadata record).
+
+The file is written to `<path>.partial` and renamed over `path` only by a
+successful close(), so a failed or interrupted write never replaces an existing
+recording and never leaves a half file under the final name.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import os
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from mcap.records import Schema
+from mcap.writer import CompressionType
+from mcap_ros2.writer import Writer as Ros2McapWriter
+
+from occupant_ros.errors import RecordingError
+from occupant_ros.recording import convention as cv
+
+# Small chunks keep readers streaming: a reader decompresses one chunk at a time.
+CHUNK_SIZE_BYTES = 64 * 1024
+_UNKNOWN_ORIENTATION = [-1.0] + [0.0] * 8  # REP 145: orientation_covariance[0] = -1 -> no orientation
+_ZERO_COVARIANCE = [0.0] * 9  # 0 = covariance unknown
+
+
+def _stamp(t: float) -> tuple[int, dict[str, int]]:
+    """Nanoseconds and builtin_interfaces/Time of a time in seconds (rounded to the ns)."""
+    ns = round(t * 1e9)
+    return ns, {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+
+
+class RecordingWriter:
+    """Writes one recording. Write messages in non-decreasing time so chunks do not overlap."""
+
+    def __init__(self, path: str | os.PathLike[str], metadata: cv.DatasetMetadata) -> None:
+        if not isinstance(metadata, cv.DatasetMetadata):
+            raise RecordingError(f"{path}: metadata must be a DatasetMetadata, not {type(metadata).__name__}")
+        self.path = Path(path)
+        self._partial = self.path.with_name(self.path.name + ".partial")
+        try:
+            self._stream = open(self._partial, "wb")
+        except OSError as exc:
+            raise RecordingError(f"{self.path}: cannot write: {exc.strerror}") from None
+        self._writer = Ros2McapWriter(
+            self._stream, chunk_size=CHUNK_SIZE_BYTES, compression=CompressionType.ZSTD
+        )
+        self._schemas: dict[str, Schema] = {}
+        self._topic_types: dict[str, str] = {}
+        self._closed = False
+        self._writer.add_metadata(cv.METADATA_NAME, metadata.to_record())
+
+    # ------------------------------------------------------------------ messages
+    def write_imu(self, t: float, ax: float, ay: float, yaw_rate: float, frame_id: str = cv.IMU_FRAME) -> None:
+        """Vehicle IMU sample; ax, ay are accelerations [m/s²], stored as REP 145 specific force."""
+        self._check_finite(cv.IMU_TOPIC, t=t, ax=ax, ay=ay, yaw_rate=yaw_rate)
+        # Specific force = acceleration - gravity; gravity is -G along z up, so a level vehicle reads +G.
+        message = {
+            "header": self._header(t, frame_id),
+            "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+            "orientation_covariance": _UNKNOWN_ORIENTATION,
+            "angular_velocity": {"x": 0.0, "y": 0.0, "z": float(yaw_rate)},
+            "angular_velocity_covariance": _ZERO_COVARIANCE,
+            "linear_acceleration": {"x": float(ax), "y": float(ay), "z": cv.GRAVITY_MPS2},
+            "linear_acceleration_covariance": _ZERO_COVARIANCE,
+        }
+        self._write(cv.IMU_TOPIC, cv.IMU_TYPE, t, message)
+
+    def write_accel(self, t: float, ax: float, ay: float, yaw_acc: float, frame_id: str = cv.IMU_FRAME) -> None:
+        """Vehicle acceleration [m/s²] and yaw acceleration [rad/s²] (AccelStamped)."""
+        self._check_finite(cv.ACCEL_TOPIC, t=t, ax=ax, ay=ay, yaw_acc=yaw_acc)
+        message = {
+            "header": self._header(t, frame_id),
+            "accel": {
+                "linear": {"x": float(ax), "y": float(ay), "z": 0.0},
+                "angular": {"x": 0.0, "y": 0.0, "z": float(yaw_acc)},
+            },
+        }
+        self._write(cv.ACCEL_TOPIC, cv.ACCEL_TYPE, t, message)
+
+    def write_err(self, t: float, on: bool) -> None:
+        """ERR trigger (True) or release (False) at time t."""
+        self._check_finite(cv.ERR_TOPIC, t=t)
+        if not isinstance(on, bool):
+            raise RecordingError(f"{self.path}: {cv.ERR_TOPIC} value must be a bool, not {on!r}")
+        self._write(cv.ERR_TOPIC, cv.BOOL_TYPE, t, {"data": on})
+
+    def write_point(
+        self, topic: str, t: float, x: float, y: float, z: float, frame_id: str = cv.VEHICLE_FRAME
+    ) -> None:
+        """PointStamped [m] on any topic; NaN marks a component that was not recorded."""
+        self._check_finite(topic, t=t)
+        self._check_not_inf(topic, x=x, y=y, z=z)
+        message = {"header": self._header(t, frame_id), "point": {"x": float(x), "y": float(y), "z": float(z)}}
+        self._write(topic, cv.POINT_TYPE, t, message)
+
+    def write_vector(
+        self, topic: str, t: float, x: float, y: float, z: float, frame_id: str = cv.VEHICLE_FRAME
+    ) -> None:
+        """Vector3Stamped on any topic (belt force: x = tension [N]); NaN = not recorded."""
+        self._check_finite(topic, t=t)
+        self._check_not_inf(topic, x=x, y=y, z=z)
+        message = {"header": self._header(t, frame_id), "vector": {"x": float(x), "y": float(y), "z": float(z)}}
+        self._write(topic, cv.VECTOR_TYPE, t, message)
+
+    # ------------------------------------------------------------------ lifecycle
+    def close(self) -> None:
+        """Finish the file and move it to its final name."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._writer.finish()
+            self._stream.close()
+            os.replace(self._partial, self.path)
+        except OSError as exc:
+            self._discard()
+            raise RecordingError(f"{self.path}: cannot write: {exc.strerror}") from None
+
+    def abort(self) -> None:
+        """Drop the partial file; an existing file at `path` stays as it was."""
+        if not self._closed:
+            self._closed = True
+            self._discard()
+
+    def __enter__(self) -> RecordingWriter:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+    # ------------------------------------------------------------------ internals
+    def _discard(self) -> None:
+        try:
+            self._stream.close()
+        finally:
+            self._partial.unlink(missing_ok=True)
+
+    def _header(self, t: float, frame_id: str) -> dict[str, Any]:
+        return {"stamp": _stamp(t)[1], "frame_id": frame_id}
+
+    def _check_finite(self, topic: str, **values: float) -> None:
+        if self._closed:
+            raise RecordingError(f"{self.path}: writer is closed")
+        if not isinstance(topic, str) or not topic.startswith("/"):
+            raise RecordingError(f"{self.path}: topic {topic!r} must be a string starting with '/'")
+        for name, value in values.items():
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+                raise RecordingError(f"{self.path}: {topic} {name} must be a finite number, not {value!r}")
+        if "t" in values and values["t"] < 0:
+            raise RecordingError(f"{self.path}: {topic} time must be >= 0, not {values['t']!r}")
+
+    def _check_not_inf(self, topic: str, **values: float) -> None:
+        for name, value in values.items():
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isinf(value):
+                raise RecordingError(f"{self.path}: {topic} {name} must be a number or NaN, not {value!r}")
+
+    def _write(self, topic: str, type_name: str, t: float, message: dict[str, Any]) -> None:
+        known = self._topic_types.setdefault(topic, type_name)
+        if known != type_name:
+            raise RecordingError(f"{self.path}: topic {topic} already carries {known}, not {type_name}")
+        schema = self._schemas.get(type_name)
+        if schema is None:
+            schema = self._writer.register_msgdef(type_name, cv.MESSAGE_DEFINITIONS[type_name])
+            self._schemas[type_name] = schema
+        log_time = _stamp(t)[0]
+        self._writer.write_message(topic, schema, message, log_time=log_time, publish_time=log_time)

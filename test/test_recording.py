@@ -1,0 +1,382 @@
+"""Recording convention, MCAP writer and streaming reader."""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import sys
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from mcap_ros2.writer import Writer as Ros2McapWriter
+
+from occupant_ros.errors import OccupantError, RecordingError
+from occupant_ros.recording import (
+    DatasetMetadata,
+    ErrSettings,
+    Provenance,
+    RecordingWriter,
+    Subjects,
+    open_recording,
+    read_reference_channels,
+    read_vehicle_samples,
+)
+from occupant_ros.recording import convention as cv
+
+HEAD_MEAN = cv.REFERENCE_DISPLACEMENT_TOPICS[("head", "mean")]
+BELT_MEAN = cv.BELT_FORCE_TOPICS["mean"]
+
+
+def _metadata(**changes: object) -> DatasetMetadata:
+    provenance = {
+        "seat_back_angle_deg": Provenance("published", "S 3.3.1"),
+        "sensor_to_hip_m": Provenance("assumed", "assumed", "tunnel-mounted IMU"),
+        "onset_s": Provenance("assumed", "assumed", "1 s lead-in"),
+        "subjects": Provenance("published", "S 3.3.1; O13"),
+        "err_settings.force_N": Provenance("published", "O13"),
+        "err_settings.trigger_before_onset_s": Provenance("published", "O13"),
+        "err_settings.release_after_onset_s": Provenance("assumed", "assumed", "after standstill"),
+    }
+    fields: dict[str, object] = dict(
+        study="safer_longitudinal",
+        dataset_no=None,
+        manoeuvre="braking",
+        occupant="passenger",
+        belt="err",
+        err_settings=ErrSettings(170.0, 0.2, 2.5),
+        seat_back_angle_deg=112.0,
+        sensor_to_hip_m=(-0.1, -0.37, 0.25),
+        subjects=Subjects(11, 9),
+        corridor_definition="mean_sd",
+        onset_s=1.0,
+        sources=("S", "O13"),
+        provenance=provenance,
+        reconstruction=True,
+        generator="test",
+    )
+    fields.update(changes)
+    return DatasetMetadata(**fields)  # type: ignore[arg-type]
+
+
+def _write_sample_file(path: Path, n: int = 50, with_err: bool = True, with_accel: bool = True) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(7)
+    data = {
+        "t": 10.0 + np.arange(n) * 0.01,  # non-zero start: the reader must return absolute stamps
+        "ax": rng.normal(0, 5, n),
+        "ay": rng.normal(0, 3, n),
+        "yaw_rate": rng.normal(0, 0.3, n),
+        "yaw_acc": rng.normal(0, 1, n),
+        "head": rng.normal(0, 0.1, (n, 3)),
+        "belt": rng.uniform(0, 300, n),
+    }
+    data["head"][:, 2] = np.nan  # a component the study did not record
+    with RecordingWriter(path, _metadata()) as writer:
+        for i in range(n):
+            t = float(data["t"][i])
+            if with_err and i == 10:
+                writer.write_err(t, True)
+            if with_err and i == 40:
+                writer.write_err(t, False)
+            writer.write_imu(t, data["ax"][i], data["ay"][i], data["yaw_rate"][i])
+            if with_accel:
+                writer.write_accel(t, data["ax"][i], data["ay"][i], data["yaw_acc"][i])
+            writer.write_point(HEAD_MEAN, t, *data["head"][i])
+            writer.write_vector(BELT_MEAN, t, data["belt"][i], 0.0, 0.0)
+    return data
+
+
+def _read_everything(path: Path) -> None:
+    """Drive every reading entry point over a file."""
+    with open_recording(path) as rec:
+        rec.topics()
+        for _ in rec.messages():
+            pass
+        for _ in read_vehicle_samples(rec):
+            pass
+        read_reference_channels(rec)
+
+
+# --------------------------------------------------------------------------- round trip
+def test_round_trip_values_metadata_and_samples(tmp_path: Path) -> None:
+    path = tmp_path / "rt.mcap"
+    data = _write_sample_file(path)
+    with open_recording(path) as rec:
+        assert rec.metadata == _metadata()
+        assert rec.topics() == {
+            cv.IMU_TOPIC: cv.IMU_TYPE,
+            cv.ACCEL_TOPIC: cv.ACCEL_TYPE,
+            cv.ERR_TOPIC: cv.BOOL_TYPE,
+            HEAD_MEAN: cv.POINT_TYPE,
+            BELT_MEAN: cv.VECTOR_TYPE,
+        }
+        samples = np.array(list(read_vehicle_samples(rec)))
+        refs = read_reference_channels(rec)
+    assert samples.shape == (50, 6)
+    np.testing.assert_allclose(samples[:, 0], data["t"], rtol=0, atol=1e-9)  # ns-rounded stamps
+    np.testing.assert_array_equal(samples[:, 1], data["ax"])
+    np.testing.assert_array_equal(samples[:, 2], data["ay"])
+    np.testing.assert_array_equal(samples[:, 3], data["yaw_rate"])
+    np.testing.assert_array_equal(samples[:, 4], data["yaw_acc"])
+    expected_err = np.zeros(50)
+    expected_err[10:40] = 1.0
+    np.testing.assert_array_equal(samples[:, 5], expected_err)
+    t_head, head = refs[HEAD_MEAN]
+    np.testing.assert_allclose(t_head, data["t"], atol=1e-9)
+    np.testing.assert_array_equal(head[:, :2], data["head"][:, :2])
+    assert np.isnan(head[:, 2]).all()
+    np.testing.assert_array_equal(refs[BELT_MEAN][1][:, 0], data["belt"])
+
+
+def test_imu_follows_rep145_and_frames(tmp_path: Path) -> None:
+    path = tmp_path / "imu.mcap"
+    with RecordingWriter(path, _metadata()) as writer:
+        writer.write_imu(0.5, -3.0, 1.5, 0.2)
+        writer.write_point("/occupant/head_displacement", 0.5, 0.1, 0.0, 0.0)
+    with open_recording(path) as rec:
+        messages = {topic: (log_time, msg) for topic, log_time, msg in rec.messages()}
+    log_time, imu = messages[cv.IMU_TOPIC]
+    assert log_time == 500_000_000
+    assert (imu.header.stamp.sec, imu.header.stamp.nanosec) == (0, 500_000_000)
+    assert imu.header.frame_id == "imu_link"
+    assert imu.linear_acceleration.z == pytest.approx(9.81)  # specific force of a level car
+    assert (imu.linear_acceleration.x, imu.linear_acceleration.y) == (-3.0, 1.5)
+    assert imu.angular_velocity.z == 0.2
+    assert imu.orientation_covariance[0] == -1.0  # orientation unknown
+    assert messages["/occupant/head_displacement"][1].header.frame_id == "base_link"
+
+
+def test_samples_without_err_or_accel_topics_are_nan(tmp_path: Path) -> None:
+    path = tmp_path / "bare.mcap"
+    _write_sample_file(path, n=5, with_err=False, with_accel=False)
+    with open_recording(path) as rec:
+        samples = np.array(list(read_vehicle_samples(rec)))
+    assert samples.shape == (5, 6)
+    assert np.isnan(samples[:, 4]).all() and np.isnan(samples[:, 5]).all()
+
+
+def test_err_command_at_same_log_time_applies_regardless_of_file_order(tmp_path: Path) -> None:
+    path = tmp_path / "tie.mcap"
+    with RecordingWriter(path, _metadata()) as writer:
+        writer.write_imu(0.0, 0.0, 0.0, 0.0)
+        writer.write_imu(0.01, 0.0, 0.0, 0.0)
+        writer.write_err(0.01, True)  # written after the IMU sample with the same stamp
+        writer.write_imu(0.02, 0.0, 0.0, 0.0)
+    with open_recording(path) as rec:
+        err = [s[5] for s in read_vehicle_samples(rec)]
+    assert err == [0.0, 1.0, 1.0]
+
+
+def test_message_definitions_match_installed_msg_files() -> None:
+    share = [Path(p) / "share" for p in os.environ.get("AMENT_PREFIX_PATH", sys.prefix).split(os.pathsep)]
+    checked = 0
+    for full_name, definition in cv.MESSAGE_DEFINITIONS.items():
+        sections = re.split(r"^={80}\nMSG: (\S+)\n", definition, flags=re.MULTILINE)
+        names = [full_name] + [f"{n.split('/')[0]}/msg/{n.split('/')[1]}" for n in sections[1::2]]
+        for name, text in zip(names, sections[0::2]):
+            pkg, _, msg = name.split("/")
+            files = [root / pkg / "msg" / f"{msg}.msg" for root in share if (root / pkg / "msg" / f"{msg}.msg").is_file()]
+            if not files:
+                continue
+            installed = [
+                line.split("#")[0].rstrip() for line in files[0].read_text().splitlines() if line.split("#")[0].strip()
+            ]
+            assert text.strip().splitlines() == installed, name
+            checked += 1
+    if checked == 0:
+        pytest.skip("no ROS 2 .msg files installed")
+    assert "MSG: builtin_interfaces/Time" in cv.IMU_DEFINITION
+    assert "MSG: geometry_msgs/Vector3" in cv.ACCEL_DEFINITION
+
+
+# --------------------------------------------------------------------------- bad files
+def test_truncated_file_is_refused_with_one_line_error(tmp_path: Path) -> None:
+    path = tmp_path / "cut.mcap"
+    _write_sample_file(path)
+    raw = path.read_bytes()
+    path.write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(RecordingError) as info:
+        _read_everything(path)
+    message = str(info.value)
+    assert "\n" not in message and str(path) in message
+
+
+def test_garbage_file_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "garbage.mcap"
+    path.write_bytes(b"this is not an mcap file at all" * 10)
+    with pytest.raises(RecordingError, match="not a readable MCAP file"):
+        _read_everything(path)
+
+
+def test_missing_file_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(RecordingError, match="cannot open"):
+        _read_everything(tmp_path / "nope.mcap")
+
+
+def test_file_without_dataset_record_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "nometa.mcap"
+    with Ros2McapWriter(str(path)) as writer:
+        schema = writer.register_msgdef(cv.BOOL_TYPE, cv.BOOL_DEFINITION)
+        writer.write_message(cv.ERR_TOPIC, schema, {"data": True}, log_time=1)
+    with pytest.raises(RecordingError, match=r"nometa\.mcap: no 'dataset' metadata record"):
+        _read_everything(path)
+
+
+def test_invalid_dataset_record_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "badmeta.mcap"
+    record = _metadata().to_record()
+    record["sensor_to_hip_m"] = "[1, 2]"
+    with Ros2McapWriter(str(path)) as writer:
+        writer.add_metadata(cv.METADATA_NAME, record)
+    with pytest.raises(RecordingError, match="sensor_to_hip_m"):
+        _read_everything(path)
+
+
+def test_missing_required_topic_lists_present_topics(tmp_path: Path) -> None:
+    path = tmp_path / "noimu.mcap"
+    with RecordingWriter(path, _metadata()) as writer:
+        writer.write_point(HEAD_MEAN, 0.0, 0.0, 0.0, 0.0)
+        writer.write_err(0.0, True)
+    with open_recording(path) as rec:
+        with pytest.raises(RecordingError) as info:
+            list(read_vehicle_samples(rec))
+        with pytest.raises(RecordingError, match="missing required topic /nope"):
+            list(rec.messages(["/nope"]))
+    message = str(info.value)
+    assert "/vehicle/imu" in message and HEAD_MEAN in message and cv.ERR_TOPIC in message
+
+
+def test_non_increasing_imu_stamps_are_refused(tmp_path: Path) -> None:
+    path = tmp_path / "back.mcap"
+    with RecordingWriter(path, _metadata()) as writer:
+        writer.write_imu(1.0, 0.0, 0.0, 0.0)
+        writer.write_imu(1.0, 0.0, 0.0, 0.0)  # duplicate stamp (log-time order cannot fix it)
+    with open_recording(path) as rec:
+        with pytest.raises(RecordingError, match="not strictly increasing"):
+            list(read_vehicle_samples(rec))
+
+
+# --------------------------------------------------------------------------- metadata validation
+@pytest.mark.parametrize(
+    ("changes", "fragment"),
+    [
+        ({"manoeuvre": "drifting"}, "manoeuvre"),
+        ({"belt": "standard"}, "err_settings must be given exactly when belt is 'err'"),
+        ({"err_settings": None}, "err_settings must be given exactly when belt is 'err'"),
+        ({"corridor_definition": "max"}, "corridor_definition"),
+        ({"seat_back_angle_deg": math.nan}, "seat_back_angle_deg"),
+        ({"subjects": Subjects(0, 0)}, "at least one volunteer"),
+        ({"provenance": {}}, "provenance lacks"),
+    ],
+)
+def test_invalid_metadata_is_refused(changes: dict[str, object], fragment: str) -> None:
+    with pytest.raises(RecordingError, match=re.escape(fragment)):
+        _metadata(**changes)
+
+
+def test_published_provenance_needs_a_source() -> None:
+    meta = _metadata()
+    provenance = dict(meta.provenance)
+    provenance["seat_back_angle_deg"] = Provenance("published", " ")
+    with pytest.raises(RecordingError, match="names no source"):
+        replace(meta, provenance=provenance)
+
+
+def test_record_parse_errors_are_recording_errors() -> None:
+    record = _metadata().to_record()
+    assert DatasetMetadata.from_record(record) == _metadata()
+    for key, bad in [("err_settings", "{not json"), ("onset_s", "soon"), ("reconstruction", "yes"), ("dataset_no", "1.5")]:
+        broken = dict(record, **{key: bad})
+        with pytest.raises(RecordingError, match=key):
+            DatasetMetadata.from_record(broken, where="x.mcap")
+    del record["study"]
+    with pytest.raises(RecordingError, match="lacks study"):
+        DatasetMetadata.from_record(record)
+
+
+# --------------------------------------------------------------------------- writer refusals
+def test_writer_refuses_bad_values_and_keeps_existing_file(tmp_path: Path) -> None:
+    path = tmp_path / "keep.mcap"
+    _write_sample_file(path, n=3)
+    before = path.read_bytes()
+    with pytest.raises(RecordingError):
+        with RecordingWriter(path, _metadata()) as writer:
+            writer.write_imu(0.0, 1.0, 0.0, 0.0)
+            writer.write_imu(math.nan, 1.0, 0.0, 0.0)
+    assert path.read_bytes() == before  # the failed write replaced nothing
+    assert not list(tmp_path.glob("*.partial"))
+    with RecordingWriter(tmp_path / "x.mcap", _metadata()) as writer:
+        with pytest.raises(RecordingError, match="must be a finite number"):
+            writer.write_imu(0.0, math.inf, 0.0, 0.0)
+        with pytest.raises(RecordingError, match="must be a number or NaN"):
+            writer.write_point(HEAD_MEAN, 0.0, math.inf, 0.0, 0.0)
+        with pytest.raises(RecordingError, match="must be a bool"):
+            writer.write_err(0.0, 1)  # type: ignore[arg-type]
+        writer.write_point("/occupant/x", 0.0, 0.0, 0.0, 0.0)
+        with pytest.raises(RecordingError, match="already carries"):
+            writer.write_vector("/occupant/x", 0.0, 0.0, 0.0, 0.0)
+        with pytest.raises(RecordingError, match="starting with '/'"):
+            writer.write_point("occupant", 0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(RecordingError, match="DatasetMetadata"):
+        RecordingWriter(tmp_path / "y.mcap", {"study": "x"})  # type: ignore[arg-type]
+
+
+def test_recording_error_is_an_occupant_error() -> None:
+    assert issubclass(RecordingError, OccupantError)
+
+
+# --------------------------------------------------------------------------- generated bad input
+_VALID_FILE: bytes | None = None
+
+
+def _valid_file_bytes() -> bytes:
+    global _VALID_FILE
+    if _VALID_FILE is None:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "valid.mcap"
+            _write_sample_file(path, n=30)
+            _VALID_FILE = path.read_bytes()
+    return _VALID_FILE
+
+
+def _only_recording_errors(content: bytes) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "generated.mcap"
+        path.write_bytes(content)
+        try:
+            _read_everything(path)
+        except RecordingError as exc:
+            assert "\n" not in str(exc) and str(path) in str(exc)
+
+
+@given(st.binary(max_size=2048))
+def test_random_bytes_raise_only_recording_error(content: bytes) -> None:
+    _only_recording_errors(content)
+
+
+@given(st.binary(max_size=64))
+def test_random_bytes_after_mcap_magic_raise_only_recording_error(tail: bytes) -> None:
+    _only_recording_errors(_valid_file_bytes()[:8] + tail)
+
+
+@given(st.floats(min_value=0.0, max_value=1.0, exclude_max=True))
+def test_random_truncation_raises_only_recording_error(fraction: float) -> None:
+    valid = _valid_file_bytes()
+    cut = valid[: int(fraction * len(valid))]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "cut.mcap"
+        path.write_bytes(cut)
+        with pytest.raises(RecordingError):  # every proper prefix lacks the footer
+            _read_everything(path)
+
+
+@given(st.integers(min_value=0), st.integers(min_value=1, max_value=255))
+def test_random_byte_corruption_raises_only_recording_error(position: int, flip: int) -> None:
+    valid = bytearray(_valid_file_bytes())
+    valid[position % len(valid)] ^= flip
+    _only_recording_errors(bytes(valid))
