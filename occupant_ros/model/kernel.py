@@ -51,6 +51,7 @@ from .layout import (
 )
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+SCRATCH = 72  # floats of per-lane scratch space (slot map in each function)
 
 
 # --- kinematics ---------------------------------------------------------------
@@ -210,20 +211,20 @@ def arms_force(p, ps, vs, f):
 
 # --- equations of motion ------------------------------------------------------
 @njit(**_JIT)
-def mass_matrix_and_forces(q, qd, frame, p, belt_tension, mm, rhs):
+def mass_matrix_and_forces(q, qd, frame, p, belt_tension, mm, rhs, w, jac):
     """Assemble M(q) and the generalized-force vector of M qdd = rhs.
 
     frame: (4,) = hip acceleration ax, ay [m/s^2], yaw rate w [rad/s], yaw
     acceleration wd [rad/s^2]. belt_tension: shoulder-belt tension [N] acting
     on the sternum along the sum of the unit vectors to D-ring and buckle.
-    Writes mm (3, 3) [kg m^2] and rhs (3,) [N m].
+    Writes mm (3, 3) [kg m^2] and rhs (3,) [N m]; w (>= 15,) and jac (3, 3)
+    are scratch space (the hot loop allocates nothing).
     """
-    pos = np.empty(3)
-    vel = np.empty(3)
-    jac = np.empty((3, 3))
-    acc_c = np.empty(3)
-    force = np.empty(3)
-    u_sum = np.empty(3)
+    pos = w[0:3]
+    vel = w[3:6]
+    acc_c = w[6:9]
+    force = w[9:12]
+    u_sum = w[12:15]
     ax, ay, w, wd = frame[0], frame[1], frame[2], frame[3]
     g = p[P_G]
     for i in range(3):
@@ -284,18 +285,21 @@ def solve3(mm, rhs, out):
 
 
 @njit(**_JIT)
-def belt_tension_at(p, aux, q, qd, t):
-    """Shoulder-belt tension [N]: elastic (locked) plus ERR; also the ERR part."""
+def belt_tension_at(p, aux, q, qd, t, w, jac):
+    """Shoulder-belt tension [N]: elastic (locked) plus ERR; also the ERR part.
+
+    w (>= 12,) and jac (3, 3): scratch.
+    """
     fe = err_force(p, aux, t)
     if p[P_BELT_ON] == 0.0:
         return 0.0, 0.0
     tension = fe
     if aux[A_LOCKED] != 0.0:
-        ps = np.empty(3)
-        vs = np.zeros(3)
-        jac = np.empty((3, 3))
-        acc_c = np.empty(3)
-        u_sum = np.empty(3)
+        ps = w[0:3]
+        vs = w[3:6]
+        vs[:] = 0.0
+        acc_c = w[6:9]
+        u_sum = w[9:12]
         point_kinematics(q, qd, p[P_A_S], 0.0, ps, jac, acc_c)
         length, _ = belt_geometry(p, ps, vs, u_sum)
         tension += belt_table_force(p, length - aux[A_L_REF])
@@ -303,15 +307,17 @@ def belt_tension_at(p, aux, q, qd, t):
 
 
 @njit(**_JIT)
-def derivative(x, t, frame, p, aux, dx):
-    """dx = d/dt (q, qd) for state x (6,) at time t [s]; returns belt tension [N]."""
-    mm = np.empty((3, 3))
-    rhs = np.empty(3)
-    qdd = np.empty(3)
+def derivative(x, t, frame, p, aux, dx, w, jac, mm):
+    """dx = d/dt (q, qd) for state x (6,) at time t [s]; returns belt tension [N].
+
+    w (>= 21,), jac and mm (3, 3): scratch.
+    """
+    rhs = w[15:18]
+    qdd = w[18:21]
     q = x[0:3]
     qd = x[3:6]
-    tension, _ = belt_tension_at(p, aux, q, qd, t)
-    mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs)
+    tension, _ = belt_tension_at(p, aux, q, qd, t, w, jac)
+    mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs, w, jac)
     solve3(mm, rhs, qdd)
     for i in range(3):
         dx[i] = qd[i]
@@ -333,36 +339,36 @@ def hip_frame(p, ax, ay, w, wd, frame):
 
 
 @njit(**_JIT)
-def rk4_step(x, t, h, f0, f1, p, aux):
+def rk4_step(x, t, h, f0, f1, p, aux, w, jac, mm):
     """One classical RK4 step of size h from t; f0/f1: (4,) frame at t and t+h.
 
     The frame inputs are interpolated linearly inside the step; the retractor
-    and ERR trigger state (aux) are held for the step.
+    and ERR trigger state (aux) are held for the step. w (>= 55,), jac, mm: scratch.
     """
-    fm = np.empty(4)
+    fm = w[21:25]
     for i in range(4):
         fm[i] = 0.5 * (f0[i] + f1[i])
-    k1 = np.empty(6)
-    k2 = np.empty(6)
-    k3 = np.empty(6)
-    k4 = np.empty(6)
-    xt = np.empty(6)
-    derivative(x, t, f0, p, aux, k1)
+    k1 = w[25:31]
+    k2 = w[31:37]
+    k3 = w[37:43]
+    k4 = w[43:49]
+    xt = w[49:55]
+    derivative(x, t, f0, p, aux, k1, w, jac, mm)
     for i in range(6):
         xt[i] = x[i] + 0.5 * h * k1[i]
-    derivative(xt, t + 0.5 * h, fm, p, aux, k2)
+    derivative(xt, t + 0.5 * h, fm, p, aux, k2, w, jac, mm)
     for i in range(6):
         xt[i] = x[i] + 0.5 * h * k2[i]
-    derivative(xt, t + 0.5 * h, fm, p, aux, k3)
+    derivative(xt, t + 0.5 * h, fm, p, aux, k3, w, jac, mm)
     for i in range(6):
         xt[i] = x[i] + h * k3[i]
-    derivative(xt, t + h, f1, p, aux, k4)
+    derivative(xt, t + h, f1, p, aux, k4, w, jac, mm)
     for i in range(6):
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @njit(**_JIT)
-def update_retractor(x, t, h, frame, p, aux):
+def update_retractor(x, t, h, frame, p, aux, w, jac):
     """Lock/unlock the retractor after a step (discrete state, held within steps).
 
     Locks when the hip's deceleration or |lateral acceleration| exceeds the
@@ -374,11 +380,10 @@ def update_retractor(x, t, h, frame, p, aux):
     """
     if p[P_BELT_ON] == 0.0:
         return
-    ps = np.empty(3)
-    jac = np.empty((3, 3))
-    acc_c = np.empty(3)
-    vs = np.empty(3)
-    u_sum = np.empty(3)
+    ps = w[0:3]
+    acc_c = w[3:6]
+    vs = w[6:9]
+    u_sum = w[9:12]
     q = x[0:3]
     qd = x[3:6]
     point_kinematics(q, qd, p[P_A_S], 0.0, ps, jac, acc_c)
@@ -420,10 +425,9 @@ def state_diverged(x, p):
 
 
 @njit(**_JIT)
-def write_output(x, p, aux, out):
-    pos = np.empty(3)
-    jac = np.empty((3, 3))
-    acc_c = np.empty(3)
+def write_output(x, p, aux, out, w, jac):
+    pos = w[0:3]
+    acc_c = w[3:6]
     point_kinematics(x[0:3], x[3:6], p[P_A_H], p[P_B_H], pos, jac, acc_c)
     out[O_HEAD_X] = pos[0] - p[P_HEAD0_X]
     out[O_HEAD_Y] = pos[1] - p[P_HEAD0_X + 1]
@@ -442,10 +446,11 @@ def write_output(x, p, aux, out):
 
 
 @njit(**_JIT)
-def advance_lane(x, aux, p, sample, out):
+def advance_lane(x, aux, p, sample, out, w, jac, mm):
     """Advance one lane to the time of ``sample`` and write its output row.
 
-    x (6,), aux (N_AUX,), p (N_PARAM,), sample (6,), out (N_OUT,). The first
+    x (6,), aux (N_AUX,), p (N_PARAM,), sample (6,), out (N_OUT,); w
+    (SCRATCH,), jac and mm (3, 3) are scratch space. The first
     sample after a reset only sets the time origin. Callers guarantee finite
     ax, ay, yaw rate and strictly increasing time.
     """
@@ -469,10 +474,10 @@ def advance_lane(x, aux, p, sample, out):
         if n_sub < 1:
             n_sub = 1
         h = dt_s / n_sub
-        f0 = np.empty(4)
-        f1 = np.empty(4)
-        s0 = np.empty(4)
-        s1 = np.empty(4)
+        f0 = w[55:59]
+        f1 = w[59:63]
+        s0 = w[63:67]
+        s1 = w[67:71]
         s0[0], s0[1], s0[2], s0[3] = aux[A_AX], aux[A_AY], aux[A_YAW_RATE], aux[A_YAW_ACC]
         s1[0], s1[1], s1[2], s1[3] = ax1, ay1, w1, wd1
         for k in range(n_sub):
@@ -483,8 +488,8 @@ def advance_lane(x, aux, p, sample, out):
             hip_frame(p, s0[0] + a1 * (s1[0] - s0[0]), s0[1] + a1 * (s1[1] - s0[1]),
                       s0[2] + a1 * (s1[2] - s0[2]), s0[3] + a1 * (s1[3] - s0[3]), f1)
             ts = t0 + k * h
-            rk4_step(x, ts, h, f0, f1, p, aux)
-            update_retractor(x, ts + h, h, f1, p, aux)
+            rk4_step(x, ts, h, f0, f1, p, aux, w, jac, mm)
+            update_retractor(x, ts + h, h, f1, p, aux, w, jac)
             if state_diverged(x, p):
                 break
     # ERR trigger by the input signal: rising edge starts, falling edge releases
@@ -502,41 +507,50 @@ def advance_lane(x, aux, p, sample, out):
     aux[A_AY] = ay1
     aux[A_YAW_RATE] = w1
     aux[A_YAW_ACC] = wd1
-    tension, fe = belt_tension_at(p, aux, x[0:3], x[3:6], t1)
+    tension, fe = belt_tension_at(p, aux, x[0:3], x[3:6], t1, w, jac)
     aux[A_BELT_FORCE] = tension
     aux[A_ERR_FORCE] = fe
-    write_output(x, p, aux, out)
+    write_output(x, p, aux, out, w, jac)
 
 
 @njit(**_JIT)
 def run_lanes_serial(x, aux, p, samples, out):
     """Advance every lane through samples (Ns, T, 6); Ns is 1 (shared) or N."""
     n = x.shape[0]
+    w = np.empty(SCRATCH)
+    jac = np.empty((3, 3))
+    mm = np.empty((3, 3))
     for i in range(n):
         si = 0 if samples.shape[0] == 1 else i
         pi = 0 if p.shape[0] == 1 else i
         for k in range(samples.shape[1]):
-            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k])
+            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k], w, jac, mm)
 
 
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
 def run_lanes_parallel(x, aux, p, samples, out):
     """Same as run_lanes_serial, lanes spread over the cores (large batches)."""
     n = x.shape[0]
-    for i in prange(n):
-        si = 0 if samples.shape[0] == 1 else i
-        pi = 0 if p.shape[0] == 1 else i
+    for j in prange(n):
+        i = np.int64(j)  # prange indices may be unsigned; keep index arithmetic signed
+        si = i if samples.shape[0] != 1 else np.int64(0)
+        pi = i if p.shape[0] != 1 else np.int64(0)
+        w = np.empty(SCRATCH)
+        jac = np.empty((3, 3))
+        mm = np.empty((3, 3))
         for k in range(samples.shape[1]):
-            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k])
+            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k], w, jac, mm)
 
 
 @njit(**_JIT)
 def static_residual(q, p, res):
     """Generalized force at rest (qd = 0, vehicle at rest, belt slack) [N m]."""
     mm = np.empty((3, 3))
+    jac = np.empty((3, 3))
+    w = np.empty(SCRATCH)
     qd = np.zeros(3)
     frame = np.zeros(4)
-    mass_matrix_and_forces(q, qd, frame, p, 0.0, mm, res)
+    mass_matrix_and_forces(q, qd, frame, p, 0.0, mm, res, w, jac)
 
 
 @njit(**_JIT)
@@ -567,6 +581,10 @@ def static_equilibrium(p, q_start, tol, max_iter):
                 jac[i, j] = (res_t[i] - res[i]) / eps
         for i in range(3):
             res_t[i] = -res[i]
+            # an inert coordinate (theta2 of the single pendulum) has an empty
+            # row and column: pin it instead of dividing by zero
+            if jac[i, 0] == 0.0 and jac[i, 1] == 0.0 and jac[i, 2] == 0.0 and jac[0, i] == 0.0 and jac[1, i] == 0.0:
+                jac[i, i] = 1.0
         solve3(jac, res_t, step)
         lam = 1.0
         improved = False

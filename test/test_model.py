@@ -1,0 +1,257 @@
+"""Physics of the model core: conservation, equilibrium, symmetry, restraints."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq, fsolve
+
+from occupant_ros.config import load_model_config, load_parameter_sets
+from occupant_ros.model import Stepper
+from occupant_ros.model import kernel
+from occupant_ros.model import layout as L
+from occupant_ros.model.manoeuvres import braking, combined, lane_change
+from occupant_ros.model.params import pack
+from occupant_ros.model.stepper import initial_state
+
+OFF = {"seat.enabled": False, "belt.enabled": False}
+
+
+def _samples(t: np.ndarray, ax=0.0, ay=0.0, w=0.0) -> np.ndarray:
+    s = np.zeros((len(t), L.N_SAMPLE))
+    s[:, L.S_T] = t
+    s[:, L.S_AX] = ax
+    s[:, L.S_AY] = ay
+    s[:, L.S_YAW_RATE] = w
+    s[:, L.S_YAW_ACC] = math.nan
+    s[:, L.S_ERR] = math.nan
+    return s
+
+
+def _energy(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """(total, kinetic) energy [J] from the documented geometry, computed here."""
+    q, qd = x[:3], x[3:]
+
+    def e(th, ph):
+        return np.array([math.cos(th), math.sin(th) * math.cos(ph), math.sin(th) * math.sin(ph)])
+
+    def pos(a, b, qq):
+        return a * e(qq[0], qq[1]) + b * e(qq[2], qq[1])
+
+    kin, pot = 0.0, 0.0
+    h = 1e-6
+    for m, a, b in ((p[L.P_M_S], p[L.P_A_S], 0.0), (p[L.P_M_H], p[L.P_A_H], p[L.P_B_H])):
+        v = (pos(a, b, q + h * qd) - pos(a, b, q - h * qd)) / (2 * h)
+        kin += 0.5 * m * v @ v
+        pot += m * p[L.P_G] * pos(a, b, q)[2]
+    for i in range(3):
+        pot += 0.5 * p[L.P_K_0 + i] * (q[i] - p[L.P_Q0_0 + i]) ** 2
+    return kin + pot, kin
+
+
+@pytest.mark.parametrize("model", ["single", "double"])
+def test_energy_is_conserved_without_damping_and_restraints(model: str) -> None:
+    cfg = load_model_config(model=model, overrides=OFF)
+    p = pack(cfg)
+    p[L.P_C_0:L.P_C_0 + 3] = 0.0
+    x, p = initial_state(p)
+    x[3:6] = (1.5, -1.0, 2.0 if model == "double" else 0.0)  # kick it
+    t = np.arange(0, 4.0 + 1e-9, 0.001)
+    xs, aux = x[None].copy(), np.zeros((1, L.N_AUX))
+    aux[:, L.A_ERR_ON] = aux[:, L.A_ERR_OFF] = math.nan
+    out = np.empty((1, 1, L.N_OUT))
+    e0, _ = _energy(p, xs[0])
+    drift, kin_max = 0.0, 0.0
+    for tk in t:  # one sample at a time, so the state can be read after each
+        kernel.run_lanes_serial(xs, aux, p[None], _samples(np.array([tk]))[None], out)
+        e, kin = _energy(p, xs[0])
+        drift = max(drift, abs(e - e0))
+        kin_max = max(kin_max, kin)
+    assert kin_max > 1.0  # it really moved
+    assert drift / kin_max < 1e-6
+
+
+@pytest.mark.parametrize("ax, ay", [(-3.0, 0.0), (0.0, 2.0), (-2.0, -1.5)])
+def test_static_equilibrium_under_constant_acceleration_matches_analytic_balance(ax: float, ay: float) -> None:
+    # single pendulum, springs only: k (q - q0) = m r d e/dq . (g_vec - a)
+    cfg = load_model_config(model="single", overrides=OFF)
+    st = Stepper(cfg)
+    t = np.arange(0, 12.0, 0.001)
+    res = st.run(_samples(t, ax=ax, ay=ay))
+    m, r = cfg.body.sternum_mass + cfg.body.head_mass, cfg.body.sternum_distance
+    k, q0, g = cfg.parameters.stiffness, cfg.posture, cfg.gravity
+
+    def balance(q):
+        th, ph = q
+        f = m * np.array([-ax, -ay, -g])
+        dth = r * np.array([-math.sin(th), math.cos(th) * math.cos(ph), math.cos(th) * math.sin(ph)])
+        dph = r * np.array([0.0, -math.sin(th) * math.sin(ph), math.sin(th) * math.cos(ph)])
+        return [dth @ f - k[0] * (th - q0.theta1), dph @ f - k[1] * (ph - q0.phi)]
+
+    expected = fsolve(balance, [q0.theta1, q0.phi], xtol=1e-13)
+    assert np.max(np.abs(balance(expected))) < 1e-9
+    np.testing.assert_allclose(res.q[0, -1, :2], expected, atol=1e-6)
+    assert np.max(np.abs(res.q[0, -1, :2] - res.q[0, 0, :2])) > 0.01  # the load did move it
+
+
+def test_single_pendulum_braking_balance_with_brentq() -> None:
+    # the same balance in the sagittal plane, as one scalar equation
+    cfg = load_model_config(model="single", overrides=OFF)
+    ax = -4.0
+    st = Stepper(cfg)
+    res = st.run(_samples(np.arange(0, 12.0, 0.001), ax=ax))
+    m, r, k = cfg.body.sternum_mass + cfg.body.head_mass, cfg.body.sternum_distance, cfg.parameters.stiffness[0]
+    th = brentq(lambda th: m * r * (ax * math.sin(th) - cfg.gravity * math.cos(th)) - k * (th - cfg.posture.theta1),
+                0.5, 2.5, xtol=1e-14)
+    assert res.q[0, -1, 0] == pytest.approx(th, abs=1e-6)
+
+
+def test_lane_change_mirrors_in_a_symmetric_configuration() -> None:
+    cfg = load_model_config(overrides={"belt.enabled": False})
+    left = Stepper(cfg).run(lane_change(left_first=True))
+    right = Stepper(cfg).run(lane_change(left_first=False))
+    assert np.max(np.abs(left.head[0, :, 1])) > 0.05
+    np.testing.assert_allclose(left.head[0, :, 1], -right.head[0, :, 1], atol=1e-9)
+    np.testing.assert_allclose(left.head[0, :, 0], right.head[0, :, 0], atol=1e-9)
+
+
+def test_mirrored_seat_with_mirrored_manoeuvre_is_the_mirror_image() -> None:
+    # the belt breaks left/right symmetry; the right-hand-drive passenger sits on
+    # the other side, so a mirrored manoeuvre must give the mirrored motion
+    lhd = Stepper(load_model_config(drive="lhd")).run(combined(left_first=True))
+    rhd = Stepper(load_model_config(drive="rhd")).run(combined(left_first=False))
+    assert lhd.locked.any()
+    np.testing.assert_allclose(lhd.head[0, :, 1], -rhd.head[0, :, 1], atol=1e-9)
+    np.testing.assert_allclose(lhd.head[0, :, 0], rhd.head[0, :, 0], atol=1e-9)
+    np.testing.assert_allclose(lhd.belt_force, rhd.belt_force, atol=1e-6)
+
+
+@pytest.mark.parametrize("model", ["single", "double"])
+def test_pure_braking_keeps_lateral_head_motion_small(model: str) -> None:
+    sets = load_parameter_sets()[model]
+    cfg = load_model_config(model=model)
+    st = Stepper([cfg.with_parameters(ps) for ps in sets.values()])
+    res = st.run(braking(severity_g=1.1))
+    assert np.all(np.max(res.head[:, :, 0], axis=1) > 0.05)
+    assert np.max(np.abs(res.head[:, :, 1])) < 0.015  # [S 5.2]: below 15 mm
+
+
+def _first_lock_time(res) -> float:
+    idx = np.flatnonzero(res.locked[0])
+    return float(res.t[idx[0]]) if idx.size else math.inf
+
+
+def test_belt_locks_at_the_acceleration_threshold_and_not_below() -> None:
+    # slow ramps keep the pay-out rate below its limit; only the acceleration can trip
+    g = 9.81
+    t = np.arange(0, 6.0, 0.001)
+    ramp = np.clip(t / 4.0, 0, 1)
+    below = Stepper(load_model_config()).run(_samples(t, ax=-0.44 * g * ramp))
+    assert not below.locked.any()
+    above = Stepper(load_model_config()).run(_samples(t, ax=-0.47 * g * ramp))
+    t_lock = _first_lock_time(above)
+    t_cross = 4.0 * 0.45 / 0.47
+    assert t_cross <= t_lock <= t_cross + 0.0015
+
+
+def test_belt_locks_on_pay_out_rate() -> None:
+    cfg = load_model_config(overrides={"belt.lock_acceleration": 90.0})
+    res = Stepper(cfg).run(braking(severity_g=1.0))
+    assert res.locked.any()
+    never = load_model_config(overrides={"belt.lock_acceleration": 90.0, "belt.lock_payout_rate": 9.0})
+    assert not Stepper(never).run(braking(severity_g=1.0)).locked.any()
+
+
+def test_film_spool_delays_the_belt_force() -> None:
+    tight = Stepper(load_model_config(overrides={"belt.film_spool_slack": 0.0})).run(braking())
+    slack = Stepper(load_model_config(overrides={"belt.film_spool_slack": 0.04})).run(braking())
+    first = lambda r: r.t[np.argmax(r.belt_force[0] > 20.0)]  # noqa: E731
+    assert first(slack) > first(tight)
+    assert np.max(slack.head[0, :, 0]) > np.max(tight.head[0, :, 0])
+
+
+def test_err_pulls_back_before_onset_and_reduces_forward_excursion() -> None:
+    std = Stepper(load_model_config()).run(braking(onset=1.0))
+    err_cfg = load_model_config(belt="err", overrides={"err.activation_time": 0.8})
+    err = Stepper(err_cfg).run(braking(onset=1.0))
+    k = np.searchsorted(err.t, 1.0)
+    assert err.head[0, k, 0] < -0.002 and err.t1[0, k, 0] < -0.002  # pulled back at onset
+    assert err.err_force[0, k] == pytest.approx(170.0)
+    assert np.max(err.head[0, :, 0]) < np.max(std.head[0, :, 0]) - 0.005
+
+
+def test_err_triggered_by_input_signal() -> None:
+    s = braking(onset=1.0)
+    s[:, L.S_ERR] = (s[:, L.S_T] >= 0.8).astype(float)
+    res = Stepper(load_model_config(belt="err")).run(s)
+    k = np.searchsorted(res.t, 0.8)
+    assert res.err_force[0, k - 1] == 0.0 and res.err_force[0, k + 200] == pytest.approx(170.0)
+
+
+def test_driver_arms_reduce_forward_excursion() -> None:
+    with_arms = Stepper(load_model_config(occupant="driver")).run(braking())
+    without = Stepper(load_model_config(occupant="driver", overrides={"arms.enabled": False})).run(braking())
+    assert np.max(with_arms.head[0, :, 0]) < np.max(without.head[0, :, 0]) - 0.005
+
+
+@pytest.mark.parametrize("manoeuvre", [braking, combined])
+def test_halving_the_step_changes_peaks_by_less_than_half_a_millimetre(manoeuvre) -> None:
+    s = manoeuvre()
+    coarse = Stepper(load_model_config()).run(s)
+    fine = Stepper(load_model_config(overrides={"numerics.dt": 0.0005})).run(s)
+    for a, b in ((coarse.head, fine.head), (coarse.t1, fine.t1)):
+        peak_a = np.max(np.abs(a[0]), axis=0)
+        peak_b = np.max(np.abs(b[0]), axis=0)
+        assert np.all(np.abs(peak_a - peak_b) < 0.0005)
+
+
+def test_stepping_sample_by_sample_equals_a_whole_run() -> None:
+    s = combined()[:1500]
+    whole = Stepper(load_model_config()).run(s)
+    st = Stepper(load_model_config())
+    heads = np.array([st.step(row).head[0] for row in s])
+    np.testing.assert_array_equal(heads, whole.head[0])
+
+
+def test_batch_lanes_equal_separate_runs() -> None:
+    cfg = load_model_config()
+    sets = load_parameter_sets()["double"]
+    cfgs = [cfg.with_parameters(sets[n]) for n in ("DA", "DD", "DG")]
+    batch = Stepper(cfgs).run(combined())
+    for i, c in enumerate(cfgs):
+        np.testing.assert_array_equal(batch.head[i], Stepper(c).run(combined()).head[0])
+    # compliant sets move further than stiff ones
+    peaks = np.max(batch.head[:, :, 0], axis=1)
+    assert peaks[0] < peaks[1] < peaks[2]
+
+
+def test_many_lanes_parallel_equals_serial() -> None:
+    cfg = load_model_config()
+    inputs = np.stack([braking(severity_g=s, length=2.0) for s in np.linspace(0.3, 1.2, 40)])
+    par = Stepper(cfg, lanes=40).run(inputs)
+    for i in (0, 17, 39):
+        np.testing.assert_array_equal(par.head[i], Stepper(cfg).run(inputs[i]).head[0])
+
+
+def test_displacement_starts_at_zero_from_static_equilibrium() -> None:
+    res = Stepper(load_model_config()).run(_samples(np.arange(0, 2.0, 0.001)))
+    assert np.max(np.abs(res.head)) < 1e-9 and np.max(np.abs(res.t1)) < 1e-9
+
+
+def test_yaw_acceleration_is_derived_from_yaw_rate_when_missing() -> None:
+    # sensor ahead of the hip: the Euler term of the hip transfer needs yaw acceleration
+    over = {"vehicle.sensor_to_hip_x": -1.5}
+    s = lane_change()
+    derived = Stepper(load_model_config(overrides=over)).run(s)
+    given = s.copy()
+    given[:, L.S_YAW_ACC] = np.gradient(s[:, L.S_YAW_RATE], s[:, L.S_T])
+    exact = Stepper(load_model_config(overrides=over)).run(given)
+    ignored = s.copy()
+    ignored[:, L.S_YAW_ACC] = 0.0
+    none = Stepper(load_model_config(overrides=over)).run(ignored)
+    err_derived = np.max(np.abs(derived.head[0] - exact.head[0]))
+    err_ignored = np.max(np.abs(none.head[0] - exact.head[0]))
+    assert err_ignored > 0.005  # the Euler term matters at this offset
+    assert err_derived < 0.3 * err_ignored
