@@ -41,21 +41,26 @@ def main() -> None:
           f"(min {min(times) * 1e3:.2f} ms) | target 20 ms: {single / 0.020:.2f} of target "
           f"| thesis 0.7 s: {THESIS_S / single:.0f}x faster")
 
+    # 10,000 manoeuvres of varying severity, in chunks of 1,000 lanes so memory
+    # stays bounded (all outputs of 1,000 x 4,001 samples are kept: ~0.4 GB)
     severities = np.linspace(0.2, 1.0, args.lanes)
-    batch_inputs = np.repeat(s[None], args.lanes, axis=0)
-    batch_inputs[:, :, 1] *= severities[:, None]
-    batch_inputs[:, :, 2] *= severities[:, None]
-    batch_inputs[:, :, 3] *= severities[:, None]
-    bst = Stepper(cfg, lanes=args.lanes)
-    Stepper(cfg, lanes=64).run(batch_inputs[:64])  # compile the parallel loop
-    t0 = time.perf_counter()
-    res = bst.run(batch_inputs)
-    batch = time.perf_counter() - t0
+    Stepper(cfg, lanes=64).run(np.repeat(s[None], 64, axis=0))  # compile the parallel loop
+    chunk = 1000
+    diverged = 0
+    batch = 0.0
+    for start in range(0, args.lanes, chunk):
+        sev = severities[start:start + chunk]
+        inputs = np.repeat(s[None], len(sev), axis=0)
+        inputs[:, :, 1:4] *= sev[:, None, None]
+        t0 = time.perf_counter()
+        res = Stepper(cfg, lanes=len(sev)).run(inputs)
+        batch += time.perf_counter() - t0
+        diverged += int(res.diverged.any(axis=1).sum())
     per = batch / args.lanes
     print(f"batch {args.lanes} manoeuvres: {batch:.2f} s ({per * 1e3:.3f} ms each, "
           f"{args.lanes / batch * 60:.0f} manoeuvres/min) | target 30 s: {batch / 30.0:.2f} of target "
           f"| thesis: {args.lanes * THESIS_S / batch:.0f}x faster")
-    print(f"diverged lanes: {int(res.diverged.any(axis=1).sum())}")
+    print(f"diverged lanes: {diverged}")
 
 
 if __name__ == "__main__":

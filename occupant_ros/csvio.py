@@ -75,7 +75,7 @@ def read_samples(path: Path, chunk: int = 10000) -> Iterator[np.ndarray]:
                         raise InputError(f"{path}: line {line}, column 'err': {text!r} must be 0 or 1")
                     block[n, dst] = v
                 if block[n, S_T] <= t_prev:
-                    raise InputError(f"{path}: line {line}, column 't': time {block[n, S_T]!r} does not increase")
+                    raise InputError(f"{path}: line {line}, column 't': time {float(block[n, S_T])!r} does not increase")
                 t_prev = block[n, S_T]
                 n += 1
                 if n == chunk:

@@ -45,13 +45,12 @@ from .layout import (
     P_BUCKLE_Z, P_C_0, P_DRING_X, P_DRING_Y, P_DRING_Z, P_DT, P_ERR_DURATION,
     P_ERR_ON, P_ERR_PEAK, P_ERR_SLOPE, P_G, P_HEAD0_X, P_HIP_X,
     P_HIP_Y, P_K_0, P_LOCK_ACC, P_LOCK_RATE, P_M_H, P_M_S, P_MAX_RATE, P_NDOF,
-    P_Q0_0, P_SEAT_BETA, P_SEAT_C, P_SEAT_GAMMA, P_SEAT_K, P_SEAT_ON,
+    P_Q0_0, P_SEAT_C, P_SEAT_CB, P_SEAT_CG, P_SEAT_K, P_SEAT_ON, P_SEAT_SB, P_SEAT_SG,
     P_SPOOL_SLACK, P_T10_X, P_UNLOCK_HOLD, P_WHEEL_X, P_WHEEL_Y, P_WHEEL_Z,
     P_YAW_TAU, S_AX, S_AY, S_ERR, S_T, S_YAW_ACC, S_YAW_RATE,
 )
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
-SCRATCH = 72  # floats of per-lane scratch space (slot map in each function)
 
 
 # --- kinematics ---------------------------------------------------------------
@@ -139,98 +138,98 @@ def err_force(p, aux, t):
     return peak * min(up, down)
 
 
+# --- equations of motion (scalar hot path: tuples stay in registers) --------
 @njit(**_JIT)
-def belt_geometry(p, ps, vs, u_sum):
-    """Belt path length [m] and pay-out rate [m/s] for sternum pos/vel ps, vs.
-
-    Writes u_sum = unit(D-ring - ps) + unit(buckle - ps): the direction of the
-    force the belt's two segments put on the sternum per newton of tension.
-    """
-    length = 0.0
-    for k in range(2):
-        if k == 0:
-            dx, dy, dz = p[P_DRING_X] - ps[0], p[P_DRING_Y] - ps[1], p[P_DRING_Z] - ps[2]
-        else:
-            dx, dy, dz = p[P_BUCKLE_X] - ps[0], p[P_BUCKLE_Y] - ps[1], p[P_BUCKLE_Z] - ps[2]
-        d = math.sqrt(dx * dx + dy * dy + dz * dz)
-        length += d
-        if k == 0:
-            u_sum[0], u_sum[1], u_sum[2] = dx / d, dy / d, dz / d
-        else:
-            u_sum[0] += dx / d
-            u_sum[1] += dy / d
-            u_sum[2] += dz / d
-    rate = -(u_sum[0] * vs[0] + u_sum[1] * vs[1] + u_sum[2] * vs[2])
-    return length, rate
+def _point(a, b, c1, s1, cp, sp, c2, s2, w1, wp, w2):
+    """P = a e(theta1, phi) + b e(theta2, phi): position, Jacobian columns,
+    velocity and convective acceleration Jdot qd, all as tuples."""
+    rho = a * s1 + b * s2  # distance of P from the X axis
+    pos = (a * c1 + b * c2, rho * cp, rho * sp)
+    j0 = (-a * s1, a * c1 * cp, a * c1 * sp)
+    j1 = (0.0, -rho * sp, rho * cp)
+    j2 = (-b * s2, b * c2 * cp, b * c2 * sp)
+    vel = (j0[0] * w1 + j2[0] * w2, j0[1] * w1 + j1[1] * wp + j2[1] * w2, j0[2] * w1 + j1[2] * wp + j2[2] * w2)
+    sq = a * s1 * w1 * w1 + b * s2 * w2 * w2
+    cr = a * c1 * w1 + b * c2 * w2
+    acc = (
+        -(a * c1 * w1 * w1 + b * c2 * w2 * w2),
+        -sq * cp - 2.0 * cr * sp * wp - rho * cp * wp * wp,
+        -sq * sp + 2.0 * cr * cp * wp - rho * sp * wp * wp,
+    )
+    return pos, j0, j1, j2, vel, acc
 
 
 @njit(**_JIT)
-def seat_force(p, ps, vs, f):
-    """Add the three-plane seat's penalty force on the sternum to f (3,) [N].
+def _belt(p, ps, vs):
+    """Belt path length [m], pay-out rate [m/s] and the force direction per newton
+    of tension on the sternum: unit(D-ring - ps) + unit(buckle - ps)."""
+    dx, dy, dz = p[P_DRING_X] - ps[0], p[P_DRING_Y] - ps[1], p[P_DRING_Z] - ps[2]
+    bx, by, bz = p[P_BUCKLE_X] - ps[0], p[P_BUCKLE_Y] - ps[1], p[P_BUCKLE_Z] - ps[2]
+    ld = math.sqrt(dx * dx + dy * dy + dz * dz)
+    lb = math.sqrt(bx * bx + by * by + bz * bz)
+    u = (dx / ld + bx / lb, dy / ld + by / lb, dz / ld + bz / lb)
+    rate = -(u[0] * vs[0] + u[1] * vs[1] + u[2] * vs[2])
+    return ld + lb, rate, u
+
+
+@njit(**_JIT)
+def _seat(p, ps, vs):
+    """Three-plane seat penalty force on the sternum [N] (tuple).
 
     Backrest: plane through the hip containing Y and the seat-back direction
-    e0 = e(beta, pi/2), normal n_b = (sin beta, 0, -cos beta). Side wings:
-    planes through the hip containing n_b and e0 tilted sideways by gamma, so
-    the sternum moves freely while the rod's sideways tilt stays below gamma
-    (the "width" of the backrest). Force = max(0, k*intrusion - c*intrusion
-    rate) along the inward normal: no adhesion, no friction [S 3.1.2].
+    e0 = e(beta, pi/2), inward normal n_b = (sin beta, 0, -cos beta). Side
+    wings: planes through the hip containing n_b and e0 tilted sideways by
+    gamma, inward normals sin(gamma) e0 -/+ cos(gamma) Y, so the sternum moves
+    freely while the rod's sideways tilt stays below gamma (the backrest's
+    "width"). Force = max(0, k*intrusion - c*intrusion rate) along the normal:
+    no adhesion, no friction [S 3.1.2].
     """
-    beta = p[P_SEAT_BETA]
-    gam = p[P_SEAT_GAMMA]
-    cb, sb = math.cos(beta), math.sin(beta)
-    cg, sg = math.cos(gam), math.sin(gam)
+    cb, sb = p[P_SEAT_CB], p[P_SEAT_SB]
+    cg, sg = p[P_SEAT_CG], p[P_SEAT_SG]
+    fx, fy, fz = 0.0, 0.0, 0.0
     for k in range(3):
         if k == 0:
             nx, ny, nz = sb, 0.0, -cb
-        elif k == 1:  # left wing, inward normal sin(g) e0 - cos(g) Y
+        elif k == 1:
             nx, ny, nz = sg * cb, -cg, sg * sb
-        else:  # right wing
+        else:
             nx, ny, nz = sg * cb, cg, sg * sb
-        s = nx * ps[0] + ny * ps[1] + nz * ps[2]
-        if s < 0.0:
-            sdot = nx * vs[0] + ny * vs[1] + nz * vs[2]
-            fn = -p[P_SEAT_K] * s - p[P_SEAT_C] * sdot
+        dist = nx * ps[0] + ny * ps[1] + nz * ps[2]
+        if dist < 0.0:
+            fn = -p[P_SEAT_K] * dist - p[P_SEAT_C] * (nx * vs[0] + ny * vs[1] + nz * vs[2])
             if fn > 0.0:
-                f[0] += fn * nx
-                f[1] += fn * ny
-                f[2] += fn * nz
+                fx += fn * nx
+                fy += fn * ny
+                fz += fn * nz
+    return fx, fy, fz
 
 
 @njit(**_JIT)
-def arms_force(p, ps, vs, f):
-    """Add the driver's arms (spring-damper sternum <-> steering wheel) to f [N]."""
+def _arms(p, ps, vs):
+    """Driver's arms: spring-damper between sternum and steering wheel [N]."""
     dx, dy, dz = ps[0] - p[P_WHEEL_X], ps[1] - p[P_WHEEL_Y], ps[2] - p[P_WHEEL_Z]
     d = math.sqrt(dx * dx + dy * dy + dz * dz)
     ux, uy, uz = dx / d, dy / d, dz / d
-    ddot = ux * vs[0] + uy * vs[1] + uz * vs[2]
-    fm = p[P_ARMS_K] * (p[P_ARMS_D0] - d) - p[P_ARMS_C] * ddot
-    f[0] += fm * ux
-    f[1] += fm * uy
-    f[2] += fm * uz
+    fm = p[P_ARMS_K] * (p[P_ARMS_D0] - d) - p[P_ARMS_C] * (ux * vs[0] + uy * vs[1] + uz * vs[2])
+    return fm * ux, fm * uy, fm * uz
 
 
-# --- equations of motion ------------------------------------------------------
 @njit(**_JIT)
-def mass_matrix_and_forces(q, qd, frame, p, belt_tension, mm, rhs, w, jac):
-    """Assemble M(q) and the generalized-force vector of M qdd = rhs.
+def _eom(q0, q1, q2, w1, wp, w2, ax, ay, w, wd, p, tension):
+    """Non-zero entries of M(q) qdd = rhs: (M00, M02, M11, M22, r0, r1, r2).
 
-    frame: (4,) = hip acceleration ax, ay [m/s^2], yaw rate w [rad/s], yaw
-    acceleration wd [rad/s^2]. belt_tension: shoulder-belt tension [N] acting
-    on the sternum along the sum of the unit vectors to D-ring and buckle.
-    Writes mm (3, 3) [kg m^2] and rhs (3,) [N m]; w (>= 15,) and jac (3, 3)
-    are scratch space (the hot loop allocates nothing).
+    M01 = M12 = 0 identically (e_theta is orthogonal to e_phi for both rods).
+    frame: hip acceleration ax, ay [m/s^2], yaw rate w [rad/s], yaw
+    acceleration wd [rad/s^2]. tension: shoulder-belt tension [N].
     """
-    pos = w[0:3]
-    vel = w[3:6]
-    acc_c = w[6:9]
-    force = w[9:12]
-    u_sum = w[12:15]
-    ax, ay, w, wd = frame[0], frame[1], frame[2], frame[3]
+    c1, s1 = math.cos(q0), math.sin(q0)
+    cp, sp = math.cos(q1), math.sin(q1)
+    c2, s2 = math.cos(q2), math.sin(q2)
     g = p[P_G]
-    for i in range(3):
-        rhs[i] = -p[P_K_0 + i] * (q[i] - p[P_Q0_0 + i]) - p[P_C_0 + i] * qd[i]
-        for j in range(3):
-            mm[i, j] = 0.0
+    m00 = m02 = m11 = m22 = 0.0
+    r0 = -p[P_K_0] * (q0 - p[P_Q0_0]) - p[P_C_0] * w1
+    r1 = -p[P_K_0 + 1] * (q1 - p[P_Q0_0 + 1]) - p[P_C_0 + 1] * wp
+    r2 = -p[P_K_0 + 2] * (q2 - p[P_Q0_0 + 2]) - p[P_C_0 + 2] * w2
     for body in range(2):
         if body == 0:
             m, a, b = p[P_M_S], p[P_A_S], 0.0
@@ -238,39 +237,56 @@ def mass_matrix_and_forces(q, qd, frame, p, belt_tension, mm, rhs, w, jac):
             m, a, b = p[P_M_H], p[P_A_H], p[P_B_H]
             if m == 0.0:
                 continue
-        point_kinematics(q, qd, a, b, pos, jac, acc_c)
-        for i in range(3):
-            vel[i] = jac[i, 0] * qd[0] + jac[i, 1] * qd[1] + jac[i, 2] * qd[2]
-        # gravity, system force, Euler (-m wd x r), Coriolis (-2m w x v),
-        # centripetal (-m w x (w x r)) with w = (0, 0, w)
-        force[0] = m * (-ax + wd * pos[1] + 2.0 * w * vel[1] + w * w * pos[0])
-        force[1] = m * (-ay - wd * pos[0] - 2.0 * w * vel[0] + w * w * pos[1])
-        force[2] = -m * g
+        pos, j0, j1, j2, vel, acc = _point(a, b, c1, s1, cp, sp, c2, s2, w1, wp, w2)
+        # gravity, system force (-m a_hip), Euler (-m wd x r), Coriolis
+        # (-2m w x v), centripetal (-m w x (w x r)), w = (0, 0, w); minus the
+        # convective term m Jdot qd of Lagrange's equations
+        fx = m * (-ax + wd * pos[1] + 2.0 * w * vel[1] + w * w * pos[0] - acc[0])
+        fy = m * (-ay - wd * pos[0] - 2.0 * w * vel[0] + w * w * pos[1] - acc[1])
+        fz = m * (-g - acc[2])
         if body == 0:
             if p[P_SEAT_ON] != 0.0:
-                seat_force(p, pos, vel, force)
+                sx, sy, sz = _seat(p, pos, vel)
+                fx += sx
+                fy += sy
+                fz += sz
             if p[P_ARMS_ON] != 0.0:
-                arms_force(p, pos, vel, force)
-            if belt_tension != 0.0:
-                belt_geometry(p, pos, vel, u_sum)
-                for i in range(3):
-                    force[i] += belt_tension * u_sum[i]
-        for i in range(3):
-            force[i] -= m * acc_c[i]
-        for i in range(3):
-            rhs[i] += jac[0, i] * force[0] + jac[1, i] * force[1] + jac[2, i] * force[2]
-            for j in range(3):
-                mm[i, j] += m * (jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j] + jac[2, i] * jac[2, j])
+                hx, hy, hz = _arms(p, pos, vel)
+                fx += hx
+                fy += hy
+                fz += hz
+            if tension != 0.0:
+                _, _, u = _belt(p, pos, vel)
+                fx += tension * u[0]
+                fy += tension * u[1]
+                fz += tension * u[2]
+        r0 += j0[0] * fx + j0[1] * fy + j0[2] * fz
+        r1 += j1[0] * fx + j1[1] * fy + j1[2] * fz
+        r2 += j2[0] * fx + j2[1] * fy + j2[2] * fz
+        m00 += m * (j0[0] * j0[0] + j0[1] * j0[1] + j0[2] * j0[2])
+        m02 += m * (j0[0] * j2[0] + j0[1] * j2[1] + j0[2] * j2[2])
+        m11 += m * (j1[1] * j1[1] + j1[2] * j1[2])
+        m22 += m * (j2[0] * j2[0] + j2[1] * j2[1] + j2[2] * j2[2])
     if p[P_NDOF] == 2.0:
         # single pendulum: theta2 is inert (no lever carries it)
-        mm[2, 0] = mm[0, 2] = mm[2, 1] = mm[1, 2] = 0.0
-        mm[2, 2] = 1.0
-        rhs[2] = 0.0
+        m02, m22, r2 = 0.0, 1.0, 0.0
+    return m00, m02, m11, m22, r0, r1, r2
+
+
+@njit(**_JIT)
+def mass_matrix_and_forces(q, qd, frame, p, belt_tension, mm, rhs):
+    """Array form of the equations of motion: writes mm (3, 3) [kg m^2] and
+    rhs (3,) [N m] of M(q) qdd = rhs. frame (4,) = ax, ay, w, wd at the hip."""
+    m00, m02, m11, m22, r0, r1, r2 = _eom(
+        q[0], q[1], q[2], qd[0], qd[1], qd[2], frame[0], frame[1], frame[2], frame[3], p, belt_tension)
+    mm[:, :] = 0.0
+    mm[0, 0], mm[0, 2], mm[2, 0], mm[1, 1], mm[2, 2] = m00, m02, m02, m11, m22
+    rhs[0], rhs[1], rhs[2] = r0, r1, r2
 
 
 @njit(**_JIT)
 def solve3(mm, rhs, out):
-    """out = mm^-1 rhs for a symmetric positive definite 3x3 (Cramer's rule)."""
+    """out = mm^-1 rhs for a 3x3 system (Cramer's rule)."""
     a, b, c = mm[0, 0], mm[0, 1], mm[0, 2]
     d, e, f = mm[1, 0], mm[1, 1], mm[1, 2]
     g, h, i = mm[2, 0], mm[2, 1], mm[2, 2]
@@ -285,90 +301,72 @@ def solve3(mm, rhs, out):
 
 
 @njit(**_JIT)
-def belt_tension_at(p, aux, q, qd, t, w, jac):
-    """Shoulder-belt tension [N]: elastic (locked) plus ERR; also the ERR part.
-
-    w (>= 12,) and jac (3, 3): scratch.
-    """
+def _belt_tension(p, aux, q0, q1, t):
+    """Shoulder-belt tension [N] (elastic when locked, plus ERR) and its ERR part."""
     fe = err_force(p, aux, t)
     if p[P_BELT_ON] == 0.0:
         return 0.0, 0.0
     tension = fe
     if aux[A_LOCKED] != 0.0:
-        ps = w[0:3]
-        vs = w[3:6]
-        vs[:] = 0.0
-        acc_c = w[6:9]
-        u_sum = w[9:12]
-        point_kinematics(q, qd, p[P_A_S], 0.0, ps, jac, acc_c)
-        length, _ = belt_geometry(p, ps, vs, u_sum)
+        a = p[P_A_S]
+        s1 = math.sin(q0)
+        ps = (a * math.cos(q0), a * s1 * math.cos(q1), a * s1 * math.sin(q1))
+        length, _, _ = _belt(p, ps, (0.0, 0.0, 0.0))
         tension += belt_table_force(p, length - aux[A_L_REF])
     return tension, fe
 
 
 @njit(**_JIT)
-def derivative(x, t, frame, p, aux, dx, w, jac, mm):
-    """dx = d/dt (q, qd) for state x (6,) at time t [s]; returns belt tension [N].
-
-    w (>= 21,), jac and mm (3, 3): scratch.
-    """
-    rhs = w[15:18]
-    qdd = w[18:21]
-    q = x[0:3]
-    qd = x[3:6]
-    tension, _ = belt_tension_at(p, aux, q, qd, t, w, jac)
-    mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs, w, jac)
-    solve3(mm, rhs, qdd)
-    for i in range(3):
-        dx[i] = qd[i]
-        dx[3 + i] = qdd[i]
-    return tension
+def _qdd(x0, x1, x2, x3, x4, x5, t, ax, ay, w, wd, p, aux):
+    """Generalized accelerations [rad/s^2] at state x and time t."""
+    tension, _ = _belt_tension(p, aux, x0, x1, t)
+    m00, m02, m11, m22, r0, r1, r2 = _eom(x0, x1, x2, x3, x4, x5, ax, ay, w, wd, p, tension)
+    det = m00 * m22 - m02 * m02
+    return (r0 * m22 - r2 * m02) / det, r1 / m11, (r2 * m00 - r0 * m02) / det
 
 
 @njit(**_JIT)
-def hip_frame(p, ax, ay, w, wd, frame):
+def hip_frame(p, ax, ay, w, wd):
     """Move sensor acceleration to the hip point by general plane motion (App. A).
 
     a_hip = a_sensor + wd x r + w x (w x r), r = sensor -> hip, w = (0, 0, w).
+    Returns (ax_hip, ay_hip, w, wd).
     """
     rx, ry = p[P_HIP_X], p[P_HIP_Y]
-    frame[0] = ax - wd * ry - w * w * rx
-    frame[1] = ay + wd * rx - w * w * ry
-    frame[2] = w
-    frame[3] = wd
+    return ax - wd * ry - w * w * rx, ay + wd * rx - w * w * ry, w, wd
 
 
 @njit(**_JIT)
-def rk4_step(x, t, h, f0, f1, p, aux, w, jac, mm):
-    """One classical RK4 step of size h from t; f0/f1: (4,) frame at t and t+h.
+def rk4_step(x, t, h, f0, f1, p, aux):
+    """One classical RK4 step of size h from t, in place on x (6,).
 
-    The frame inputs are interpolated linearly inside the step; the retractor
-    and ERR trigger state (aux) are held for the step. w (>= 55,), jac, mm: scratch.
+    f0/f1: frame tuples (ax, ay, w, wd) at t and t+h, linear in between; the
+    retractor and ERR trigger state (aux) are held for the step.
     """
-    fm = w[21:25]
-    for i in range(4):
-        fm[i] = 0.5 * (f0[i] + f1[i])
-    k1 = w[25:31]
-    k2 = w[31:37]
-    k3 = w[37:43]
-    k4 = w[43:49]
-    xt = w[49:55]
-    derivative(x, t, f0, p, aux, k1, w, jac, mm)
-    for i in range(6):
-        xt[i] = x[i] + 0.5 * h * k1[i]
-    derivative(xt, t + 0.5 * h, fm, p, aux, k2, w, jac, mm)
-    for i in range(6):
-        xt[i] = x[i] + 0.5 * h * k2[i]
-    derivative(xt, t + 0.5 * h, fm, p, aux, k3, w, jac, mm)
-    for i in range(6):
-        xt[i] = x[i] + h * k3[i]
-    derivative(xt, t + h, f1, p, aux, k4, w, jac, mm)
-    for i in range(6):
-        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    fm = (0.5 * (f0[0] + f1[0]), 0.5 * (f0[1] + f1[1]), 0.5 * (f0[2] + f1[2]), 0.5 * (f0[3] + f1[3]))
+    y0, y1, y2, y3, y4, y5 = x[0], x[1], x[2], x[3], x[4], x[5]
+    a1 = _qdd(y0, y1, y2, y3, y4, y5, t, f0[0], f0[1], f0[2], f0[3], p, aux)
+    hh = 0.5 * h
+    a2 = _qdd(y0 + hh * y3, y1 + hh * y4, y2 + hh * y5,
+              y3 + hh * a1[0], y4 + hh * a1[1], y5 + hh * a1[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
+    v2 = (y3 + hh * a1[0], y4 + hh * a1[1], y5 + hh * a1[2])
+    a3 = _qdd(y0 + hh * v2[0], y1 + hh * v2[1], y2 + hh * v2[2],
+              y3 + hh * a2[0], y4 + hh * a2[1], y5 + hh * a2[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
+    v3 = (y3 + hh * a2[0], y4 + hh * a2[1], y5 + hh * a2[2])
+    v4 = (y3 + h * a3[0], y4 + h * a3[1], y5 + h * a3[2])
+    a4 = _qdd(y0 + h * v3[0], y1 + h * v3[1], y2 + h * v3[2],
+              v4[0], v4[1], v4[2], t + h, f1[0], f1[1], f1[2], f1[3], p, aux)
+    h6 = h / 6.0
+    x[0] = y0 + h6 * (y3 + 2.0 * v2[0] + 2.0 * v3[0] + v4[0])
+    x[1] = y1 + h6 * (y4 + 2.0 * v2[1] + 2.0 * v3[1] + v4[1])
+    x[2] = y2 + h6 * (y5 + 2.0 * v2[2] + 2.0 * v3[2] + v4[2])
+    x[3] = y3 + h6 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0])
+    x[4] = y4 + h6 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1])
+    x[5] = y5 + h6 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2])
 
 
 @njit(**_JIT)
-def update_retractor(x, t, h, frame, p, aux, w, jac):
+def update_retractor(x, t, h, frame, p, aux):
     """Lock/unlock the retractor after a step (discrete state, held within steps).
 
     Locks when the hip's deceleration or |lateral acceleration| exceeds the
@@ -380,16 +378,10 @@ def update_retractor(x, t, h, frame, p, aux, w, jac):
     """
     if p[P_BELT_ON] == 0.0:
         return
-    ps = w[0:3]
-    acc_c = w[3:6]
-    vs = w[6:9]
-    u_sum = w[9:12]
-    q = x[0:3]
-    qd = x[3:6]
-    point_kinematics(q, qd, p[P_A_S], 0.0, ps, jac, acc_c)
-    for i in range(3):
-        vs[i] = jac[i, 0] * qd[0] + jac[i, 1] * qd[1] + jac[i, 2] * qd[2]
-    length, rate = belt_geometry(p, ps, vs, u_sum)
+    c1, s1 = math.cos(x[0]), math.sin(x[0])
+    cp, sp = math.cos(x[1]), math.sin(x[1])
+    pos, _, _, _, vel, _ = _point(p[P_A_S], 0.0, c1, s1, cp, sp, 1.0, 0.0, x[3], x[4], 0.0)
+    length, rate, _ = _belt(p, pos, vel)
     acc_trip = frame[0] < -p[P_LOCK_ACC] or abs(frame[1]) > p[P_LOCK_ACC]
     rate_trip = rate > p[P_LOCK_RATE]
     if aux[A_LOCKED] == 0.0:
@@ -401,8 +393,7 @@ def update_retractor(x, t, h, frame, p, aux, w, jac):
             aux[A_L_REF] = length + slack
             aux[A_FREE_TIME] = 0.0
     else:
-        slack_now = length <= aux[A_L_REF]
-        if (not acc_trip) and (not rate_trip) and slack_now:
+        if (not acc_trip) and (not rate_trip) and length <= aux[A_L_REF]:
             aux[A_FREE_TIME] += h
             if aux[A_FREE_TIME] >= p[P_UNLOCK_HOLD]:
                 aux[A_LOCKED] = 0.0
@@ -425,9 +416,10 @@ def state_diverged(x, p):
 
 
 @njit(**_JIT)
-def write_output(x, p, aux, out, w, jac):
-    pos = w[0:3]
-    acc_c = w[3:6]
+def write_output(x, p, aux, out):
+    pos = np.empty(3)
+    acc_c = np.empty(3)
+    jac = np.empty((3, 3))
     point_kinematics(x[0:3], x[3:6], p[P_A_H], p[P_B_H], pos, jac, acc_c)
     out[O_HEAD_X] = pos[0] - p[P_HEAD0_X]
     out[O_HEAD_Y] = pos[1] - p[P_HEAD0_X + 1]
@@ -446,11 +438,10 @@ def write_output(x, p, aux, out, w, jac):
 
 
 @njit(**_JIT)
-def advance_lane(x, aux, p, sample, out, w, jac, mm):
+def advance_lane(x, aux, p, sample, out):
     """Advance one lane to the time of ``sample`` and write its output row.
 
-    x (6,), aux (N_AUX,), p (N_PARAM,), sample (6,), out (N_OUT,); w
-    (SCRATCH,), jac and mm (3, 3) are scratch space. The first
+    x (6,), aux (N_AUX,), p (N_PARAM,), sample (6,), out (N_OUT,). The first
     sample after a reset only sets the time origin. Callers guarantee finite
     ax, ay, yaw rate and strictly increasing time.
     """
@@ -474,22 +465,16 @@ def advance_lane(x, aux, p, sample, out, w, jac, mm):
         if n_sub < 1:
             n_sub = 1
         h = dt_s / n_sub
-        f0 = w[55:59]
-        f1 = w[59:63]
-        s0 = w[63:67]
-        s1 = w[67:71]
-        s0[0], s0[1], s0[2], s0[3] = aux[A_AX], aux[A_AY], aux[A_YAW_RATE], aux[A_YAW_ACC]
-        s1[0], s1[1], s1[2], s1[3] = ax1, ay1, w1, wd1
+        ax0, ay0, w0, wd0 = aux[A_AX], aux[A_AY], aux[A_YAW_RATE], aux[A_YAW_ACC]
+        f1 = hip_frame(p, ax0, ay0, w0, wd0)
         for k in range(n_sub):
-            a0 = k / n_sub
             a1 = (k + 1) / n_sub
-            hip_frame(p, s0[0] + a0 * (s1[0] - s0[0]), s0[1] + a0 * (s1[1] - s0[1]),
-                      s0[2] + a0 * (s1[2] - s0[2]), s0[3] + a0 * (s1[3] - s0[3]), f0)
-            hip_frame(p, s0[0] + a1 * (s1[0] - s0[0]), s0[1] + a1 * (s1[1] - s0[1]),
-                      s0[2] + a1 * (s1[2] - s0[2]), s0[3] + a1 * (s1[3] - s0[3]), f1)
+            f0 = f1
+            f1 = hip_frame(p, ax0 + a1 * (ax1 - ax0), ay0 + a1 * (ay1 - ay0),
+                           w0 + a1 * (w1 - w0), wd0 + a1 * (wd1 - wd0))
             ts = t0 + k * h
-            rk4_step(x, ts, h, f0, f1, p, aux, w, jac, mm)
-            update_retractor(x, ts + h, h, f1, p, aux, w, jac)
+            rk4_step(x, ts, h, f0, f1, p, aux)
+            update_retractor(x, ts + h, h, f1, p, aux)
             if state_diverged(x, p):
                 break
     # ERR trigger by the input signal: rising edge starts, falling edge releases
@@ -507,24 +492,21 @@ def advance_lane(x, aux, p, sample, out, w, jac, mm):
     aux[A_AY] = ay1
     aux[A_YAW_RATE] = w1
     aux[A_YAW_ACC] = wd1
-    tension, fe = belt_tension_at(p, aux, x[0:3], x[3:6], t1, w, jac)
+    tension, fe = _belt_tension(p, aux, x[0], x[1], t1)
     aux[A_BELT_FORCE] = tension
     aux[A_ERR_FORCE] = fe
-    write_output(x, p, aux, out, w, jac)
+    write_output(x, p, aux, out)
 
 
 @njit(**_JIT)
 def run_lanes_serial(x, aux, p, samples, out):
     """Advance every lane through samples (Ns, T, 6); Ns is 1 (shared) or N."""
     n = x.shape[0]
-    w = np.empty(SCRATCH)
-    jac = np.empty((3, 3))
-    mm = np.empty((3, 3))
     for i in range(n):
         si = 0 if samples.shape[0] == 1 else i
         pi = 0 if p.shape[0] == 1 else i
         for k in range(samples.shape[1]):
-            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k], w, jac, mm)
+            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k])
 
 
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
@@ -535,22 +517,15 @@ def run_lanes_parallel(x, aux, p, samples, out):
         i = np.int64(j)  # prange indices may be unsigned; keep index arithmetic signed
         si = i if samples.shape[0] != 1 else np.int64(0)
         pi = i if p.shape[0] != 1 else np.int64(0)
-        w = np.empty(SCRATCH)
-        jac = np.empty((3, 3))
-        mm = np.empty((3, 3))
         for k in range(samples.shape[1]):
-            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k], w, jac, mm)
+            advance_lane(x[i], aux[i], p[pi], samples[si, k], out[i, k])
 
 
 @njit(**_JIT)
 def static_residual(q, p, res):
     """Generalized force at rest (qd = 0, vehicle at rest, belt slack) [N m]."""
-    mm = np.empty((3, 3))
-    jac = np.empty((3, 3))
-    w = np.empty(SCRATCH)
-    qd = np.zeros(3)
-    frame = np.zeros(4)
-    mass_matrix_and_forces(q, qd, frame, p, 0.0, mm, res, w, jac)
+    m00, m02, m11, m22, r0, r1, r2 = _eom(q[0], q[1], q[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p, 0.0)
+    res[0], res[1], res[2] = r0, r1, r2
 
 
 @njit(**_JIT)

@@ -50,6 +50,7 @@ _names = [
     "YAW_TAU",  # time constant of the yaw-rate derivative filter [s]
     "DT",  # maximum RK4 step [s]
     "SEAT_ON", "SEAT_BETA", "SEAT_GAMMA", "SEAT_K", "SEAT_C",
+    "SEAT_CB", "SEAT_SB", "SEAT_CG", "SEAT_SG",  # cos/sin of beta and gamma
     "BELT_ON", "DRING_X", "DRING_Y", "DRING_Z", "BUCKLE_X", "BUCKLE_Y", "BUCKLE_Z",
     "LOCK_ACC", "LOCK_RATE", "SPOOL_SLACK", "UNLOCK_HOLD",
     "ERR_ON", "ERR_T_ACT", "ERR_SLOPE", "ERR_PEAK", "ERR_DURATION",

@@ -155,6 +155,8 @@ def pack(cfg: ModelConfig) -> np.ndarray:
     p[L.P_SEAT_ON] = float(s.enabled)
     p[L.P_SEAT_BETA], p[L.P_SEAT_GAMMA] = s.back_angle, ps.gamma_seat
     p[L.P_SEAT_K], p[L.P_SEAT_C] = s.stiffness, s.damping
+    p[L.P_SEAT_CB], p[L.P_SEAT_SB] = math.cos(s.back_angle), math.sin(s.back_angle)
+    p[L.P_SEAT_CG], p[L.P_SEAT_SG] = math.cos(ps.gamma_seat), math.sin(ps.gamma_seat)
     bl = cfg.belt
     sign = cfg.outboard_sign
     p[L.P_BELT_ON] = float(bl.enabled)
