@@ -57,3 +57,4 @@ arms:
 numerics:
   dt: {value: 0.001, unit: s, source: "assumed: fixed RK4 step (thesis: ODE4, S 3); convergence shown by test"}
   max_rate: {value: 60.0, unit: rad/s, source: "assumed: a state faster than this is treated as diverged"}
+  max_sample_gap: {value: 10.0, unit: s, source: "assumed: a longer gap between input samples is refused (it would integrate an unobserved vehicle for minutes)"}

@@ -76,6 +76,7 @@ SCHEMA: dict[str, Spec] = {
     "arms.damping": Spec("N*s/m", "float", 0.0, 1e5),
     "numerics.dt": Spec("s", "float", 1e-5, 0.01),
     "numerics.max_rate": Spec("rad/s", "float", 1.0, 1e4),
+    "numerics.max_sample_gap": Spec("s", "float", 0.001, 3600.0),
 }
 
 PARAMETER_KEYS = {
@@ -280,6 +281,7 @@ def build_config(
         yaw_filter_tau=v["vehicle.yaw_filter_tau"],
         dt=v["numerics.dt"],
         max_rate=v["numerics.max_rate"],
+        max_sample_gap=v["numerics.max_sample_gap"],
     )
 
 

@@ -32,7 +32,7 @@ def test_stepper_refuses_bad_samples_without_changing_state(row: list[float], st
         _STEPPER.step([0.0, 0.0, 0.0, 0.0, math.nan, math.nan])
     before_x, before_t = _STEPPER.state, _STEPPER.time
     bad = (not all(math.isfinite(v) for v in row[:4])) or any(math.isinf(v) for v in row[4:]) \
-        or (started and row[0] <= 0.0)
+        or (started and not 0.0 < row[0] <= _STEPPER.max_sample_gap)
     try:
         out = _STEPPER.step(row)
     except SampleError as exc:
@@ -44,6 +44,16 @@ def test_stepper_refuses_bad_samples_without_changing_state(row: list[float], st
     assert not bad
     # accepted: outputs finite or flagged diverged (huge but finite inputs)
     assert out.diverged[0] or np.all(np.isfinite(out.head))
+
+
+def test_stepper_refuses_a_gap_longer_than_the_limit() -> None:
+    st_ = Stepper(load_model_config(overrides={"numerics.max_sample_gap": 0.5}))
+    st_.step([0.0, 0.0, 0.0, 0.0, math.nan, math.nan])
+    with pytest.raises(SampleError, match="gap of 0.6 s .* exceeds numerics.max_sample_gap"):
+        st_.step([0.6, 0.0, 0.0, 0.0, math.nan, math.nan])
+    assert st_.time == 0.0
+    st_.step([0.4, 0.0, 0.0, 0.0, math.nan, math.nan])
+    assert st_.time == 0.4
 
 
 def test_stepper_refuses_time_going_backwards_within_a_block() -> None:

@@ -110,6 +110,7 @@ class ModelConfig:
     yaw_filter_tau: float  # [s]
     dt: float  # maximum RK4 step [s]
     max_rate: float  # divergence limit [rad/s]
+    max_sample_gap: float  # longest accepted time between two input samples [s]
     source: dict[str, str] = field(default_factory=dict, compare=False)
 
     @property

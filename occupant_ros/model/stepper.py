@@ -129,6 +129,9 @@ class Stepper:
             self._x0 = np.repeat(self._x0, self.n, axis=0)
         self._x = np.empty((self.n, L.N_STATE))
         self._aux = np.empty((self.n, L.N_AUX))
+        self.max_sample_gap = min(c.max_sample_gap for c in configs)
+        self._one_sample = np.empty((1, 1, L.N_SAMPLE))
+        self._one_out = np.empty((self.n, 1, L.N_OUT))
         self.reset()
 
     # -- state ------------------------------------------------------------
@@ -136,7 +139,8 @@ class Stepper:
         """Back to the static-equilibrium posture; the next sample sets the time origin."""
         self._x[:] = self._x0
         self._aux[:] = 0.0
-        self._aux[:, L.A_ERR_ON] = self._p[:, L.P_ERR_T_ACT] if self._p.shape[0] == self.n else self._p[0, L.P_ERR_T_ACT]
+        # a time trigger is known up front; the input signal may override it
+        self._aux[:, L.A_ERR_ON] = self._p[:, L.P_ERR_T_ACT]  # broadcasts a shared row
         self._aux[:, L.A_ERR_OFF] = math.nan
 
     @property
@@ -158,12 +162,38 @@ class Stepper:
     def step(self, sample: np.ndarray) -> StepOutput:
         """Advance to one sample: (6,) shared by all lanes, or (N, 6)."""
         s = np.asarray(sample, dtype=float)
-        s = s.reshape(1, 1, L.N_SAMPLE) if s.ndim == 1 else s.reshape(s.shape[0], 1, L.N_SAMPLE)
-        res = self._advance(s)
+        if s.shape == (L.N_SAMPLE,):
+            # the live path: scalar checks and reused buffers keep a call ~10 us
+            self._check_one(s)
+            buf, out = self._one_sample, self._one_out
+            buf[0, 0] = s
+            run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
+            run(self._x, self._aux, self._p, buf, out)
+            o = out[:, 0]
+            return StepOutput(
+                t=float(s[L.S_T]), head=o[:, L.O_HEAD_X:L.O_HEAD_Z + 1].copy(),
+                t1=o[:, L.O_T1_X:L.O_T1_Z + 1].copy(), belt_force=o[:, L.O_BELT].copy(),
+                err_force=o[:, L.O_ERR].copy(), q=o[:, L.O_Q0:L.O_Q2 + 1].copy(),
+                locked=o[:, L.O_LOCKED] != 0.0, diverged=o[:, L.O_DIVERGED] != 0.0,
+            )
+        res = self._advance(s.reshape(s.shape[0], 1, L.N_SAMPLE) if s.ndim == 2 else s.reshape(1, 1, -1))
         return StepOutput(
             t=float(res.t[0]), head=res.head[:, 0], t1=res.t1[:, 0], belt_force=res.belt_force[:, 0],
             err_force=res.err_force[:, 0], q=res.q[:, 0], locked=res.locked[:, 0], diverged=res.diverged[:, 0],
         )
+
+    def _check_one(self, s: np.ndarray) -> None:
+        t, ax, ay, wz, wd, err = (float(v) for v in s)
+        for name, v in (("t", t), ("ax", ax), ("ay", ay), ("yaw_rate", wz)):
+            if not math.isfinite(v):
+                raise SampleError(f"sample 0: {name} is not a finite number")
+        if math.isinf(wd) or math.isinf(err):
+            raise SampleError(f"sample 0: {'yaw_acc' if math.isinf(wd) else 'err'} is infinite")
+        if self._aux[0, L.A_STARTED]:
+            if t <= self._aux[0, L.A_T]:
+                raise SampleError(f"sample time {t!r} s is not after the previous sample ({self._aux[0, L.A_T]!r} s)")
+            if t - self._aux[0, L.A_T] > self.max_sample_gap:
+                raise SampleError(self._gap_message(t - self._aux[0, L.A_T]))
 
     def run(self, samples: np.ndarray) -> SimulationResult:
         """Advance through samples (T, 6) shared by all lanes, or (N, T, 6)."""
@@ -192,13 +222,24 @@ class Stepper:
             if bad.any():
                 raise SampleError(f"sample {np.argwhere(bad)[0][1]}: {_FIELD[col]} is infinite")
         t = s[:, :, L.S_T]
-        if s.shape[1] > 1 and np.any(np.diff(t, axis=1) <= 0.0):
-            row = int(np.argwhere(np.diff(t, axis=1) <= 0.0)[0][1]) + 1
-            raise SampleError(f"sample {row}: time does not increase")
-        if self._aux[0, L.A_STARTED] and np.any(t[:, 0] <= self._aux[:, L.A_T]):
-            raise SampleError(
-                f"sample time {t[0, 0]!r} s is not after the previous sample ({self._aux[0, L.A_T]!r} s)"
-            )
+        if s.shape[1] > 1:
+            dt = np.diff(t, axis=1)
+            if np.any(dt <= 0.0):
+                raise SampleError(f"sample {int(np.argwhere(dt <= 0.0)[0][1]) + 1}: time does not increase")
+            if np.any(dt > self.max_sample_gap):
+                row = int(np.argwhere(dt > self.max_sample_gap)[0][1]) + 1
+                raise SampleError(f"sample {row}: {self._gap_message(float(dt.max()))}")
+        if self._aux[0, L.A_STARTED]:
+            if np.any(t[:, 0] <= self._aux[:, L.A_T]):
+                raise SampleError(
+                    f"sample time {t[0, 0]!r} s is not after the previous sample ({self._aux[0, L.A_T]!r} s)"
+                )
+            if np.any(t[:, 0] - self._aux[:, L.A_T] > self.max_sample_gap):
+                raise SampleError(self._gap_message(float(np.max(t[:, 0] - self._aux[:, L.A_T]))))
+
+    def _gap_message(self, gap: float) -> str:
+        return (f"gap of {gap:.6g} s since the previous sample exceeds numerics.max_sample_gap "
+                f"({self.max_sample_gap:g} s): split the input or reset")
 
 
 _FIELD = L.SAMPLE_FIELDS
