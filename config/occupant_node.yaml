@@ -1,0 +1,23 @@
+# Parameters of occupant_node (ros2 run occupant_ros occupant_node --ros-args --params-file <this file>).
+# Values here are the node's defaults (test/test_node_io.py checks they match node_params.default_values()).
+# Model constants come from config/model.yaml; only the node-level choices are set here.
+occupant_node:
+  ros__parameters:
+    model: double              # - : single | double; default = occupant simulate's (occupant_ros.config.DEFAULT_MODEL)
+    parameter_set: DD          # - : config/parameter_sets.yaml name; '' = the model's default (DEFAULT_PARAMETER_SET)
+    occupant: passenger        # - : passenger | driver (DEFAULT_OCCUPANT)
+    drive: lhd                 # - : lhd | rhd (DEFAULT_DRIVE)
+    belt: standard             # - : standard | err (DEFAULT_BELT)
+    input: imu                 # - : imu (sensor_msgs/Imu on 'imu') | accel (AccelStamped on 'accel'); read-only
+    sensor_to_hip: [0.0, 0.0]  # m : sensor -> hip [x, y], vehicle frame; model.yaml vehicle.sensor_to_hip_* (assumed)
+    mounting_rpy: [0.0, 0.0, 0.0]  # rad : IMU frame in the vehicle frame; assumed identity (recording convention, imu_link = base_link axes)
+    err_peak_force: 170.0      # N : model.yaml err.peak_force (S 3.3.1, 3.3.2)
+    err_ramp_slope: 1700.0     # N/s : model.yaml err.ramp_slope (assumed, 0.1 s to peak)
+    err_duration: 2.0          # s : model.yaml err.duration (assumed)
+    err_activation_time: -1.0  # s : after the first sample following a (re)start; < 0 = disabled (model.yaml: null)
+    max_input_gap: 0.1         # s : longer stamp gap -> reset with warning (assumed: 10 samples at 100 Hz)
+    max_time_jump_back: 1.0    # s : stamp back by more -> reset and accept (looping recording); less -> dropped (assumed)
+    validity_acceleration: 15.0  # m/s^2 : ~1.5 g, beyond the volunteer manoeuvres (assumed)
+    frame_id: base_link        # - : REP 105 vehicle frame of the outputs
+    marker_rate: 30.0          # Hz : markers on the input time axis, 0 = off (assumed: RViz frame rate)
+    family: []                 # - : parameter set names for family mode, e.g. [DA, DB, DC, DD, DE, DF, DG]; [] = single set

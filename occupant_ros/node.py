@@ -1,0 +1,320 @@
+"""`occupant_node`: the occupant model live on vehicle IMU (or acceleration) messages.
+
+Thin adapter: node_params turns parameters into a Stepper, node_io converts
+messages and decides what is integrated; this module wires topics, the
+parameter callbacks, the reset service and the 1 Hz diagnostics.
+See docs/node.md.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from . import node_io as io
+from . import node_params as P
+from .errors import ConfigError, OccupantError
+from .model import Stepper
+
+NODE_NAME = "occupant_node"
+# Inputs: best effort like any sensor stream, but 1000 deep = 1 s at 1 kHz, so a
+# burst (executor busy with a parameter rebuild or a marker) is buffered, not dropped.
+INPUT_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1000,
+    reliability=qos_profile_sensor_data.reliability, durability=qos_profile_sensor_data.durability,
+)
+# Outputs: reliable, 1000 deep, so a reliable subscriber (recorder, test) gets every sample.
+OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+MARKER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.RELIABLE)
+DIAGNOSTICS_PERIOD_S = 1.0
+DRAIN_MAX = 50  # queued inputs handled per executor wake-up (~20 ms of work at most)
+
+
+class _LaneOutputs:
+    """Publishers and reused messages of one named output group (a parameter set or the top level)."""
+
+    def __init__(self, node: Node, prefix: str, frame_id: str, belt: bool) -> None:
+        self.head_pub = node.create_publisher(PointStamped, prefix + "head_displacement", OUTPUT_QOS)
+        self.t1_pub = node.create_publisher(PointStamped, prefix + "t1_displacement", OUTPUT_QOS)
+        self.belt_pub = node.create_publisher(Vector3Stamped, prefix + "belt_force", OUTPUT_QOS) if belt else None
+        self.head = io.PointMessage(frame_id)
+        self.t1 = io.PointMessage(frame_id)
+        self.belt = io.BeltMessage(frame_id)
+
+    def set_frame(self, frame_id: str) -> None:
+        for m in (self.head, self.t1, self.belt):
+            m.msg.header.frame_id = frame_id
+
+    def publish(self, stamp: Any, head: Any, t1: Any, belt: float | None) -> None:
+        self.head_pub.publish(self.head.fill(stamp, head))
+        self.t1_pub.publish(self.t1.fill(stamp, t1))
+        if self.belt_pub is not None and belt is not None:
+            self.belt_pub.publish(self.belt.fill(stamp, belt))
+
+    def destroy(self, node: Node) -> None:
+        for pub in (self.head_pub, self.t1_pub, self.belt_pub):
+            if pub is not None:
+                node.destroy_publisher(pub)
+
+
+class OccupantNode(Node):
+    """Subscribes imu|accel and err_command, publishes displacements, belt force, joints, markers."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        self._declare()
+        values = {name: self.get_parameter(name).value for name in P.SPEC_BY_NAME}
+        try:
+            self.settings = P.settings_from_values(values)
+            stepper = P.build_stepper(self.settings)
+        except (OccupantError, ValueError, TypeError) as exc:
+            # a bad start-up parameter (file or command line): one line, then main() exits 2
+            raise ConfigError(P.one_line(exc)) from None
+        self._candidate: tuple[P.NodeSettings, Stepper | None, list[str]] | None = None
+        self.live = io.LiveModel(stepper, self.settings.input, self.settings.max_input_gap,
+                                 self.settings.max_time_jump_back, self.settings.validity_acceleration)
+        self._imu = io.ImuConverter(self.settings.mounting_rpy)
+        self._geometry = self._lane_geometry(stepper)
+        self._outputs_for(self.settings)
+        self.joint_pub = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
+        self.joint_msg = io.JointMessage(self.settings.frame_id)
+        self.marker_pub = self.create_publisher(MarkerArray, "markers", MARKER_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._last_marker_ns: int | None = None
+        if self.settings.input == "imu":
+            self._input_sub = self.create_subscription(Imu, "imu", self._on_imu, INPUT_QOS)
+        else:
+            self._input_sub = self.create_subscription(AccelStamped, "accel", self._on_accel, INPUT_QOS)
+        self.create_subscription(Bool, "err_command", self._on_err, 10)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self._last_report = self.get_clock().now()
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._report)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self.get_logger().info(
+            f"model {self.settings.model}, sets {','.join(self.settings.set_names)}, "
+            f"{self.settings.occupant}/{self.settings.drive}, belt {self.settings.belt}, input {self.settings.input}")
+
+    # -- set-up ------------------------------------------------------------
+    def _declare(self) -> None:
+        for name, default, desc in P.parameter_items():
+            if name == "family":
+                # an empty default cannot carry the array type; declare the type, then the value
+                p = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
+                if p.value is None:
+                    self.set_parameters([Parameter(name, Parameter.Type.STRING_ARRAY, [])])
+            else:
+                self.declare_parameter(name, default, desc)
+
+    def _lane_geometry(self, stepper: Stepper) -> list[io.LaneGeometry]:
+        return [io.LaneGeometry.from_config(n, c) for n, c in zip(self.settings.set_names, stepper.configs)]
+
+    def _outputs_for(self, s: P.NodeSettings) -> None:
+        """(Re)create the output publishers for single-set or family mode."""
+        for out in getattr(self, "_lanes", []):
+            out.destroy(self)
+        for pub, _ in getattr(self, "_env", {}).values():
+            self.destroy_publisher(pub)
+        self._env: dict[tuple[str, str], tuple[Any, io.PointMessage]] = {}
+        if s.family:
+            self._lanes = [_LaneOutputs(self, f"{name}/", s.frame_id, belt=False) for name in s.family]
+            self._env = {
+                (body, bound): (self.create_publisher(PointStamped, f"family/{body}_displacement/{bound}", OUTPUT_QOS),
+                                io.PointMessage(s.frame_id))
+                for body in ("head", "t1") for bound in ("min", "max")
+            }
+        else:
+            self._lanes = [_LaneOutputs(self, "", s.frame_id, belt=True)]
+
+    # -- inputs --------------------------------------------------------------
+    def _on_imu(self, msg: Imu) -> None:
+        self._one_imu(msg)
+        self._drain(self._one_imu)
+
+    def _on_accel(self, msg: AccelStamped) -> None:
+        self._one_accel(msg)
+        self._drain(self._one_accel)
+
+    def _drain(self, handle: Any) -> None:
+        """Take messages already queued without a round through the executor.
+
+        rclpy's executor costs a few hundred µs per callback at 1 kHz; after a
+        burst this catches up in one wake-up. Bounded so timers and services
+        still run; uses the subscription handle as rclpy's executor does.
+        """
+        sub = self._input_sub
+        for _ in range(DRAIN_MAX):
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            if taken is None:
+                return
+            handle(taken[0])
+
+    def _one_imu(self, msg: Imu) -> None:
+        t0 = time.perf_counter()
+        try:
+            t_ns, ax, ay, third = self._imu.convert(msg)
+        except io.MessageRejected as exc:
+            self.live.reject(exc.reason)
+            return
+        self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
+
+    def _one_accel(self, msg: AccelStamped) -> None:
+        t0 = time.perf_counter()
+        try:
+            t_ns, ax, ay, third = io.accel_fields(msg)
+        except io.MessageRejected as exc:
+            self.live.reject(exc.reason)
+            return
+        self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
+
+    def _on_err(self, msg: Bool) -> None:
+        self.live.set_err(bool(msg.data))
+
+    def _integrate(self, stamp: Any, t_ns: int, ax: float, ay: float, third: float, t0: float) -> None:
+        try:
+            done = self.live.process(t_ns, ax, ay, third)
+        except io.MessageRejected:
+            return  # counted by LiveModel, reported in diagnostics
+        if done is None:
+            self.get_logger().error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture")
+            return
+        if done.restart is not None:
+            self.get_logger().warning(f"{done.restart}: model reset to the initial posture at stamp {t_ns} ns")
+        out = done.out
+        if self._env:
+            heads, t1s = out.head.tolist(), out.t1.tolist()
+            for i, lane in enumerate(self._lanes):
+                lane.publish(stamp, heads[i], t1s[i], None)
+            for body, values in (("head", out.head), ("t1", out.t1)):
+                lo, hi = io.envelope(values)
+                for bound, v in (("min", lo), ("max", hi)):
+                    pub, m = self._env[(body, bound)]
+                    pub.publish(m.fill(stamp, v.tolist()))
+        else:
+            self._lanes[0].publish(stamp, out.head[0].tolist(), out.t1[0].tolist(), float(out.belt_force[0]))
+            self.joint_pub.publish(self.joint_msg.fill(stamp, out.q[0]))
+        rate = self.settings.marker_rate
+        if rate > 0.0 and (self._last_marker_ns is None or t_ns - self._last_marker_ns >= io.NS_PER_S / rate
+                           or t_ns < self._last_marker_ns):
+            self._last_marker_ns = t_ns
+            self.marker_pub.publish(io.markers(stamp, self.settings.frame_id, self._geometry, out.q))
+        # stamp-to-publish on the node clock (sim time when use_sim_time), processing on the CPU clock
+        w = self.live.window
+        w.latency_s.append((self.get_clock().now().nanoseconds - t_ns) / io.NS_PER_S)
+        w.processing_s.append(time.perf_counter() - t0)
+
+    # -- service and diagnostics ----------------------------------------------
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self.live.restart(io.RESTART_SERVICE)
+        self.live.window.messages.append("reset service: state reset")
+        self.get_logger().info("reset service: model back to the initial posture")
+        response.success = True
+        response.message = "model reset to the initial posture; the next sample starts a new time axis"
+        return response
+
+    def _report(self) -> None:
+        now = self.get_clock().now()
+        period = (now - self._last_report).nanoseconds / io.NS_PER_S
+        self._last_report = now
+        live = self.live
+        w = live.take_window()
+        last = live.last
+        ctx = io.ReportContext(
+            name=f"{self.get_fully_qualified_name().lstrip('/')}: occupant model",
+            hardware_id=self.get_fully_qualified_name(), period_s=period,
+            set_names=self.settings.set_names, belt=self.settings.belt,
+            diverged=live.diverged_since_report,
+            locked=None if last is None else [bool(v) for v in last.locked],
+            err_force=None if last is None else [float(v) for v in last.err_force],
+            err_signal=live.err_signal, total_rejected=live.total_rejected,
+            total_restarts=live.total_restarts, validity_acceleration=self.settings.validity_acceleration,
+        )
+        live.diverged_since_report = False
+        arr = DiagnosticArray()
+        arr.header.stamp = now.to_msg()
+        arr.status = [io.diagnostic_status(w, ctx)]
+        self.diag_pub.publish(arr)
+
+    # -- parameters -------------------------------------------------------------
+    def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Build the candidate settings and Stepper; refuse (nothing changes) if either fails."""
+        try:
+            new = P.settings_from_values({p.name: p.value for p in params}, base=self.settings)
+            structural = P.structural_change(self.settings, new)
+            stepper = P.build_stepper(new) if structural else None
+        except (OccupantError, ValueError, TypeError) as exc:
+            self._candidate = None
+            reason = P.one_line(exc)
+            self.get_logger().warning(f"parameter change refused: {reason}")
+            return SetParametersResult(successful=False, reason=reason)
+        self._candidate = (new, stepper, structural)
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params: list[Parameter]) -> None:
+        """Called by rclpy after the values are stored: swap the validated candidate in."""
+        if self._candidate is None:
+            return
+        new, stepper, structural = self._candidate
+        self._candidate = None
+        old = self.settings
+        self.settings = new
+        if new.mounting_rpy != old.mounting_rpy:
+            self._imu = io.ImuConverter(new.mounting_rpy)
+        live = self.live
+        live.gate.set_limits(new.max_input_gap, new.max_time_jump_back)
+        live.validity_acceleration = new.validity_acceleration
+        if new.family != old.family:
+            self._outputs_for(new)
+        elif new.frame_id != old.frame_id:
+            for lane in self._lanes:
+                lane.set_frame(new.frame_id)
+            for _, m in self._env.values():
+                m.msg.header.frame_id = new.frame_id
+        self.joint_msg.msg.header.frame_id = new.frame_id
+        if stepper is not None:
+            live.replace_stepper(stepper, ", ".join(structural))
+            self._geometry = self._lane_geometry(stepper)
+            self.get_logger().info(
+                f"parameter change ({', '.join(structural)}): new model sets {','.join(new.set_names)}; "
+                "state reset to the initial posture")
+        else:
+            changed = P.changed(old, new)
+            if changed:
+                self.get_logger().info(f"parameters changed: {', '.join(changed)}")
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = OccupantNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as exc:
+        print(f"occupant_node: error: {exc}", flush=True, file=sys.stderr)
+        raise SystemExit(2) from None
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,239 @@
+"""Parameters of `occupant_node`: declarations with descriptors, validation, mapping to the config API.
+
+No rclpy Node in here beyond the descriptor message types, so the validation
+and the mapping to :func:`occupant_ros.config.load_model_config` are testable
+without a running node. Defaults come from occupant_ros.config (DEFAULT_*
+constants and the default model.yaml), never from literals here, so the node
+starts with the same occupant as `occupant simulate`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from functools import lru_cache
+from typing import Any, Mapping, Sequence
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+
+from .config import (
+    BELTS, DEFAULT_BELT, DEFAULT_DRIVE, DEFAULT_MODEL, DEFAULT_OCCUPANT, DEFAULT_PARAMETER_SET,
+    DRIVES, MODELS, OCCUPANTS, load_model_config,
+)
+from .errors import ConfigError
+from .model import ModelConfig, Stepper
+
+INPUTS = ("imu", "accel")
+DEFAULT_INPUT = "imu"
+# Node-only defaults (not model constants), all "assumed" (see docs/node.md).
+DEFAULT_MAX_INPUT_GAP = 0.1  # s: 10 missed samples at 100 Hz
+DEFAULT_MAX_TIME_JUMP_BACK = 1.0  # s: a looping recording jumps back by its length
+DEFAULT_VALIDITY_ACCELERATION = 15.0  # m/s^2 ~ 1.5 g: beyond the volunteer manoeuvres the model was tuned on
+DEFAULT_FRAME_ID = "base_link"  # REP 105 vehicle frame
+DEFAULT_MARKER_RATE = 30.0  # Hz: enough for RViz, markers are heavy messages
+DISABLED_ACTIVATION_TIME = -1.0  # s: err_activation_time < 0 = no time trigger
+
+# Parameters whose change needs a new Stepper (and so resets the occupant state).
+STRUCTURAL = frozenset({
+    "model", "parameter_set", "occupant", "drive", "belt", "family", "sensor_to_hip",
+    "err_peak_force", "err_ramp_slope", "err_duration", "err_activation_time",
+})
+
+
+@dataclass(frozen=True)
+class NodeSettings:
+    """Every node parameter, typed, SI units."""
+
+    model: str
+    parameter_set: str  # "" = the model's default set (DD double, SD single)
+    occupant: str
+    drive: str
+    belt: str
+    input: str
+    sensor_to_hip: tuple[float, float]  # m, vehicle frame
+    mounting_rpy: tuple[float, float, float]  # rad, IMU frame in the vehicle frame
+    err_peak_force: float  # N
+    err_ramp_slope: float  # N/s
+    err_duration: float  # s
+    err_activation_time: float  # s after the first sample after a reset; < 0 = disabled
+    max_input_gap: float  # s
+    max_time_jump_back: float  # s
+    validity_acceleration: float  # m/s^2
+    frame_id: str
+    marker_rate: float  # Hz, 0 = no markers
+    family: tuple[str, ...]  # parameter set names; empty = single-set mode
+
+    @property
+    def set_names(self) -> tuple[str, ...]:
+        """The parameter set of each lane."""
+        if self.family:
+            return self.family
+        return (self.parameter_set or DEFAULT_PARAMETER_SET[self.model],)
+
+    def overrides(self) -> dict[str, Any]:
+        """load_model_config overrides for the geometry and ERR parameters."""
+        t_act = None if self.err_activation_time < 0.0 else self.err_activation_time
+        return {
+            "vehicle.sensor_to_hip_x": self.sensor_to_hip[0],
+            "vehicle.sensor_to_hip_y": self.sensor_to_hip[1],
+            "err.peak_force": self.err_peak_force,
+            "err.ramp_slope": self.err_ramp_slope,
+            "err.duration": self.err_duration,
+            "err.activation_time": t_act,
+        }
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    unit: str
+    description: str
+    read_only: bool = False
+    lo: float | None = None  # FloatingPointRange for doubles
+    hi: float | None = None
+    array_length: int | None = None  # fixed-length double arrays
+
+
+SPECS: tuple[ParamSpec, ...] = (
+    ParamSpec("model", "-", f"pendulum model: {' | '.join(MODELS)}"),
+    ParamSpec("parameter_set", "-", "muscle/seat parameter set name (config/parameter_sets.yaml); '' = the model's default"),
+    ParamSpec("occupant", "-", f"seat: {' | '.join(OCCUPANTS)}"),
+    ParamSpec("drive", "-", f"left- or right-hand drive: {' | '.join(DRIVES)}"),
+    ParamSpec("belt", "-", f"belt kind: {' | '.join(BELTS)} (err = electric reversible retractor)"),
+    ParamSpec("input", "-", f"input topic and type: imu (sensor_msgs/Imu on 'imu') | accel (geometry_msgs/AccelStamped on 'accel')", read_only=True),
+    ParamSpec("sensor_to_hip", "m", "[x, y] vector from the sensor point to the occupant's hip point, vehicle frame", array_length=2),
+    ParamSpec("mounting_rpy", "rad", "[roll, pitch, yaw] of the IMU frame in the vehicle frame (REP 103 fixed-axis XYZ)", array_length=3),
+    ParamSpec("err_peak_force", "N", "ERR force plateau", lo=1.0, hi=1000.0),
+    ParamSpec("err_ramp_slope", "N/s", "ERR force ramp-up slope", lo=1.0, hi=1e6),
+    ParamSpec("err_duration", "s", "ERR hold time from activation to ramp-down", lo=0.0, hi=1e4),
+    ParamSpec("err_activation_time", "s", "ERR time trigger, seconds after the first sample following a (re)start/reset; negative = disabled (only err_command triggers)", lo=-1.0, hi=1e6),
+    ParamSpec("max_input_gap", "s", "a stamp gap longer than this resets the model with a warning", lo=1e-4, hi=10.0),
+    ParamSpec("max_time_jump_back", "s", "a stamp going back by more than this (looping recording) resets and accepts; less is dropped", lo=0.0, hi=1e6),
+    ParamSpec("validity_acceleration", "m/s^2", "horizontal acceleration above which outputs are flagged out of validity (diagnostics WARN)", lo=0.1, hi=1000.0),
+    ParamSpec("frame_id", "-", "frame_id of the published displacements and markers (vehicle frame)"),
+    ParamSpec("marker_rate", "Hz", "marker publication rate on the input time axis; 0 = no markers", lo=0.0, hi=1000.0),
+    ParamSpec("family", "-", "parameter set names simulated together (family mode); empty = single-set mode"),
+)
+SPEC_BY_NAME = {s.name: s for s in SPECS}
+
+
+@lru_cache(maxsize=1)
+def _default_config() -> ModelConfig:
+    return load_model_config(model=DEFAULT_MODEL, occupant=DEFAULT_OCCUPANT, belt=DEFAULT_BELT, drive=DEFAULT_DRIVE)
+
+
+def default_settings() -> NodeSettings:
+    """The defaults of `occupant simulate` plus the node's own (assumed) defaults."""
+    cfg = _default_config()
+    t_act = cfg.err.activation_time
+    return NodeSettings(
+        model=DEFAULT_MODEL, parameter_set=DEFAULT_PARAMETER_SET[DEFAULT_MODEL],
+        occupant=DEFAULT_OCCUPANT, drive=DEFAULT_DRIVE, belt=DEFAULT_BELT, input=DEFAULT_INPUT,
+        sensor_to_hip=(float(cfg.sensor_to_hip[0]), float(cfg.sensor_to_hip[1])),
+        mounting_rpy=(0.0, 0.0, 0.0),
+        err_peak_force=cfg.err.peak_force, err_ramp_slope=cfg.err.ramp_slope, err_duration=cfg.err.duration,
+        err_activation_time=DISABLED_ACTIVATION_TIME if math.isnan(t_act) else t_act,
+        max_input_gap=DEFAULT_MAX_INPUT_GAP, max_time_jump_back=DEFAULT_MAX_TIME_JUMP_BACK,
+        validity_acceleration=DEFAULT_VALIDITY_ACCELERATION, frame_id=DEFAULT_FRAME_ID,
+        marker_rate=DEFAULT_MARKER_RATE, family=(),
+    )
+
+
+def default_values() -> dict[str, Any]:
+    """{parameter name: default value} as declared (lists for arrays)."""
+    d = default_settings()
+    return {f.name: (list(v) if isinstance(v := getattr(d, f.name), tuple) else v) for f in fields(d)}
+
+
+def descriptor(spec: ParamSpec, default: Any) -> ParameterDescriptor:
+    unit = "" if spec.unit == "-" else f" [{spec.unit}]"
+    desc = ParameterDescriptor(
+        description=spec.description + unit,
+        read_only=spec.read_only,
+        additional_constraints=f"{spec.array_length} values" if spec.array_length else "",
+    )
+    if spec.lo is not None and spec.hi is not None:
+        desc.floating_point_range = [FloatingPointRange(from_value=spec.lo, to_value=spec.hi, step=0.0)]
+    if spec.name == "family":
+        desc.type = ParameterType.PARAMETER_STRING_ARRAY
+    return desc
+
+
+def settings_from_values(values: Mapping[str, Any], base: NodeSettings | None = None) -> NodeSettings:
+    """NodeSettings from {name: value}; missing names keep base's value. Raises ConfigError."""
+    s = base or default_settings()
+    changes: dict[str, Any] = {}
+    for name, value in values.items():
+        if name not in SPEC_BY_NAME:
+            continue  # use_sim_time and other node-level parameters are not ours
+        changes[name] = _coerce(name, value)
+    s = replace(s, **changes)
+    _check_choices(s)
+    return s
+
+
+def _coerce(name: str, value: Any) -> Any:
+    spec = SPEC_BY_NAME[name]
+    if name == "family":
+        names = tuple(str(v) for v in (value or ()))
+        if any(not n for n in names):
+            raise ConfigError("family: parameter set names must not be empty")
+        if len(set(names)) != len(names):
+            raise ConfigError(f"family: duplicate parameter set names in {list(names)}")
+        return names
+    if spec.array_length is not None:
+        vals = tuple(float(v) for v in (value or ()))
+        if len(vals) != spec.array_length:
+            raise ConfigError(f"{name}: expected {spec.array_length} numbers, got {len(vals)}")
+        if not all(math.isfinite(v) for v in vals):
+            raise ConfigError(f"{name}: values must be finite numbers")
+        return vals
+    if spec.lo is not None:
+        v = float(value)
+        if not math.isfinite(v):
+            raise ConfigError(f"{name}: {value!r} is not a finite number")
+        return v
+    return str(value)
+
+
+def _check_choices(s: NodeSettings) -> None:
+    for name, options in (("model", MODELS), ("occupant", OCCUPANTS), ("drive", DRIVES),
+                          ("belt", BELTS), ("input", INPUTS)):
+        if getattr(s, name) not in options:
+            raise ConfigError(f"{name}: {getattr(s, name)!r} is not one of {', '.join(options)}")
+    if not s.frame_id:
+        raise ConfigError("frame_id: must not be empty")
+
+
+def build_configs(s: NodeSettings) -> list[ModelConfig]:
+    """One ModelConfig per lane. Raises ConfigError naming the bad value."""
+    return [
+        load_model_config(model=s.model, parameter_set=name, occupant=s.occupant, belt=s.belt,
+                          drive=s.drive, overrides=s.overrides())
+        for name in s.set_names
+    ]
+
+
+def build_stepper(s: NodeSettings) -> Stepper:
+    """A Stepper over all lanes. Raises ConfigError or EquilibriumError."""
+    return Stepper(build_configs(s))
+
+
+def structural_change(old: NodeSettings, new: NodeSettings) -> list[str]:
+    """Names of changed parameters that need a new Stepper (state reset)."""
+    return [n for n in sorted(STRUCTURAL) if getattr(old, n) != getattr(new, n)]
+
+
+def changed(old: NodeSettings, new: NodeSettings) -> list[str]:
+    return [f.name for f in fields(old) if getattr(old, f.name) != getattr(new, f.name)]
+
+
+def one_line(exc: BaseException) -> str:
+    """Exception text on one line (SetParametersResult.reason, log)."""
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def parameter_items() -> Sequence[tuple[str, Any, ParameterDescriptor]]:
+    """(name, default, descriptor) for Node.declare_parameters."""
+    defaults = default_values()
+    return [(s.name, defaults[s.name], descriptor(s, defaults[s.name])) for s in SPECS]

@@ -1,0 +1,340 @@
+"""occupant_node in-process over real DDS: node + test node in one executor (spinning in a thread).
+
+Checks the live outputs against an offline Stepper.run, parameter changes
+through the parameter service, bad input, diagnostics, the reset service and
+family mode.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from typing import Any, Callable
+
+import numpy as np
+import pytest
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.srv import SetParameters
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from occupant_ros.config import load_model_config
+from occupant_ros.model import Stepper
+from occupant_ros.node import OccupantNode
+
+pytestmark = pytest.mark.ros
+
+NS = 1_000_000_000
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+BASE_SEC = 1_700_000_000
+
+
+def braking(n: int, dt: float = 0.001) -> np.ndarray:
+    """(n, 4): t, ax, ay, yaw rate of a braking manoeuvre with a little steering."""
+    t = np.arange(n) * dt
+    ax = -8.0 * np.clip((t - 0.1) / 0.2, 0.0, 1.0)
+    return np.column_stack([t, ax, 0.5 * np.sin(4 * t), 0.05 * np.sin(3 * t)])
+
+
+def offline(signal: np.ndarray, **cfg_kw: Any) -> np.ndarray:
+    n = len(signal)
+    samples = np.column_stack([signal, np.full(n, np.nan), np.full(n, np.nan)])
+    return Stepper([load_model_config(**cfg_kw)]).run(samples).head[0]
+
+
+def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.01)
+    return cond()
+
+
+class Harness:
+    """A test node talking to one OccupantNode in namespace ns."""
+
+    def __init__(self, ctx: Any, executor: SingleThreadedExecutor, ns: str, overrides: list[Parameter]) -> None:
+        self.ns = ns
+        self.node = OccupantNode(context=ctx, namespace=ns, parameter_overrides=overrides)
+        self.tester = rclpy.create_node(f"tester_{ns}", context=ctx, namespace=ns)
+        self.imu_pub = self.tester.create_publisher(Imu, "imu", RELIABLE)
+        self.received: dict[str, list[Any]] = {}
+        self.lock = threading.Lock()
+        self.diagnostics: list[DiagnosticStatus] = []
+        self.tester.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
+        self.param_client = self.tester.create_client(SetParameters, f"/{ns}/occupant_node/set_parameters")
+        self.reset_client = self.tester.create_client(Trigger, f"/{ns}/occupant_node/reset")
+        executor.add_node(self.node)
+        executor.add_node(self.tester)
+
+    def listen(self, topic: str, msg_type: Any) -> list[Any]:
+        box: list[Any] = []
+        self.received[topic] = box
+
+        def cb(msg: Any) -> None:
+            with self.lock:
+                box.append(msg)
+        self.tester.create_subscription(msg_type, topic, cb, RELIABLE)
+        return box
+
+    def _on_diag(self, arr: DiagnosticArray) -> None:
+        for st in arr.status:
+            if st.hardware_id == f"/{self.ns}/occupant_node":
+                self.diagnostics.append(st)
+
+    def wait_connected(self, box_topics: list[str]) -> None:
+        assert wait_for(lambda: self.imu_pub.get_subscription_count() >= 1)
+        for topic in box_topics:
+            assert wait_for(lambda: self.tester.count_publishers(f"/{self.ns}/{topic}") >= 1)
+        time.sleep(0.3)  # let the reliable output readers match before the first sample
+
+    def publish(self, stamps_ns: list[int] | None, signal: np.ndarray, fz: float = 9.81) -> None:
+        """Publish at about 1 kHz (10 messages every 10 ms); stamps None = the clock at publication."""
+        m = Imu()
+        m.linear_acceleration.z = fz
+        t_next = time.monotonic()
+        clock = self.tester.get_clock()
+        for k, row in enumerate(signal):
+            t_ns = clock.now().nanoseconds if stamps_ns is None else stamps_ns[k]
+            m.header.stamp = Time(sec=t_ns // NS, nanosec=t_ns % NS)
+            m.linear_acceleration.x, m.linear_acceleration.y, m.angular_velocity.z = (
+                float(row[1]), float(row[2]), float(row[3]))
+            self.imu_pub.publish(m)
+            if k % 10 == 9:
+                t_next += 0.01
+                time.sleep(max(0.0, t_next - time.monotonic()))
+
+    def set_params(self, params: list[Parameter]) -> list[Any]:
+        assert self.param_client.wait_for_service(timeout_sec=5.0)
+        req = SetParameters.Request(parameters=[p.to_parameter_msg() for p in params])
+        fut = self.param_client.call_async(req)
+        assert wait_for(fut.done)
+        return fut.result().results
+
+    def next_diagnostic(self, after: float | None = None) -> DiagnosticStatus:
+        n = len(self.diagnostics)
+        assert wait_for(lambda: len(self.diagnostics) > n, timeout=3.0), "no diagnostics within 3 s"
+        return self.diagnostics[-1]
+
+
+@pytest.fixture(scope="module")
+def ros():
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    thread = threading.Thread(target=ex.spin, daemon=True)
+    harnesses: list[Harness] = []
+
+    def make(ns: str, overrides: list[Parameter] | None = None) -> Harness:
+        h = Harness(ctx, ex, ns, overrides or [])
+        harnesses.append(h)
+        return h
+    thread.start()
+    yield make
+    ex.shutdown()
+    for h in harnesses:
+        h.node.destroy_node()
+        h.tester.destroy_node()
+    rclpy.shutdown(context=ctx)
+    thread.join(timeout=5.0)
+
+
+def values(st: DiagnosticStatus) -> dict[str, str]:
+    return {kv.key: kv.value for kv in st.values}
+
+
+def head_by_stamp(box: list[PointStamped]) -> dict[int, np.ndarray]:
+    return {m.header.stamp.sec * NS + m.header.stamp.nanosec: np.array([m.point.x, m.point.y, m.point.z]) for m in box}
+
+
+def test_braking_at_1khz_equals_the_offline_run(ros):
+    h = ros("live")
+    heads = h.listen("head_displacement", PointStamped)
+    belts = h.listen("belt_force", Vector3Stamped)
+    joints = h.listen("joint_states", JointState)
+    marks = h.listen("markers", MarkerArray)
+    h.wait_connected(["head_displacement", "belt_force", "joint_states", "markers"])
+    sig = braking(2000)
+    base = BASE_SEC * NS + 123_456_789
+    stamps = [base + k * 1_000_000 for k in range(len(sig))]
+    h.publish(stamps, sig)
+    assert wait_for(lambda: len(heads) >= len(sig) and len(joints) >= len(sig)), f"got {len(heads)} of {len(sig)}"
+    got = head_by_stamp(heads)
+    assert sorted(got) == stamps
+    ref = offline(sig)
+    err = max(float(np.max(np.abs(got[s] - ref[k]))) for k, s in enumerate(stamps))
+    assert err <= 1e-9
+    assert abs(ref[-1, 0]) > 0.02  # the comparison is over a real head excursion
+    assert heads[0].header.frame_id == "base_link"
+    assert all(math.isfinite(b.vector.x) and b.vector.x >= 0.0 for b in belts)
+    assert list(joints[-1].name) == ["theta1", "phi", "theta2"]
+    # markers decimated to ~30 Hz on the input time axis (2 s of input)
+    assert 50 <= len(marks) <= 70 and len(marks[0].markers) == 3
+
+
+def test_parameter_changes_refused_and_accepted(ros):
+    h = ros("params")
+    heads = h.listen("head_displacement", PointStamped)
+    h.wait_connected(["head_displacement"])
+    refused = h.set_params([Parameter("model", value="triple")])[0]
+    assert not refused.successful and "triple" in refused.reason and "\n" not in refused.reason
+    assert h.node.get_parameter("model").value == "double"
+    ro = h.set_params([Parameter("input", value="accel")])[0]
+    assert not ro.successful and "read-only" in ro.reason
+    wrong_set = h.set_params([Parameter("parameter_set", value="SA")])[0]
+    assert not wrong_set.successful and "SA" in wrong_set.reason
+    assert h.node.get_parameter("parameter_set").value == "DD"
+    ok = h.set_params([Parameter("parameter_set", value="DA")])[0]
+    assert ok.successful
+    st = h.next_diagnostic()
+    st = st if values(st)["parameter_sets"] == "DA" else h.next_diagnostic()
+    v = values(st)
+    assert v["parameter_sets"] == "DA" and int(v["resets_total.parameter_change"]) == 1
+    assert "parameter change (parameter_set)" in v["events"] or int(v["resets.parameter_change"]) == 1
+    # the new set is what integrates now
+    sig = braking(400)
+    stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
+    h.publish(stamps, sig)
+    assert wait_for(lambda: len(heads) >= len(sig))
+    got = head_by_stamp(heads)
+    ref_da, ref_dd = offline(sig, parameter_set="DA"), offline(sig)
+    err = max(float(np.max(np.abs(got[s] - ref_da[k]))) for k, s in enumerate(stamps))
+    assert err <= 1e-9 and np.max(np.abs(ref_da - ref_dd)) > 1e-4
+
+
+def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
+    h = ros("bad")
+    heads = h.listen("head_displacement", PointStamped)
+    h.wait_connected(["head_displacement"])
+    base = BASE_SEC * NS
+    ms = 1_000_000
+    # good, NaN, good, repeat, small step back, gap (0.5 s), jump back (5 s), good
+    plan = [(0, 0.0), (1 * ms, math.nan), (2 * ms, -1.0), (2 * ms, -1.0), (1 * ms, -1.0),
+            (502 * ms, -1.0), (-4500 * ms, -1.0), (-4499 * ms, -1.0)]
+    sig = np.array([[0.0, ax, 0.0, 0.0] for _, ax in plan])
+    h.publish([base + dt for dt, _ in plan], sig)
+    assert wait_for(lambda: len(heads) >= 5)
+    time.sleep(0.2)
+    assert len(heads) == 5  # 8 sent - NaN - repeat - step back
+    assert all(np.isfinite([m.point.x, m.point.y, m.point.z]).all() for m in heads)
+    # the samples that restarted the model show the initial posture
+    got = head_by_stamp(heads)
+    for restart in (base + 502 * ms, base - 4500 * ms):
+        np.testing.assert_allclose(got[restart], 0.0, atol=1e-12)
+    st = h.next_diagnostic()
+    v = values(st)
+    if v["rejected_total.non_finite"] == "0":
+        v = values(h.next_diagnostic())
+    assert v["rejected_total.non_finite"] == "1"
+    assert v["rejected_total.stamp_not_increasing"] == "2"
+    assert v["resets_total.input_gap"] == "1" and v["resets_total.time_jump_back"] == "1"
+
+
+def test_diagnostics_report_rates_latency_and_validity(ros):
+    h = ros("diag")
+    heads = h.listen("head_displacement", PointStamped)
+    h.wait_connected(["head_displacement"])
+    h.next_diagnostic()  # a fresh window
+    first = len(h.diagnostics)
+    sig = braking(600)
+    sig[300:310, 1] = -20.0  # beyond the 15 m/s^2 validity limit
+    h.publish(None, sig)  # stamped with the clock at publication
+    assert wait_for(lambda: len(heads) >= len(sig))
+
+    def windows() -> list[dict[str, str]]:
+        return [values(r) for r in h.diagnostics[first:]]
+    assert wait_for(lambda: sum(int(v["input.accepted"]) for v in windows()) >= len(sig), timeout=3.0)
+    reports = h.diagnostics[first:]
+    by_key = [values(r) for r in reports]
+    assert sum(int(v["input.accepted"]) for v in by_key) == len(sig)
+    busy = max(by_key, key=lambda v: int(v["input.accepted"]))
+    assert 500.0 < float(busy["input.stamp_rate_hz"]) < 2000.0  # wall-clock stamps at the ~1 kHz pacing
+    assert 0.0 < float(busy["processing.median_s"]) <= float(busy["processing.max_s"])
+    # stamped "now" on the same (system) clock: stamp-to-publish latency is positive and small
+    assert 0.0 < float(busy["latency.median_s"]) < 1.0
+    assert sum(int(v["validity.samples_outside"]) for v in by_key) == 10
+    warned = [r for r in reports if values(r)["validity.samples_outside"] != "0"]
+    assert warned[0].level == DiagnosticStatus.WARN and "validity" in warned[0].message
+    assert busy["belt.locked"] in ("true", "false") and busy["err.signal"] == "none"
+
+
+def test_reset_service_returns_to_the_initial_posture(ros):
+    h = ros("reset")
+    heads = h.listen("head_displacement", PointStamped)
+    h.wait_connected(["head_displacement"])
+    sig = braking(500)
+    base = BASE_SEC * NS
+    h.publish([base + k * 1_000_000 for k in range(len(sig))], sig)
+    assert wait_for(lambda: len(heads) >= len(sig))
+    assert abs(heads[-1].point.x) > 0.005
+    assert h.reset_client.wait_for_service(timeout_sec=5.0)
+    fut = h.reset_client.call_async(Trigger.Request())
+    assert wait_for(fut.done) and fut.result().success
+    assert h.node.live.stepper.time is None
+    np.testing.assert_array_equal(h.node.live.stepper.state, Stepper([load_model_config()]).state)
+    # the next sample (only 1 ms later, no gap) starts a new time axis at the initial posture
+    h.publish([base + len(sig) * 1_000_000], sig[-1:])
+    assert wait_for(lambda: len(heads) >= len(sig) + 1)
+    np.testing.assert_allclose([heads[-1].point.x, heads[-1].point.y, heads[-1].point.z], 0.0, atol=1e-12)
+
+
+def test_family_mode_envelope(ros):
+    names = ["DA", "DD", "DG"]
+    h = ros("fam", [Parameter("family", value=names), Parameter("marker_rate", value=0.0)])
+    sets = {n: h.listen(f"{n}/head_displacement", PointStamped) for n in names}
+    lo = h.listen("family/head_displacement/min", PointStamped)
+    hi = h.listen("family/head_displacement/max", PointStamped)
+    t1_hi = h.listen("family/t1_displacement/max", PointStamped)
+    h.wait_connected([f"{n}/head_displacement" for n in names] + ["family/head_displacement/min",
+                                                                  "family/head_displacement/max"])
+    sig = braking(600)
+    stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
+    h.publish(stamps, sig)
+    assert wait_for(lambda: all(len(b) >= len(sig) for b in [*sets.values(), lo, hi, t1_hi]))
+    per_set = {n: head_by_stamp(b) for n, b in sets.items()}
+    lo_s, hi_s = head_by_stamp(lo), head_by_stamp(hi)
+    for s in stamps:
+        stack = np.array([per_set[n][s] for n in names])
+        assert np.all(lo_s[s] <= stack) and np.all(stack <= hi_s[s])
+        np.testing.assert_array_equal(lo_s[s], stack.min(axis=0))
+        np.testing.assert_array_equal(hi_s[s], stack.max(axis=0))
+    # each lane equals its own offline run, and the sets really differ
+    for n in names:
+        ref = offline(sig, parameter_set=n)
+        assert max(float(np.max(np.abs(per_set[n][s] - ref[k]))) for k, s in enumerate(stamps)) <= 1e-9
+    assert np.max(np.abs(per_set["DA"][stamps[-1]] - per_set["DG"][stamps[-1]])) > 1e-3
+
+
+def test_use_sim_time_drives_diagnostics_and_latency(ros):
+    from rosgraph_msgs.msg import Clock
+    h = ros("sim", [Parameter("use_sim_time", value=True)])
+    heads = h.listen("head_displacement", PointStamped)
+    clock_pub = h.tester.create_publisher(Clock, "/clock", 10)
+    h.wait_connected(["head_displacement"])
+    assert wait_for(lambda: clock_pub.get_subscription_count() >= 1)
+    sim = 500 * NS
+    clock_pub.publish(Clock(clock=Time(sec=sim // NS)))
+    assert wait_for(lambda: h.node.get_clock().now().nanoseconds == sim)
+    sig = braking(50)
+    h.publish([sim - 250_000_000 + k * 1_000_000 for k in range(len(sig))], sig)  # stamps 0.25 s..0.2 s old
+    assert wait_for(lambda: len(heads) >= len(sig))
+    def busy() -> list[dict[str, str]]:
+        return [v for v in map(values, h.diagnostics) if v["input.accepted"] != "0"]
+    for step in range(1, 4):  # sim time advances -> the 1 Hz diagnostics timer fires (no wall-clock timer)
+        clock_pub.publish(Clock(clock=Time(sec=sim // NS + step)))
+        if wait_for(lambda: bool(busy()), timeout=1.0):
+            break
+    assert busy(), "diagnostics did not follow /clock"
+    v = busy()[0]
+    assert int(v["input.accepted"]) == len(sig)
+    assert 0.2 <= float(v["latency.median_s"]) <= 0.25  # sim now - stamp, not wall time

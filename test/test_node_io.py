@@ -1,0 +1,301 @@
+"""occupant_node's pure parts: message conversion, input gate, LiveModel, builders, parameters (no DDS)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import given
+from hypothesis import strategies as st
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import AccelStamped
+from sensor_msgs.msg import Imu
+
+from occupant_ros import config as C
+from occupant_ros import node_io as io
+from occupant_ros import node_params as P
+from occupant_ros.errors import ConfigError
+from occupant_ros.model import Stepper
+from occupant_ros.paths import config_dir
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def default_cfg():
+    return C.load_model_config()
+
+
+def imu(sec: int, nsec: int, fx: float = 0.0, fy: float = 0.0, fz: float = G, wz: float = 0.0) -> Imu:
+    m = Imu()
+    m.header.stamp = Time(sec=sec, nanosec=nsec)
+    m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = fx, fy, fz
+    m.angular_velocity.z = wz
+    return m
+
+
+# --------------------------------------------------------------------------- conversion
+def test_identity_mounting_passes_xy_specific_force_through_exactly():
+    t_ns, ax, ay, wz = io.ImuConverter().convert(imu(12, 345, fx=-7.3, fy=1.25, wz=0.3))
+    assert (t_ns, ax, ay, wz) == (12 * io.NS_PER_S + 345, -7.3, 1.25, 0.3)
+
+
+def test_yawed_mounting_rotates_into_the_vehicle_frame():
+    # IMU x axis points along vehicle +y (yaw +90 deg): an IMU-x reading is vehicle lateral
+    _, ax, ay, wz = io.ImuConverter((0.0, 0.0, math.pi / 2)).convert(imu(0, 0, fx=2.0, wz=0.5))
+    assert ax == pytest.approx(0.0, abs=1e-12) and ay == pytest.approx(2.0) and wz == pytest.approx(0.5)
+
+
+def test_pitched_mounting_at_rest_gives_zero_acceleration():
+    # REP 145: an IMU pitched by p on a level vehicle at rest reads gravity's reaction in its own axes
+    p = 0.3
+    f_imu = (-G * math.sin(p), 0.0, G * math.cos(p))  # R^T (0, 0, G) for a pitch rotation
+    _, ax, ay, _ = io.ImuConverter((0.0, p, 0.0)).convert(imu(0, 0, *f_imu))
+    assert ax == pytest.approx(0.0, abs=1e-12) and ay == pytest.approx(0.0, abs=1e-12)
+
+
+def test_rotation_matrix_is_orthonormal():
+    r = io.mounting_rotation((0.4, -0.2, 2.0))
+    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(r) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("field", ["linear_acceleration_covariance", "angular_velocity_covariance"])
+def test_field_not_provided_is_rejected(field):
+    m = imu(0, 0)
+    cov = list(getattr(m, field))
+    cov[0] = -1.0
+    setattr(m, field, cov)
+    with pytest.raises(io.MessageRejected) as e:
+        io.ImuConverter().convert(m)
+    assert e.value.reason == io.REJECT_NO_DATA
+
+
+def test_non_finite_imu_and_accel_are_rejected():
+    with pytest.raises(io.MessageRejected) as e:
+        io.ImuConverter().convert(imu(0, 0, fx=math.nan))
+    assert e.value.reason == io.REJECT_NON_FINITE
+    a = AccelStamped()
+    a.accel.angular.z = math.inf
+    with pytest.raises(io.MessageRejected) as e:
+        io.accel_fields(a)
+    assert e.value.reason == io.REJECT_NON_FINITE
+
+
+def test_nanosec_out_of_range_is_a_bad_stamp():
+    with pytest.raises(io.MessageRejected) as e:
+        io.stamp_to_ns(Time(sec=1, nanosec=io.NS_PER_S))
+    assert e.value.reason == io.REJECT_BAD_STAMP
+
+
+# --------------------------------------------------------------------------- gate
+def admit(gate: io.InputGate, t_ns: int) -> io.Admission:
+    adm = gate.decide(t_ns)
+    gate.commit(adm)
+    return adm
+
+
+def test_gate_time_axis_starts_at_the_first_stamp_and_is_exact():
+    g = io.InputGate(0.1, 1.0)
+    base = 1_700_000_000 * io.NS_PER_S
+    assert admit(g, base).t == 0.0
+    assert admit(g, base + 1_000_000).t == 0.001
+    assert admit(g, base + 3_000_000).t == 0.003
+
+
+def test_gate_drops_repeats_and_small_steps_back_without_changing_state():
+    g = io.InputGate(0.1, 1.0)
+    admit(g, 5 * io.NS_PER_S)
+    for bad in (5 * io.NS_PER_S, 5 * io.NS_PER_S - 500_000_000):
+        with pytest.raises(io.MessageRejected) as e:
+            g.decide(bad)
+        assert e.value.reason == io.REJECT_NOT_INCREASING
+    assert admit(g, 5 * io.NS_PER_S + 1_000_000).t == pytest.approx(0.001)
+
+
+def test_gate_restarts_after_a_gap_or_a_big_jump_back():
+    g = io.InputGate(0.1, 1.0)
+    admit(g, 10 * io.NS_PER_S)
+    adm = admit(g, 10 * io.NS_PER_S + 100_000_001)
+    assert adm.restart == io.RESTART_GAP and adm.t == 0.0
+    adm = admit(g, 8 * io.NS_PER_S)
+    assert adm.restart == io.RESTART_JUMP_BACK and adm.t == 0.0
+    assert admit(g, 8 * io.NS_PER_S + 2_000_000).t == pytest.approx(0.002)
+
+
+# --------------------------------------------------------------------------- live model
+def live(cfg, kind: str = "imu") -> io.LiveModel:
+    return io.LiveModel(Stepper([cfg]), kind, 0.1, 1.0, 15.0)
+
+
+def braking(n: int, dt: float = 0.001) -> np.ndarray:
+    t = np.arange(n) * dt
+    ax = -8.0 * np.clip((t - 0.1) / 0.2, 0.0, 1.0)
+    return np.column_stack([t, ax, 0.3 * np.sin(3 * t), 0.05 * np.sin(2 * t)])
+
+
+def test_live_model_equals_offline_run(default_cfg):
+    lm = live(default_cfg)
+    sig = braking(600)
+    base = 1_700_000_123 * io.NS_PER_S
+    heads = []
+    for k, (t, ax, ay, w) in enumerate(sig):
+        heads.append(lm.process(base + k * 1_000_000, ax, ay, w).out.head[0].copy())
+    samples = np.column_stack([sig, np.full(len(sig), np.nan), np.full(len(sig), np.nan)])
+    ref = Stepper([default_cfg]).run(samples)
+    np.testing.assert_allclose(np.array(heads), ref.head[0], atol=1e-12, rtol=0)
+    assert abs(ref.head[0, -1, 0]) > 0.01  # the manoeuvre actually moved the head
+
+
+def test_accel_input_integrates_the_yaw_rate(default_cfg):
+    lm = live(default_cfg, "accel")
+    for k in range(11):
+        lm.process(k * 10_000_000, 0.0, 0.0, 2.0)  # 2 rad/s^2 for 0.1 s
+    assert lm._sample[3] == pytest.approx(0.2) and lm._sample[4] == 2.0
+
+
+def test_err_signal_is_latched_into_the_samples(default_cfg):
+    lm = live(default_cfg)
+    lm.process(0, 0.0, 0.0, 0.0)
+    assert math.isnan(lm._sample[5])
+    lm.set_err(True)
+    lm.process(1_000_000, 0.0, 0.0, 0.0)
+    assert lm._sample[5] == 1.0
+
+
+def test_divergence_resets_and_publishes_nothing(default_cfg):
+    lm = live(default_cfg)
+    lm.process(0, 0.0, 0.0, 0.0)
+    assert lm.process(1_000_000, -1e6, 0.0, 0.0) is None
+    assert lm.total_restarts[io.RESTART_DIVERGED] == 1 and lm.diverged_since_report
+    np.testing.assert_array_equal(lm.stepper.state, Stepper([default_cfg]).state)
+
+
+def test_out_of_validity_is_flagged_but_integrated(default_cfg):
+    lm = live(default_cfg)
+    lm.process(0, 0.0, 0.0, 0.0)
+    done = lm.process(1_000_000, -16.0, 0.0, 0.0)
+    assert done is not None and done.out_of_validity and lm.window.out_of_validity == 1
+
+
+finite_or_not = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, -9.0, 1e308, -1e308, math.nan, math.inf]),
+)
+
+
+@given(st.lists(st.tuples(
+    st.integers(-2**31, 2**31 - 1), st.integers(0, 2**32 - 1), finite_or_not, finite_or_not, finite_or_not,
+    finite_or_not, st.booleans(),
+), min_size=1, max_size=25))
+def test_generated_bad_imu_messages_never_raise_else_and_never_output_nan(default_cfg, msgs):
+    lm = live(default_cfg)
+    conv = io.ImuConverter((0.1, -0.05, 0.2))
+    for sec, nsec, fx, fy, fz, wz, no_gyro in msgs:
+        m = imu(sec, nsec, fx, fy, fz, wz)
+        if no_gyro:
+            cov = list(m.angular_velocity_covariance)
+            cov[0] = -1.0
+            m.angular_velocity_covariance = cov
+        before = lm.stepper.state
+        try:
+            done = lm.process(*conv.convert(m))
+        except io.MessageRejected as exc:
+            assert exc.reason in io.REJECT_REASONS
+            np.testing.assert_array_equal(lm.stepper.state, before)  # loses nothing, changes nothing
+            continue
+        if done is not None:
+            for arr in (done.out.head, done.out.t1, done.out.belt_force, done.out.q):
+                assert np.isfinite(arr).all()
+    assert np.isfinite(lm.stepper.state).all()
+
+
+# --------------------------------------------------------------------------- builders
+def test_marker_head_moves_by_the_published_displacement(default_cfg):
+    st_ = Stepper([default_cfg])
+    geo = [io.LaneGeometry.from_config("DD", default_cfg)]
+    q0 = st_.initial_q
+    res = st_.run(np.column_stack([braking(400), np.full(400, np.nan), np.full(400, np.nan)]))
+    def head(q):
+        arr = io.markers(Time(), "base_link", geo, q)
+        sphere = [m for m in arr.markers if m.type == m.SPHERE][0].pose.position
+        return np.array([sphere.x, sphere.y, sphere.z])
+    np.testing.assert_allclose(head(res.q[:, -1]) - head(q0), res.head[0, -1], atol=1e-12)
+    assert len(io.markers(Time(), "base_link", geo * 3, np.repeat(q0, 3, axis=0)).markers) == 9
+
+
+def test_envelope_is_componentwise():
+    lo, hi = io.envelope(np.array([[1.0, -2.0, 0.0], [-1.0, 3.0, 0.5]]))
+    np.testing.assert_array_equal(lo, [-1.0, -2.0, 0.0])
+    np.testing.assert_array_equal(hi, [1.0, 3.0, 0.5])
+
+
+def _ctx(**kw):
+    base = dict(name="n", hardware_id="h", period_s=1.0, set_names=("DD",), belt="standard", diverged=False,
+                locked=[False], err_force=[0.0], err_signal=math.nan,
+                total_rejected=dict.fromkeys(io.REJECT_REASONS, 0),
+                total_restarts=dict.fromkeys(io.RESTART_REASONS, 0), validity_acceleration=15.0)
+    base.update(kw)
+    return io.ReportContext(**base)
+
+
+def test_diagnostic_levels_and_keys():
+    w = io.Window(accepted=1000, first_ns=0, last_ns=999_000_000, latency_s=[1e-4, 3e-4, 2e-4],
+                  processing_s=[5e-5])
+    ok = io.diagnostic_status(w, _ctx())
+    vals = {kv.key: kv.value for kv in ok.values}
+    assert ok.level == DiagnosticStatus.OK and ok.message == "ok"
+    assert float(vals["input.rate_hz"]) == 1000.0 and float(vals["input.stamp_rate_hz"]) == pytest.approx(1000.0)
+    assert float(vals["latency.median_s"]) == 2e-4 and float(vals["latency.max_s"]) == 3e-4
+    assert vals["belt.locked"] == "false" and vals["err.signal"] == "none"
+    w.rejected[io.REJECT_NON_FINITE] = 3
+    warn = io.diagnostic_status(w, _ctx())
+    assert warn.level == DiagnosticStatus.WARN and "3 input messages dropped" in warn.message
+    assert io.diagnostic_status(io.Window(), _ctx()).level == DiagnosticStatus.WARN  # no input
+    assert io.diagnostic_status(w, _ctx(diverged=True)).level == DiagnosticStatus.ERROR
+
+
+# --------------------------------------------------------------------------- parameters
+def test_defaults_are_occupant_simulates():
+    d = P.default_settings()
+    assert (d.model, d.occupant, d.drive, d.belt) == (C.DEFAULT_MODEL, C.DEFAULT_OCCUPANT, C.DEFAULT_DRIVE, C.DEFAULT_BELT)
+    assert d.set_names == (C.DEFAULT_PARAMETER_SET[C.DEFAULT_MODEL],)
+    assert P.build_configs(d) == [C.load_model_config()]
+
+
+def test_node_yaml_lists_every_parameter_with_its_default():
+    tree = yaml.safe_load((config_dir() / "occupant_node.yaml").read_text())
+    params = tree["occupant_node"]["ros__parameters"]
+    assert params == P.default_values()
+    assert set(params) == set(P.SPEC_BY_NAME)
+
+
+def test_overrides_reach_the_config():
+    s = P.settings_from_values({"sensor_to_hip": [0.5, -0.2], "err_peak_force": 200.0, "err_activation_time": 0.25,
+                                "belt": "err"})
+    cfg = P.build_configs(s)[0]
+    assert cfg.sensor_to_hip == (0.5, -0.2) and cfg.err.peak_force == 200.0 and cfg.err.activation_time == 0.25
+    assert math.isnan(P.build_configs(P.default_settings())[0].err.activation_time)
+
+
+@pytest.mark.parametrize("values, key", [
+    ({"model": "triple"}, "model"), ({"input": "gps"}, "input"), ({"sensor_to_hip": [1.0]}, "sensor_to_hip"),
+    ({"family": ["DA", "DA"]}, "family"), ({"frame_id": ""}, "frame_id"),
+])
+def test_bad_settings_name_the_parameter(values, key):
+    with pytest.raises(ConfigError, match=key):
+        P.settings_from_values(values)
+
+
+def test_family_of_wrong_model_is_refused_by_the_config():
+    with pytest.raises(ConfigError, match="SA"):
+        P.build_configs(P.settings_from_values({"family": ["DA", "SA"]}))
+
+
+def test_structural_change_lists_names():
+    a = P.default_settings()
+    b = P.settings_from_values({"parameter_set": "DA", "frame_id": "x"}, base=a)
+    assert P.structural_change(a, b) == ["parameter_set"] and set(P.changed(a, b)) == {"parameter_set", "frame_id"}
