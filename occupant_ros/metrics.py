@@ -1,0 +1,208 @@
+"""Metrics comparing a predicted trace with a reference (volunteer mean and corridor).
+
+Pure numpy (plus the `objective-rating-metrics` implementation of ISO/TS 18571).
+Every function takes plain arrays on one time base; resampling the model onto
+the reference time base is the caller's job (occupant_ros.replay).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from occupant_ros.errors import OccupantError
+
+# ISO/TS 18571 compares curves sampled uniformly (the standard asks for 10 kHz).
+# Its magnitude score runs dynamic time warping on an n x n cost matrix, so n is
+# capped: 2500 points cost 50 MB. The scores depend on sample *fractions* of the
+# curve (phase shift, DTW window), not on the rate, except the 9-point slope
+# smoothing; docs/replay.md says so.
+ISO_MAX_POINTS = 2500
+# Relative tolerance to accept a time base as uniform.
+_UNIFORM_RTOL = 1e-6
+
+
+class MetricsError(OccupantError):
+    """Arrays given to a metric are malformed (shape, non-finite time, too few points)."""
+
+
+@dataclass(frozen=True)
+class IsoRating:
+    """ISO/TS 18571 scores, each in [0, 1] (1 = identical curves)."""
+
+    corridor: float
+    phase: float
+    magnitude: float
+    slope: float
+    overall: float
+
+
+@dataclass(frozen=True)
+class ChannelMetrics:
+    """All metrics of one channel over the evaluation window.
+
+    Units are those of the inputs (m or N); times in s. `None` = undefined
+    (no corridor given, or a reference with no variation for ISO/TS 18571).
+    """
+
+    samples: int
+    window_start_s: float
+    window_end_s: float
+    rmse: float
+    peak_reference: float
+    peak_model: float
+    peak_error: float  # model - reference (signed peak values)
+    time_of_peak_reference_s: float
+    time_of_peak_model_s: float
+    time_of_peak_error_s: float  # model - reference
+    corridor_share: float | None
+    iso: IsoRating | None
+    iso_note: str = ""
+
+    def as_dict(self) -> dict[str, object]:
+        d = asdict(self)
+        d["iso"] = None if self.iso is None else asdict(self.iso)
+        return d
+
+
+def _vectors(*arrays: np.ndarray) -> list[np.ndarray]:
+    out = [np.asarray(a, dtype=float) for a in arrays]
+    n = out[0].shape
+    for a in out:
+        if a.ndim != 1 or a.shape != n:
+            raise MetricsError(f"arrays must be 1-D of equal length, got shapes {[x.shape for x in out]}")
+    if n[0] == 0:
+        raise MetricsError("empty trace")
+    return out
+
+
+def rmse(predicted: np.ndarray, reference: np.ndarray) -> float:
+    """Root-mean-square difference of two traces on the same samples."""
+    p, r = _vectors(predicted, reference)
+    return float(np.sqrt(np.mean((p - r) ** 2)))
+
+
+def peak(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """(signed value, time) of the largest |y|; the first one on ties."""
+    t, y = _vectors(t, y)
+    i = int(np.argmax(np.abs(y)))
+    return float(y[i]), float(t[i])
+
+
+def sample_weights(t: np.ndarray, start: float, end: float) -> np.ndarray:
+    """Time each sample stands for inside [start, end]: half the interval to each neighbour, clipped."""
+    (t,) = _vectors(t)
+    if t.size == 1:
+        return np.array([max(0.0, end - start)])
+    mid = 0.5 * (t[1:] + t[:-1])
+    lo = np.concatenate(([t[0]], mid))
+    hi = np.concatenate((mid, [t[-1]]))
+    return np.clip(np.minimum(hi, end) - np.maximum(lo, start), 0.0, None)
+
+
+def corridor_share(t: np.ndarray, y: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                   start: float | None = None, end: float | None = None) -> float:
+    """Share of the time in [start, end] (default: the whole trace) with lower <= y <= upper.
+
+    Each sample stands for the time to the midpoints with its neighbours, so a
+    non-uniform time base is weighted by time, not by sample count.
+    """
+    t, y, lo, up = _vectors(t, y, lower, upper)
+    start = float(t[0]) if start is None else start
+    end = float(t[-1]) if end is None else end
+    w = sample_weights(t, start, end)
+    total = float(w.sum())
+    if total <= 0.0:
+        raise MetricsError(f"corridor window [{start}, {end}] s holds no samples")
+    inside = (y >= np.minimum(lo, up)) & (y <= np.maximum(lo, up))
+    return float(w[inside].sum() / total)
+
+
+def _uniform(t: np.ndarray) -> bool:
+    d = np.diff(t)
+    return bool(d.size > 0 and np.all(d > 0) and np.ptp(d) <= _UNIFORM_RTOL * np.mean(d) + 1e-12)
+
+
+def iso18571(t: np.ndarray, reference: np.ndarray, predicted: np.ndarray) -> IsoRating:
+    """ISO/TS 18571 rating of `predicted` against `reference` (package defaults: weights 0.4/0.2/0.2/0.2).
+
+    A non-uniform time base, or one longer than ISO_MAX_POINTS, is first
+    interpolated onto a uniform grid over the same span. Raises MetricsError if
+    the rating is undefined (reference without variation, too few points).
+    """
+    from objective_rating_metrics.rating import ISO18571
+
+    t, r, p = _vectors(t, reference, predicted)
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(r)) and np.all(np.isfinite(p))):
+        raise MetricsError("ISO/TS 18571 needs finite traces")
+    if t.size < 10:
+        raise MetricsError(f"ISO/TS 18571 needs at least 10 samples, got {t.size}")
+    if not _uniform(t) or t.size > ISO_MAX_POINTS:
+        n = min(t.size, ISO_MAX_POINTS)
+        grid = np.linspace(t[0], t[-1], n)
+        r, p, t = np.interp(grid, t, r), np.interp(grid, t, p), grid
+    if np.ptp(r) == 0.0 or np.max(np.abs(r)) == 0.0:
+        raise MetricsError("reference has no variation; ISO/TS 18571 is undefined")
+    dt = float(t[1] - t[0])
+    with warnings.catch_warnings():
+        # a constant prediction makes the correlation NaN; checked below
+        warnings.simplefilter("ignore", RuntimeWarning)
+        rating = ISO18571(np.column_stack((t, r)), np.column_stack((t, p)), dt=dt)
+        scores = [
+            rating.corridor_rating(ndigits=-1), rating.phase_rating(ndigits=-1),
+            rating.magnitude_rating(ndigits=-1), rating.slope_rating(ndigits=-1), rating.overall_rating(ndigits=-1),
+        ]
+    values = [float(s) for s in scores]
+    if not all(math.isfinite(v) for v in values):
+        raise MetricsError("ISO/TS 18571 rating is not finite (constant prediction?)")
+    return IsoRating(*values)
+
+
+def compare_channel(
+    t: np.ndarray,
+    reference: np.ndarray,
+    predicted: np.ndarray,
+    lower: np.ndarray | None = None,
+    upper: np.ndarray | None = None,
+    start: float | None = None,
+    end: float | None = None,
+    model_peak: tuple[float, float] | None = None,
+) -> ChannelMetrics:
+    """Every metric of one channel over the window [start, end] of the reference time base t.
+
+    predicted: the model on the same time base. model_peak: (value, time) of the
+    model's peak found on a finer time base, if the caller has one (else taken
+    from `predicted`). Samples where the prediction is NaN are left out.
+    """
+    t, r, p = _vectors(t, reference, predicted)
+    start = float(t[0]) if start is None else float(start)
+    end = float(t[-1]) if end is None else float(end)
+    keep = (t >= start) & (t <= end) & np.isfinite(r) & np.isfinite(p)
+    if lower is not None and upper is not None:
+        lo, up = _vectors(lower, upper)
+        keep &= np.isfinite(lo) & np.isfinite(up)
+    if keep.sum() < 2:
+        raise MetricsError(f"fewer than 2 comparable samples in [{start:g}, {end:g}] s")
+    tw, rw, pw = t[keep], r[keep], p[keep]
+    ref_peak = peak(tw, rw)
+    mod_peak = model_peak if model_peak is not None else peak(tw, pw)
+    share = None
+    if lower is not None and upper is not None:
+        share = corridor_share(tw, pw, lo[keep], up[keep], start, end)
+    iso: IsoRating | None = None
+    note = ""
+    try:
+        iso = iso18571(tw, rw, pw)
+    except MetricsError as exc:
+        note = str(exc)
+    return ChannelMetrics(
+        samples=int(tw.size), window_start_s=start, window_end_s=end,
+        rmse=rmse(pw, rw),
+        peak_reference=ref_peak[0], peak_model=mod_peak[0], peak_error=mod_peak[0] - ref_peak[0],
+        time_of_peak_reference_s=ref_peak[1], time_of_peak_model_s=mod_peak[1],
+        time_of_peak_error_s=mod_peak[1] - ref_peak[1],
+        corridor_share=share, iso=iso, iso_note=note,
+    )

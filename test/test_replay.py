@@ -1,0 +1,335 @@
+"""`occupant replay`: metrics end to end, report files, output bag, bad files, bounded memory.
+
+Reference channels are analytic shapes (raised-cosine lobes), never model output,
+except in the one test labelled self-consistency, which checks the replay
+pipeline's time alignment and metrics, not the model.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import shutil
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from mcap.reader import make_reader
+from mcap_ros2.writer import Writer as Ros2McapWriter
+
+from occupant_ros import cli
+from occupant_ros.config import load_model_config
+from occupant_ros.model import Stepper
+from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects, open_recording
+from occupant_ros.recording import convention as cv
+from occupant_ros.replay import replay_recording
+
+G = 9.81
+ONSET = 1.0
+T0 = 100.0  # first IMU stamp [s]: a non-zero clock origin, to check time alignment
+
+
+def metadata(belt: str = "standard", onset: float = ONSET) -> DatasetMetadata:
+    prov = {key: Provenance("assumed", "assumed", "test") for key in
+            ("seat_back_angle_deg", "sensor_to_hip_m", "onset_s", "subjects")}
+    prov["reference.head.x.peak_m"] = Provenance("assumed", "assumed", "test shape")
+    prov["reference.t1.x.peak_m"] = Provenance("published", "S test", "")
+    return DatasetMetadata(
+        study="test", dataset_no=None, manoeuvre="braking", occupant="passenger", belt=belt, err_settings=None,
+        seat_back_angle_deg=112.0, sensor_to_hip_m=(0.0, 0.0, 0.0), subjects=Subjects(1, 0),
+        corridor_definition="mean_sd", onset_s=onset, sources=("test",), provenance=prov, reconstruction=True,
+        generator="test_replay",
+    )
+
+
+def braking(t_rel: np.ndarray) -> np.ndarray:
+    """Braking of 0.8 g with a 0.3 s smoothstep ramp from the onset [m/s²]."""
+    s = np.clip((t_rel - ONSET) / 0.3, 0.0, 1.0)
+    return -0.8 * G * s * s * (3 - 2 * s)
+
+
+def lobe(t_rel: np.ndarray, start: float, length: float, height: float) -> np.ndarray:
+    """Raised-cosine lobe: an analytic reference shape."""
+    u = np.clip((t_rel - start) / length, 0.0, 1.0)
+    return height * 0.5 * (1 - np.cos(2 * np.pi * u)) * ((u > 0) & (u < 1))
+
+
+def write_recording(
+    path: Path, duration: float = 4.0, rate: float = 100.0, ref_rate: float = 100.0,
+    ref_span: float | None = None, head_x: np.ndarray | None = None, t1: bool = True,
+    with_imu: bool = True, ref_times: np.ndarray | None = None,
+) -> Path:
+    """A braking recording; references: raised-cosine lobes (or the given head_x mean on ref_times)."""
+    n = int(round(duration * rate)) + 1
+    t_rel = np.arange(n) / rate
+    ax = braking(t_rel)
+    if ref_times is None:
+        span = duration if ref_span is None else ref_span
+        ref_times = np.arange(int(round(span * ref_rate)) + 1) / ref_rate
+    if head_x is None:
+        head_x = lobe(ref_times, ONSET + 0.1, 1.5, 0.15)
+    t1_x = lobe(ref_times, ONSET + 0.1, 1.4, 0.08)
+    refs = [(ref_times[i], i) for i in range(ref_times.size)]
+    with RecordingWriter(path, metadata()) as w:
+        j = 0
+        for i in range(n):
+            while j < len(refs) and refs[j][0] <= t_rel[i]:
+                k = refs[j][1]
+                tr = T0 + ref_times[k]
+                for bound, off in (("mean", 0.0), ("lower", -0.02), ("upper", 0.02)):
+                    w.write_point(cv.REFERENCE_DISPLACEMENT_TOPICS[("head", bound)], tr,
+                                  head_x[k] + off, math.nan, math.nan)
+                    if t1:
+                        w.write_point(cv.REFERENCE_DISPLACEMENT_TOPICS[("t1", bound)], tr,
+                                      t1_x[k] + off, math.nan, math.nan)
+                j += 1
+            if with_imu:
+                w.write_imu(T0 + t_rel[i], float(ax[i]), 0.0, 0.0)
+            else:
+                w.write_accel(T0 + t_rel[i], float(ax[i]), 0.0, 0.0)
+    return path
+
+
+def run_cli(argv: list[str]) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            code = cli.main(argv)
+        except SystemExit as exc:  # argparse errors
+            code = int(exc.code)
+    return code, err.getvalue()
+
+
+def error_lines(stderr: str) -> list[str]:
+    return [line for line in stderr.splitlines() if "error" in line]
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_recording(tmp_path_factory.mktemp("bags") / "braking.mcap")
+
+
+# --------------------------------------------------------------------------- metrics end to end
+def test_self_consistency_reference_equal_to_model_output_scores_one(tmp_path: Path) -> None:
+    """Self-consistency of replay + metrics (NOT a model check): the reference is the model's own output.
+
+    The model is run here on the same input with its time origin at the first IMU stamp;
+    a replay that mis-aligned times or channels would not score 1.0 / RMSE 0.
+    """
+    rate = 100.0
+    t_rel = np.arange(401) / rate
+    cfg = load_model_config(model="double", parameter_set="DD", occupant="passenger", belt="standard",
+                            overrides={"vehicle.sensor_to_hip_x": 0.0, "vehicle.sensor_to_hip_y": 0.0})
+    samples = np.column_stack((t_rel, braking(t_rel), np.zeros_like(t_rel), np.zeros_like(t_rel),
+                               np.full_like(t_rel, np.nan), np.full_like(t_rel, np.nan)))
+    own = Stepper([cfg]).run(samples).head[0, :, 0]
+    path = write_recording(tmp_path / "self.mcap", head_x=own, ref_times=t_rel, t1=False)
+    result = replay_recording(path, "double", ["DD"])
+    m = result.metrics[("DD", "head_x")]
+    assert m.rmse == pytest.approx(0.0, abs=1e-12)
+    assert m.iso is not None and m.iso.overall == pytest.approx(1.0)
+    assert m.peak_error == pytest.approx(0.0, abs=1e-4)  # model peak from the finer plot grid
+    assert m.corridor_share == 1.0
+
+
+def test_shifted_reference_scores_lower_by_the_iso_phase_formula(tmp_path: Path) -> None:
+    # Self-consistency variant with a known time shift of k reference samples: the ISO
+    # phase score must be (0.2 N - k) / (0.2 N) over the N samples of the window.
+    rate = 100.0
+    t_rel = np.arange(401) / rate
+    cfg = load_model_config(model="double", parameter_set="DD", occupant="passenger", belt="standard",
+                            overrides={"vehicle.sensor_to_hip_x": 0.0, "vehicle.sensor_to_hip_y": 0.0})
+    samples = np.column_stack((t_rel, braking(t_rel), np.zeros_like(t_rel), np.zeros_like(t_rel),
+                               np.full_like(t_rel, np.nan), np.full_like(t_rel, np.nan)))
+    own = Stepper([cfg]).run(samples).head[0, :, 0]
+    k = 8
+    shifted = np.concatenate((np.full(k, own[0]), own[:-k]))  # the same curve k samples later
+    path = write_recording(tmp_path / "shifted.mcap", head_x=shifted, ref_times=t_rel, t1=False)
+    m = replay_recording(path, "double", ["DD"]).metrics[("DD", "head_x")]
+    n = int(np.sum(t_rel >= ONSET))
+    assert m.iso is not None
+    assert m.iso.phase == pytest.approx((0.2 * n - k) / (0.2 * n), abs=1e-9)
+    assert m.iso.overall < 1.0
+    assert m.rmse > 0.0
+    # model peak minus reference peak (-k/rate when the peak is inside the window; the
+    # model's own peak time comes from the finer 1 ms plot grid, hence the tolerance)
+    expected = t_rel[np.argmax(np.abs(own))] - t_rel[np.argmax(np.abs(shifted))]
+    assert m.time_of_peak_error_s == pytest.approx(expected, abs=0.011)
+
+
+def test_family_replay_writes_report_plots_and_output_bag(bag: Path, tmp_path: Path) -> None:
+    out = tmp_path / "pred.mcap"
+    code, stderr = run_cli(["replay", str(bag), "--report", str(tmp_path / "r"), "--family", "--output-bag", str(out)])
+    assert code == 0, stderr
+    assert "braking.mcap" in stderr
+    doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    sets = ["DA", "DB", "DC", "DD", "DE", "DF", "DG"]
+    pairs = {(e["parameter_set"], e["channel"]) for e in doc["results"]}
+    assert pairs == {(s, c) for s in sets for c in ("head_x", "t1_x")}
+    entry = next(e for e in doc["results"] if e["parameter_set"] == "DD" and e["channel"] == "head_x")
+    for key in ("rmse", "peak_error", "time_of_peak_error_s", "corridor_share"):
+        assert isinstance(entry["metrics"][key], float)
+    assert set(entry["metrics"]["iso"]) == {"corridor", "phase", "magnitude", "slope", "overall"}
+    assert entry["assumed_reference_values"] == ["reference.head.x.peak_m"]
+    rec = doc["recordings"][0]
+    assert rec["metadata"]["seat_back_angle_deg"] == 112.0 and rec["metadata"]["model_seat_back_angle_deg"] == 104.0
+    assert doc["generator"]["occupant_ros"]
+    md = (tmp_path / "r" / "report.md").read_text()
+    assert "Reference data: reconstructed from published figures" in md
+    assert "reference.head.x.peak_m" in md and "†" in md
+    assert "![braking_head](braking_head.png)" in md
+    for body in ("head", "t1"):
+        assert (tmp_path / "r" / f"braking_{body}.png").stat().st_size > 10_000
+    # softer sets move the head further: the family is really seven different models
+    peaks = [next(e for e in doc["results"] if e["parameter_set"] == s and e["channel"] == "head_x")
+             ["metrics"]["peak_model"] for s in sets]
+    assert len(set(peaks)) == 7
+
+    with open_recording(out) as rec_out:
+        topics = rec_out.topics()
+        for s in sets:
+            assert topics[f"/occupant/{s}/head_displacement"] == cv.POINT_TYPE
+            assert topics[f"/occupant/{s}/belt_force"] == cv.VECTOR_TYPE
+        assert topics[cv.IMU_TOPIC] == cv.IMU_TYPE
+        assert cv.REFERENCE_DISPLACEMENT_TOPICS[("head", "upper")] in topics
+        n_pred = sum(1 for _ in rec_out.messages(["/occupant/DD/head_displacement"]))
+        n_imu = sum(1 for _ in rec_out.messages([cv.IMU_TOPIC]))
+    assert n_pred == n_imu == 401
+
+
+def test_single_set_output_bag_uses_the_node_topic_names(bag: Path, tmp_path: Path) -> None:
+    out = tmp_path / "one.mcap"
+    code, stderr = run_cli(["replay", str(bag), "--report", str(tmp_path / "r"), "--parameter-set", "DC",
+                            "--output-bag", str(out)])
+    assert code == 0, stderr
+    with open_recording(out) as rec:
+        assert {"/occupant/head_displacement", "/occupant/t1_displacement", "/occupant/belt_force"} <= set(rec.topics())
+        last = None
+        for _, _, msg in rec.messages(["/occupant/head_displacement"]):
+            last = msg
+    doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    # the last predicted x equals the replay's model value at the last reference time (4 s)
+    assert last is not None and last.header.stamp.sec == int(T0 + 4)
+    assert {e["parameter_set"] for e in doc["results"]} == {"DC"}
+
+
+# --------------------------------------------------------------------------- bad input
+def test_corrupt_file_is_refused_with_one_line(bag: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "corrupt.mcap"
+    data = bytearray(bag.read_bytes())
+    with open(bag, "rb") as f:  # overwrite compressed message data (not an unread index record)
+        chunk = make_reader(f).get_summary().chunk_indexes[2]
+    middle = chunk.chunk_start_offset + chunk.chunk_length // 2
+    data[middle: middle + 64] = b"\xff" * 64
+    bad.write_bytes(bytes(data))
+    code, stderr = run_cli(["replay", str(bad), "--report", str(tmp_path / "r")])
+    assert code == 2
+    assert len(stderr.strip().splitlines()) == 1 and "corrupt.mcap" in stderr
+    assert "Traceback" not in stderr
+    assert not (tmp_path / "r" / "metrics.json").exists()
+
+
+def test_truncated_file_is_refused(bag: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "truncated.mcap"
+    bad.write_bytes(bag.read_bytes()[: bag.stat().st_size * 2 // 3])
+    code, stderr = run_cli(["replay", str(bad), "--report", str(tmp_path / "r")])
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and "truncated.mcap" in stderr
+
+
+def test_missing_imu_topic_lists_the_topics_present(tmp_path: Path) -> None:
+    path = write_recording(tmp_path / "noimu.mcap", with_imu=False)
+    code, stderr = run_cli(["replay", str(path), "--report", str(tmp_path / "r")])
+    assert code == 2
+    (line,) = stderr.strip().splitlines()
+    assert "/vehicle/imu" in line and "/vehicle/accel" in line and "/reference/head_displacement/mean" in line
+
+
+def test_recording_without_metadata_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "nometa.mcap"
+    with open(path, "wb") as f:
+        w = Ros2McapWriter(f)
+        schema = w.register_msgdef(cv.IMU_TYPE, cv.IMU_DEFINITION)
+        w.write_message(cv.IMU_TOPIC, schema, {"header": {"stamp": {"sec": 1, "nanosec": 0}, "frame_id": "imu_link"}},
+                        log_time=10**9, publish_time=10**9)
+        w.finish()
+    code, stderr = run_cli(["replay", str(path), "--report", str(tmp_path / "r")])
+    assert code == 2
+    (line,) = stderr.strip().splitlines()
+    assert "metadata" in line
+
+
+def test_good_recordings_are_processed_when_one_is_bad(bag: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "garbage.mcap"
+    bad.write_bytes(b"not an mcap file at all")
+    code, stderr = run_cli(["replay", str(bad), str(bag), "--report", str(tmp_path / "r")])
+    assert code == 2
+    assert len(error_lines(stderr)) == 1 and "garbage.mcap" in error_lines(stderr)[0]
+    doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert [r["recording"] for r in doc["recordings"]] == ["braking"]
+    assert doc["failed"][0]["path"].endswith("garbage.mcap")
+    assert "garbage.mcap" in (tmp_path / "r" / "report.md").read_text()
+
+
+def test_unknown_parameter_set_fails_before_reading(bag: Path, tmp_path: Path) -> None:
+    code, stderr = run_cli(["replay", str(bag), "--report", str(tmp_path / "r"), "--parameter-set", "XX"])
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and "XX" in stderr
+
+
+_GOOD_BYTES: bytes | None = None
+
+
+def _good_bytes(tmp: Path) -> bytes:
+    global _GOOD_BYTES
+    if _GOOD_BYTES is None:
+        _GOOD_BYTES = write_recording(tmp / "good.mcap", duration=2.0).read_bytes()
+    return _GOOD_BYTES
+
+
+@settings(max_examples=25)
+@given(
+    garbage=st.one_of(
+        st.binary(max_size=2000),
+        st.binary(max_size=200).map(lambda b: b"\x89MCAP0\r\n" + b),
+    ),
+    cut=st.floats(0.0, 0.999),
+    use_cut=st.booleans(),
+)
+def test_garbage_and_truncations_exit_2_with_one_line(tmp_path_factory: pytest.TempPathFactory,
+                                                      garbage: bytes, cut: float, use_cut: bool) -> None:
+    tmp = tmp_path_factory.mktemp("fuzz")
+    good = _good_bytes(tmp)
+    data = good[: int(len(good) * cut)] if use_cut else garbage
+    path = tmp / "fuzz.mcap"
+    path.write_bytes(data)
+    code, stderr = run_cli(["replay", str(path), "--report", str(tmp / "r")])
+    assert code == 2
+    assert "Traceback" not in stderr
+    assert len(stderr.strip().splitlines()) == 1
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------- memory
+def _peak_replay_memory(path: Path) -> int:
+    tracemalloc.start()
+    try:
+        replay_recording(path, "double", ["DD"])
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_memory_stays_bounded_on_long_recordings(tmp_path: Path) -> None:
+    # 1 kHz IMU; the same 4 s of reference in both, so only the vehicle stream grows.
+    short = write_recording(tmp_path / "short.mcap", duration=20.0, rate=1000.0, ref_span=4.0)
+    long = write_recording(tmp_path / "long.mcap", duration=60.0, rate=1000.0, ref_span=4.0)
+    replay_recording(short, "double", ["DD"])  # compile and import outside the measurement
+    peak_short = _peak_replay_memory(short)
+    peak_long = _peak_replay_memory(long)
+    # Keeping the 60 s stream (60k samples x 6 floats = 2.9 MB input alone) would triple the peak.
+    assert peak_long < 1.25 * peak_short + 256 * 1024, (peak_short, peak_long)
+    assert peak_long < 16 * 1024 * 1024
