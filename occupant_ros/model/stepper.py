@@ -132,7 +132,20 @@ class Stepper:
         self.max_sample_gap = min(c.max_sample_gap for c in configs)
         self._one_sample = np.empty((1, 1, L.N_SAMPLE))
         self._one_out = np.empty((self.n, 1, L.N_OUT))
+        self._warm_up()
         self.reset()
+
+    def _warm_up(self) -> None:
+        # load (or compile) the sample loop now, not on the first live sample:
+        # numba's first call per process costs ~0.1 s, a burst of late messages
+        x, aux = self._x[:1].copy(), np.zeros((1, L.N_AUX))
+        s = np.zeros((1, 2, L.N_SAMPLE))
+        s[0, 1, L.S_T] = 1e-3
+        s[:, :, L.S_YAW_ACC:] = math.nan
+        x[:] = self._x0[:1]
+        aux[:, L.A_ERR_ON] = aux[:, L.A_ERR_OFF] = math.nan
+        run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
+        run(x, aux, self._p[:1], s, np.empty((1, 2, L.N_OUT)))
 
     # -- state ------------------------------------------------------------
     def reset(self) -> None:
