@@ -114,6 +114,16 @@ def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return write_recording(tmp_path_factory.mktemp("bags") / "braking.mcap")
 
 
+def own_braking_response(rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """Times [s] and the model's own head x [m] for the test braking input (metric checks only)."""
+    t_rel = np.arange(401) / rate
+    cfg = load_model_config(model="double", parameter_set="DD", occupant="passenger", belt="standard",
+                            overrides={"vehicle.sensor_to_hip_x": 0.0, "vehicle.sensor_to_hip_y": 0.0})
+    samples = np.column_stack((t_rel, braking(t_rel), np.zeros_like(t_rel), np.zeros_like(t_rel),
+                               np.full_like(t_rel, np.nan), np.full_like(t_rel, np.nan)))
+    return t_rel, Stepper([cfg]).run(samples).head[0, :, 0]
+
+
 # --------------------------------------------------------------------------- metrics end to end
 def test_self_consistency_reference_equal_to_model_output_scores_one(tmp_path: Path) -> None:
     """Self-consistency of replay + metrics (NOT a model check): the reference is the model's own output.
@@ -122,12 +132,7 @@ def test_self_consistency_reference_equal_to_model_output_scores_one(tmp_path: P
     a replay that mis-aligned times or channels would not score 1.0 / RMSE 0.
     """
     rate = 100.0
-    t_rel = np.arange(401) / rate
-    cfg = load_model_config(model="double", parameter_set="DD", occupant="passenger", belt="standard",
-                            overrides={"vehicle.sensor_to_hip_x": 0.0, "vehicle.sensor_to_hip_y": 0.0})
-    samples = np.column_stack((t_rel, braking(t_rel), np.zeros_like(t_rel), np.zeros_like(t_rel),
-                               np.full_like(t_rel, np.nan), np.full_like(t_rel, np.nan)))
-    own = Stepper([cfg]).run(samples).head[0, :, 0]
+    t_rel, own = own_braking_response(rate)
     path = write_recording(tmp_path / "self.mcap", head_x=own, ref_times=t_rel, t1=False)
     result = replay_recording(path, "double", ["DD"])
     m = result.metrics[("DD", "head_x")]
@@ -141,12 +146,7 @@ def test_shifted_reference_scores_lower_by_the_iso_phase_formula(tmp_path: Path)
     # Self-consistency variant with a known time shift of k reference samples: the ISO
     # phase score must be (0.2 N - k) / (0.2 N) over the N samples of the window.
     rate = 100.0
-    t_rel = np.arange(401) / rate
-    cfg = load_model_config(model="double", parameter_set="DD", occupant="passenger", belt="standard",
-                            overrides={"vehicle.sensor_to_hip_x": 0.0, "vehicle.sensor_to_hip_y": 0.0})
-    samples = np.column_stack((t_rel, braking(t_rel), np.zeros_like(t_rel), np.zeros_like(t_rel),
-                               np.full_like(t_rel, np.nan), np.full_like(t_rel, np.nan)))
-    own = Stepper([cfg]).run(samples).head[0, :, 0]
+    t_rel, own = own_braking_response(rate)
     k = 8
     shifted = np.concatenate((np.full(k, own[0]), own[:-k]))  # the same curve k samples later
     path = write_recording(tmp_path / "shifted.mcap", head_x=shifted, ref_times=t_rel, t1=False)

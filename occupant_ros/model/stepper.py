@@ -9,7 +9,7 @@ sample loop (:func:`kernel.run_lanes_serial` / ``_parallel``, which share
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -32,16 +32,9 @@ class SampleError(InputError):
 
 
 @dataclass(frozen=True)
-class StepOutput:
-    """Model outputs at one sample time, one row per lane.
+class _Outputs:
+    """Model output arrays, views into the kernel's output rows (layout O_*)."""
 
-    head, t1: (N, 3) displacement from the pre-manoeuvre posture [m], vehicle frame.
-    belt_force: (N,) shoulder-belt tension [N]; err_force: (N,) ERR part of it [N].
-    q: (N, 3) generalized coordinates (theta1, phi, theta2) [rad].
-    locked, diverged: (N,) bool.
-    """
-
-    t: float
     head: np.ndarray
     t1: np.ndarray
     belt_force: np.ndarray
@@ -50,24 +43,9 @@ class StepOutput:
     locked: np.ndarray
     diverged: np.ndarray
 
-
-@dataclass(frozen=True)
-class SimulationResult:
-    """Outputs over a run: t (T,) [s]; other arrays (N, T, ...) as in StepOutput."""
-
-    t: np.ndarray
-    head: np.ndarray
-    t1: np.ndarray
-    belt_force: np.ndarray
-    err_force: np.ndarray
-    q: np.ndarray
-    locked: np.ndarray
-    diverged: np.ndarray
-
-    @classmethod
-    def from_rows(cls, t: np.ndarray, out: np.ndarray) -> "SimulationResult":
-        return cls(
-            t=t,
+    @staticmethod
+    def _fields(out: np.ndarray) -> dict[str, np.ndarray]:
+        return dict(
             head=out[..., L.O_HEAD_X:L.O_HEAD_Z + 1],
             t1=out[..., L.O_T1_X:L.O_T1_Z + 1],
             belt_force=out[..., L.O_BELT],
@@ -76,6 +54,36 @@ class SimulationResult:
             locked=out[..., L.O_LOCKED] != 0.0,
             diverged=out[..., L.O_DIVERGED] != 0.0,
         )
+
+
+@dataclass(frozen=True)
+class StepOutput(_Outputs):
+    """Model outputs at one sample time t [s], one row per lane.
+
+    head, t1: (N, 3) displacement from the pre-manoeuvre posture [m], vehicle frame.
+    belt_force: (N,) shoulder-belt tension [N]; err_force: (N,) ERR part of it [N].
+    q: (N, 3) generalized coordinates (theta1, phi, theta2) [rad].
+    locked, diverged: (N,) bool.
+    """
+
+    t: float = 0.0
+
+    @classmethod
+    def from_row(cls, t: float, out: np.ndarray) -> "StepOutput":
+        """From output rows (N, N_OUT) of one sample."""
+        return cls(t=t, **cls._fields(out))
+
+
+@dataclass(frozen=True)
+class SimulationResult(_Outputs):
+    """Outputs over a run: t (T,) [s]; other arrays (N, T, ...) as in StepOutput."""
+
+    t: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+    @classmethod
+    def from_rows(cls, t: np.ndarray, out: np.ndarray) -> "SimulationResult":
+        """From output rows (N, T, N_OUT)."""
+        return cls(t=t, **cls._fields(out))
 
 
 def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -132,20 +140,14 @@ class Stepper:
         self.max_sample_gap = min(c.max_sample_gap for c in configs)
         self._one_sample = np.empty((1, 1, L.N_SAMPLE))
         self._one_out = np.empty((self.n, 1, L.N_OUT))
-        self._warm_up()
-        self.reset()
-
-    def _warm_up(self) -> None:
         # load (or compile) the sample loop now, not on the first live sample:
         # numba's first call per process costs ~0.1 s, a burst of late messages
-        x, aux = self._x[:1].copy(), np.zeros((1, L.N_AUX))
-        s = np.zeros((1, 2, L.N_SAMPLE))
-        s[0, 1, L.S_T] = 1e-3
-        s[:, :, L.S_YAW_ACC:] = math.nan
-        x[:] = self._x0[:1]
-        aux[:, L.A_ERR_ON] = aux[:, L.A_ERR_OFF] = math.nan
-        run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
-        run(x, aux, self._p[:1], s, np.empty((1, 2, L.N_OUT)))
+        self.reset()
+        warm = np.zeros((1, 2, L.N_SAMPLE))
+        warm[0, 1, L.S_T] = 1e-3
+        warm[:, :, L.S_YAW_ACC:] = math.nan
+        self._run(warm, np.empty((self.n, 2, L.N_OUT)))
+        self.reset()
 
     # -- state ------------------------------------------------------------
     def reset(self) -> None:
@@ -178,22 +180,11 @@ class Stepper:
         if s.shape == (L.N_SAMPLE,):
             # the live path: scalar checks and reused buffers keep a call ~10 us
             self._check_one(s)
-            buf, out = self._one_sample, self._one_out
-            buf[0, 0] = s
-            run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
-            run(self._x, self._aux, self._p, buf, out)
-            o = out[:, 0]
-            return StepOutput(
-                t=float(s[L.S_T]), head=o[:, L.O_HEAD_X:L.O_HEAD_Z + 1].copy(),
-                t1=o[:, L.O_T1_X:L.O_T1_Z + 1].copy(), belt_force=o[:, L.O_BELT].copy(),
-                err_force=o[:, L.O_ERR].copy(), q=o[:, L.O_Q0:L.O_Q2 + 1].copy(),
-                locked=o[:, L.O_LOCKED] != 0.0, diverged=o[:, L.O_DIVERGED] != 0.0,
-            )
-        res = self._advance(s.reshape(s.shape[0], 1, L.N_SAMPLE) if s.ndim == 2 else s.reshape(1, 1, -1))
-        return StepOutput(
-            t=float(res.t[0]), head=res.head[:, 0], t1=res.t1[:, 0], belt_force=res.belt_force[:, 0],
-            err_force=res.err_force[:, 0], q=res.q[:, 0], locked=res.locked[:, 0], diverged=res.diverged[:, 0],
-        )
+            self._one_sample[0, 0] = s
+            self._run(self._one_sample, self._one_out)
+            return StepOutput.from_row(float(s[L.S_T]), self._one_out[:, 0].copy())
+        s = s.reshape(s.shape[0], 1, L.N_SAMPLE) if s.ndim == 2 else s.reshape(1, 1, -1)
+        return StepOutput.from_row(float(s[0, 0, L.S_T]), self._advance(s)[:, 0])
 
     def _check_one(self, s: np.ndarray) -> None:
         t, ax, ay, wz, wd, err = (float(v) for v in s)
@@ -213,17 +204,20 @@ class Stepper:
         s = np.asarray(samples, dtype=float)
         if s.ndim == 2:
             s = s[None]
-        return self._advance(s)
+        return SimulationResult.from_rows(s[0, :, L.S_T].copy(), self._advance(s))
 
-    def _advance(self, s: np.ndarray) -> SimulationResult:
+    def _advance(self, s: np.ndarray) -> np.ndarray:
+        """Check samples (1 or N, T, 6), run them; output rows (N, T, N_OUT)."""
         if s.ndim != 3 or s.shape[2] != L.N_SAMPLE or s.shape[0] not in (1, self.n):
             raise SampleError(f"samples must have shape (T, 6) or ({self.n}, T, 6), got {s.shape}")
         self._check(s)
-        s = np.ascontiguousarray(s)
         out = np.empty((self.n, s.shape[1], L.N_OUT))
+        self._run(np.ascontiguousarray(s), out)
+        return out
+
+    def _run(self, s: np.ndarray, out: np.ndarray) -> None:
         run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
         run(self._x, self._aux, self._p, s, out)
-        return SimulationResult.from_rows(s[0, :, L.S_T].copy(), out)
 
     def _check(self, s: np.ndarray) -> None:
         core = s[:, :, :L.S_YAW_ACC]

@@ -92,19 +92,21 @@ class RecordingWriter:
         self, topic: str, t: float, x: float, y: float, z: float, frame_id: str = cv.VEHICLE_FRAME
     ) -> None:
         """PointStamped [m] on any topic; NaN marks a component that was not recorded."""
-        self._check_finite(topic, t=t)
-        self._check_not_inf(topic, x=x, y=y, z=z)
-        message = {"header": self._header(t, frame_id), "point": {"x": float(x), "y": float(y), "z": float(z)}}
-        self._write(topic, cv.POINT_TYPE, t, message)
+        self._write_xyz(topic, cv.POINT_TYPE, "point", t, x, y, z, frame_id)
 
     def write_vector(
         self, topic: str, t: float, x: float, y: float, z: float, frame_id: str = cv.VEHICLE_FRAME
     ) -> None:
         """Vector3Stamped on any topic (belt force: x = tension [N]); NaN = not recorded."""
+        self._write_xyz(topic, cv.VECTOR_TYPE, "vector", t, x, y, z, frame_id)
+
+    def _write_xyz(
+        self, topic: str, msg_type: str, field: str, t: float, x: float, y: float, z: float, frame_id: str
+    ) -> None:
         self._check_finite(topic, t=t)
         self._check_not_inf(topic, x=x, y=y, z=z)
-        message = {"header": self._header(t, frame_id), "vector": {"x": float(x), "y": float(y), "z": float(z)}}
-        self._write(topic, cv.VECTOR_TYPE, t, message)
+        message = {"header": self._header(t, frame_id), field: {"x": float(x), "y": float(y), "z": float(z)}}
+        self._write(topic, msg_type, t, message)
 
     # ------------------------------------------------------------------ lifecycle
     def close(self) -> None:
