@@ -100,7 +100,7 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("occupant", "-", f"seat: {' | '.join(OCCUPANTS)}"),
     ParamSpec("drive", "-", f"left- or right-hand drive: {' | '.join(DRIVES)}"),
     ParamSpec("belt", "-", f"belt kind: {' | '.join(BELTS)} (err = electric reversible retractor)"),
-    ParamSpec("input", "-", f"input topic and type: imu (sensor_msgs/Imu on 'imu') | accel (geometry_msgs/AccelStamped on 'accel')", read_only=True),
+    ParamSpec("input", "-", "input topic and type: imu (sensor_msgs/Imu on 'imu') | accel (geometry_msgs/AccelStamped on 'accel')", read_only=True),
     ParamSpec("sensor_to_hip", "m", "[x, y] vector from the sensor point to the occupant's hip point, vehicle frame", array_length=2),
     ParamSpec("mounting_rpy", "rad", "[roll, pitch, yaw] of the IMU frame in the vehicle frame (REP 103 fixed-axis XYZ)", array_length=3),
     ParamSpec("err_peak_force", "N", "ERR force plateau", lo=1.0, hi=1000.0),

@@ -32,6 +32,8 @@ CHANNELS = ("head_x", "head_y", "t1_x", "t1_y", "belt_force")
 UNITS = {"head_x": "m", "head_y": "m", "t1_x": "m", "t1_y": "m", "belt_force": "N"}
 # Lower bound of a normalisation scale: a flat reference (all ~0) would otherwise divide by ~0.
 SCALE_FLOOR = {"m": 1e-3, "N": 1.0}
+# the objective window starts this long before the manoeuvre onset [s] (docs/tuning.md)
+WINDOW_BEFORE_ONSET_S = 0.5
 TIME, SPECTRUM = "time", "spectrum"
 
 # (channel, term) -> weight. [S Table 3.4]: w1..w6 = head x, head y, belt, then the spectra of the three.

@@ -13,37 +13,32 @@ Targets (docs/tuning.md):
               head excursion among those fitting better than the median.
 
 The result is merged into the base parameter-set file (--output if it exists,
-else the shipped config/parameter_sets.yaml): tuned sets replace sets of the
-same name, others are kept; the file carries a `provenance` mapping and is
-validated with parse_parameter_sets before it atomically replaces --output.
+else the shipped config/parameter_sets.yaml) by occupant_ros.parameter_sets_file.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
-import datetime as _dt
 import hashlib
 import math
-import os
 import re
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
-import yaml
 
-from . import __version__
 from .config import (
-    MODELS, PARAMETER_KEYS, load_model_config, parameter_set_from_values, parse_parameter_sets,
+    MODELS, PARAMETER_KEYS, load_model_config, parameter_set_from_values,
 )
 from .errors import ConfigError, OccupantError, RecordingError
 from .model import EquilibriumError, ModelConfig, Stepper
-from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate, renormalised_weights
+from .objective import (
+    CHANNELS, THESIS_WEIGHTS, WINDOW_BEFORE_ONSET_S, ObjectiveValue, evaluate, renormalised_weights,
+)
+from .parameter_sets_file import merged_tree, read_base, write_parameter_sets
 from .paths import config_dir
 from .pso import Swarm, SwarmSettings
 from .recording import open_recording, read_reference_channels, read_vehicle_samples
@@ -56,7 +51,6 @@ FAMILY_LETTERS = "ABCDEFG"
 MODEL_PREFIX = {"single": "S", "double": "D"}
 # The objective window starts this long before the manoeuvre onset [S 3.4.1 uses the whole trace;
 # a short pre-onset stretch keeps the static posture in the fit without weighting idle seconds].
-WINDOW_BEFORE_ONSET_S = 0.5
 # Sign weight of the corridor spread: tanh(mean / (this x peak |mean|)) -> 0 where the mean is ~0.
 SIGN_SOFTNESS = 0.05
 OUTPUT_ROUND_DIGITS = 6  # significant digits of the tuned values in the YAML
@@ -96,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"occupant tune: {msg}", file=sys.stderr, flush=True)
 
     base_path = out if out.exists() else config_dir() / "parameter_sets.yaml"
-    base_tree = _read_base(base_path)
+    base_tree = read_base(base_path)
     bounds = search_bounds(base_tree, args.model)
     recordings = [load_recording(p) for p in args.bags]
     result = tune(recordings, args.model, args.target, settings, args.seed, bounds, log=log)
@@ -486,133 +480,3 @@ def select_family(candidates: list[TunedSet], size: int = FAMILY_SIZE) -> list[T
     pool.sort(key=lambda c: c.peak_head_x_m)
     picks = sorted({int(round(i)) for i in np.linspace(0, len(pool) - 1, size)})
     return [pool[i] for i in picks]
-
-
-# --------------------------------------------------------------------------- output
-def _read_base(path: Path) -> dict[str, Any]:
-    try:
-        with open(path, encoding="utf-8") as fh:
-            tree = yaml.safe_load(fh)
-    except OSError as exc:
-        raise TuningError(f"{path}: cannot read ({exc.strerror})") from None
-    except yaml.YAMLError:
-        raise TuningError(f"{path}: not valid YAML") from None
-    parse_parameter_sets(tree)  # the base must itself be valid (ConfigError naming the key otherwise)
-    return tree
-
-
-def merged_tree(base: dict[str, Any], result: TuningResult, base_path: Path) -> dict[str, Any]:
-    """Base file with the tuned sets replacing same-named sets of the model, plus provenance."""
-    tree = copy.deepcopy(base)
-    model = result.model
-    sets = dict(tree.get(model) or {})
-    for ts in result.sets:
-        sets[ts.name] = dict(ts.values)
-    tree[model] = sets
-    prov = tree.get("provenance") if isinstance(tree.get("provenance"), dict) else {}
-    prov = copy.deepcopy(prov)
-    date = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
-    run_id = f"{model}-{result.target}-seed{result.seed}-{date}"
-    s = result.settings
-    run_info = {
-        "tool": f"occupant tune (occupant_ros {__version__})",
-        "package_version": __version__,
-        "date_utc": date,
-        "recordings": [{"file": r.path.name, "sha256": r.sha256} for r in result.recordings],
-        "target": result.target,
-        "seed": result.seed,
-        "swarm": {
-            "particles": s.particles, "iterations": s.iterations, "evaluations_per_set": s.particles * s.iterations,
-            "c1": s.c1, "c2": s.c2, "chi": round(s.chi, 6), "vmax_fraction_of_range": s.vmax_fraction,
-            "bounds_handling": "clip to the bound and zero that velocity component",
-            "search_bounds": {k: list(v) for k, v in result.bounds.items()},
-        },
-        "objective": {
-            "definition": "sum of w * RMSE / peak|reference| over time traces and |rfft|/n spectra (docs/tuning.md)",
-            "window": f"manoeuvre onset - {WINDOW_BEFORE_ONSET_S} s to the end of the references, reference time step",
-            "weights_source": "S Table 3.4" if model == "single" else "S Table 3.5",
-            "weights_used": {f"{ch} {term}": round(w, 6) for (ch, term), w in sorted(result.weights.items())},
-            "dropped_channels": dict(result.dropped) or "none",
-        },
-        "candidates_tuned": result.candidates,
-        "wall_time_s": round(result.seconds, 1),
-        "reference_note": "bundled recordings are reconstructions (docs/recording-convention.md), not measured data",
-    }
-    mp = prov.get(model) if isinstance(prov.get(model), dict) else {}
-    runs = dict(mp.get("runs") or {}) if isinstance(mp.get("runs"), dict) else {}
-    set_prov = dict(mp.get("sets") or {}) if isinstance(mp.get("sets"), dict) else {}
-    runs[run_id] = run_info
-    for ts in result.sets:
-        set_prov[ts.name] = {
-            "run": run_id,
-            "target": ts.target,
-            "objective": round(ts.objective, 6),
-            "initial_swarm_best": round(ts.initial_best, 6),
-            "rmse": {ch: round(v, 6) for ch, v in ts.rmse.items()},
-            "spectrum_rmse": {ch: round(v, 8) for ch, v in ts.spectrum_rmse.items()},
-            "peak_head_x_m": round(ts.peak_head_x_m, 5),
-        }
-    set_prov = {k: v for k, v in set_prov.items() if k in sets}
-    used_runs = {v.get("run") for v in set_prov.values() if isinstance(v, dict)}
-    runs = {k: v for k, v in runs.items() if k in used_runs}
-    for name in sets:
-        if name not in set_prov:
-            set_prov[name] = {"run": None, "note": f"not tuned; kept from {base_path.name}"}
-    prov[model] = {"units": "rmse in m (displacement) and N (belt force)", "runs": runs, "sets": set_prov}
-    tree["provenance"] = prov
-    tuned_all = all(
-        isinstance(prov.get(m), dict) and all(isinstance(v, dict) and v.get("run") for v in prov[m]["sets"].values())
-        for m in MODELS if m in tree
-    )
-    tree["status"] = "tuned" if tuned_all else f"partially tuned ({', '.join(m for m in MODELS if m in prov)})"
-    tree["source"] = ("occupant tune: PSO [S 2.6, 3.4] against the bundled reconstructed recordings; see provenance"
-                      if tuned_all else tree.get("source", ""))
-    return tree
-
-
-def _flow(values: dict[str, Any]) -> str:
-    return "{" + ", ".join(f"{k}: {v!r}" for k, v in values.items()) + "}"
-
-
-def render_parameter_sets(tree: dict[str, Any]) -> str:
-    """YAML text: header comment, then status/source/units/bounds, sets one per line, provenance last."""
-    lines = [
-        "# Muscle spring-damper and seat-width parameter sets (units below, search bounds S Tables 3.2/3.3).",
-        "# Written by `occupant tune` (docs/tuning.md); `provenance` records how each set was obtained.",
-    ]
-    head = {k: tree[k] for k in ("status", "source", "units") if k in tree}
-    lines.append(yaml.safe_dump(head, sort_keys=False, width=120).rstrip())
-    lines.append("bounds:")
-    for model, b in tree.get("bounds", {}).items():
-        table = {"single": "  # S Table 3.2", "double": "  # S Table 3.3"}.get(model, "")
-        lines.append(f"  {model}:{table}")
-        lines += [f"    {k}: [{v[0]!r}, {v[1]!r}]" for k, v in b.items()]
-    for model in MODELS:
-        if model in tree:
-            lines.append(f"{model}:")
-            lines += [f"  {name}: {_flow(vals)}" for name, vals in tree[model].items()]
-    if "provenance" in tree:
-        lines.append(yaml.safe_dump({"provenance": tree["provenance"]}, sort_keys=False, width=120,
-                                    default_flow_style=None).rstrip())
-    return "\n".join(lines) + "\n"
-
-
-def write_parameter_sets(path: Path, tree: dict[str, Any]) -> None:
-    """Validate, then atomically replace `path` (temp file in the same directory + rename)."""
-    text = render_parameter_sets(tree)
-    parse_parameter_sets(yaml.safe_load(text))  # the file we write must load; ConfigError otherwise
-    path = Path(path)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
-    except OSError as exc:
-        raise TuningError(f"--output {path}: cannot write ({exc.strerror})") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a config file is as readable as any other
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise TuningError(f"--output {path}: cannot write ({exc.strerror})") from None

@@ -17,7 +17,6 @@ from occupant_ros import cli
 from occupant_ros.errors import RecordingError
 from occupant_ros.play import PlayError, message_class, parse_remap
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
-from occupant_ros.recording import convention as cv
 
 N_IMU = 300
 RATE_HZ = 200.0
