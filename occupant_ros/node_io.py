@@ -426,6 +426,12 @@ class ReportContext:
     validity_acceleration: float
 
 
+def _quantile(values: list[float], q: float) -> float:
+    """Nearest-rank quantile (q in [0, 1])."""
+    s = sorted(values)
+    return s[min(len(s) - 1, max(0, math.ceil(q * len(s)) - 1))]
+
+
 def _fmt(v: float) -> str:
     return f"{v:.6g}"
 
@@ -439,6 +445,7 @@ def diagnostic_status(w: Window, c: ReportContext) -> DiagnosticStatus:
     kv.append(("input.stamp_rate_hz", _fmt((w.accepted - 1) / stamp_span if stamp_span > 0 else 0.0)))
     for name, vals in (("latency", w.latency_s), ("processing", w.processing_s)):
         kv.append((f"{name}.median_s", _fmt(statistics.median(vals)) if vals else "nan"))
+        kv.append((f"{name}.p99_s", _fmt(_quantile(vals, 0.99)) if vals else "nan"))
         kv.append((f"{name}.max_s", _fmt(max(vals)) if vals else "nan"))
     for r in REJECT_REASONS:
         kv.append((f"rejected.{r}", str(w.rejected[r])))
