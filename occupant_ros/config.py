@@ -84,6 +84,11 @@ PARAMETER_KEYS = {
     "double": ("k_theta1", "k_phi", "k_theta2", "c_theta1", "c_phi", "c_theta2", "gamma_seat"),
 }
 DEFAULT_PARAMETER_SET = {"single": "SD", "double": "DD"}
+PARAMETER_UNITS = {
+    "k_theta": "N*m/rad", "k_phi": "N*m/rad", "c_theta": "N*m*s/rad", "c_phi": "N*m*s/rad",
+    "k_theta1": "N*m/rad", "k_theta2": "N*m/rad", "c_theta1": "N*m*s/rad", "c_theta2": "N*m*s/rad",
+    "gamma_seat": "deg",
+}
 
 
 def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -168,7 +173,18 @@ def parse_parameter_sets(tree: Any) -> dict[str, dict[str, ParameterSet]]:
     for key in tree:
         if key not in allowed:
             raise ConfigError(f"parameter sets: {key}: unknown key")
-    bounds = tree.get("bounds", {})
+    units = tree.get("units")
+    if not isinstance(units, Mapping):
+        raise ConfigError("parameter sets: units: missing (each parameter's unit is required)")
+    for key, unit in PARAMETER_UNITS.items():
+        if units.get(key) != unit:
+            raise ConfigError(f"parameter sets: units.{key}: must be {unit!r}, got {units.get(key)!r}")
+    for key in units:
+        if key not in PARAMETER_UNITS:
+            raise ConfigError(f"parameter sets: units.{key}: unknown key")
+    bounds = tree.get("bounds")
+    if not isinstance(bounds, Mapping):
+        raise ConfigError("parameter sets: bounds: missing (the search bounds of S Tables 3.2/3.3)")
     out: dict[str, dict[str, ParameterSet]] = {}
     for model, keys in PARAMETER_KEYS.items():
         sets = tree.get(model)
@@ -189,7 +205,10 @@ def parse_parameter_sets(tree: Any) -> dict[str, dict[str, ParameterSet]]:
                 v = values[key]
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                     raise ConfigError(f"{where}.{key}: expected a number, got {v!r}")
-                lo, hi = bounds.get(model, {}).get(key, (-math.inf, math.inf))
+                try:
+                    lo, hi = (float(b) for b in bounds[model][key])
+                except (KeyError, TypeError, ValueError):
+                    raise ConfigError(f"parameter sets: bounds.{model}.{key}: missing or not [min, max]") from None
                 if not lo <= v <= hi:
                     raise ConfigError(f"{where}.{key}: {v!r} is outside the search bounds [{lo}, {hi}]")
                 vals[key] = float(v)

@@ -137,6 +137,29 @@ def test_model_yaml_refuses_unknown_keys_wrong_units_and_range() -> None:
         parse_model_yaml(bad)
 
 
+def test_parameter_sets_refuse_wrong_units_missing_bounds_and_out_of_range() -> None:
+    from occupant_ros.config import parse_parameter_sets
+
+    tree = _read_yaml(config_dir() / "parameter_sets.yaml")
+    parse_parameter_sets(tree)
+    bad = yaml.safe_load(yaml.safe_dump(tree))
+    bad["units"]["k_phi"] = "N*m/deg"
+    with pytest.raises(ConfigError, match="units.k_phi: must be 'N\\*m/rad'"):
+        parse_parameter_sets(bad)
+    bad = yaml.safe_load(yaml.safe_dump(tree))
+    del bad["bounds"]["double"]["c_phi"]
+    with pytest.raises(ConfigError, match="bounds.double.c_phi: missing"):
+        parse_parameter_sets(bad)
+    bad = yaml.safe_load(yaml.safe_dump(tree))
+    bad["double"]["DD"]["k_theta2"] = 5000
+    with pytest.raises(ConfigError, match="double.DD.k_theta2: 5000 is outside the search bounds"):
+        parse_parameter_sets(bad)
+    bad = yaml.safe_load(yaml.safe_dump(tree))
+    bad["single"]["SA"]["k_neck"] = 1
+    with pytest.raises(ConfigError, match="single.SA.k_neck: unknown key"):
+        parse_parameter_sets(bad)
+
+
 def test_every_shipped_constant_has_unit_and_source() -> None:
     tree = _read_yaml(config_dir() / "model.yaml")
 
