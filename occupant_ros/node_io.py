@@ -26,7 +26,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .errors import InputError
 from .model import ModelConfig, SampleError, Stepper, StepOutput
 from .model import layout as L
-from .model.params import pack
+from .model.params import pack, unit_vector
 
 NS_PER_S = 1_000_000_000
 JOINT_NAMES = ("theta1", "phi", "theta2")
@@ -368,10 +368,6 @@ class LaneGeometry:
                    hip + p[L.P_DRING_X:L.P_DRING_X + 3], hip + p[L.P_BUCKLE_X:L.P_BUCKLE_X + 3])
 
 
-def _unit(theta: float, phi: float) -> np.ndarray:
-    return np.array([math.cos(theta), math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi)])
-
-
 def _pt(v: np.ndarray) -> Point:
     return Point(x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
@@ -380,8 +376,8 @@ def markers(stamp: Time, frame_id: str, lanes: Sequence[LaneGeometry], q: np.nda
     """Rods (hip-T1-head), head sphere and belt (D-ring-sternum-buckle) per lane; ns = set name."""
     arr = MarkerArray()
     for i, g in enumerate(lanes):
-        e1 = _unit(q[i, 0], q[i, 1])
-        e2 = _unit(q[i, 2], q[i, 1])
+        e1 = unit_vector(q[i, 0], q[i, 1])
+        e2 = unit_vector(q[i, 2], q[i, 1])
         t1 = g.hip + g.a_t1 * e1
         head = g.hip + g.a_head * e1 + g.b_head * e2
         sternum = g.hip + g.a_sternum * e1

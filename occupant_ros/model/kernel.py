@@ -55,52 +55,6 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 # --- kinematics ---------------------------------------------------------------
 @njit(**_JIT)
-def point_kinematics(q, qd, a, b, pos, jac, acc_c):
-    """Position, Jacobian and convective acceleration of P = a e1 + b e2.
-
-    q, qd: (3,) coordinates [rad] and rates [rad/s]; a, b: lever lengths [m].
-    Writes pos (3,) [m], jac (3, 3) = dP/dq [m/rad] and acc_c (3,) = Jdot qd
-    [m/s^2] in place.
-    """
-    th1, ph, th2 = q[0], q[1], q[2]
-    w1, wp, w2 = qd[0], qd[1], qd[2]
-    cp, sp = math.cos(ph), math.sin(ph)
-    for k in range(2):
-        if k == 0:
-            lev, th, wt, col = a, th1, w1, 0
-        else:
-            lev, th, wt, col = b, th2, w2, 2
-        ct, st = math.cos(th), math.sin(th)
-        if k == 0:
-            pos[0] = lev * ct
-            pos[1] = lev * st * cp
-            pos[2] = lev * st * sp
-            jac[0, 1] = 0.0
-            jac[1, 1] = -lev * st * sp
-            jac[2, 1] = lev * st * cp
-            jac[0, 2] = 0.0
-            jac[1, 2] = 0.0
-            jac[2, 2] = 0.0
-            acc_c[0] = 0.0
-            acc_c[1] = 0.0
-            acc_c[2] = 0.0
-        else:
-            pos[0] += lev * ct
-            pos[1] += lev * st * cp
-            pos[2] += lev * st * sp
-            jac[1, 1] += -lev * st * sp
-            jac[2, 1] += lev * st * cp
-        # d e/d theta
-        jac[0, col] = -lev * st
-        jac[1, col] = lev * ct * cp
-        jac[2, col] = lev * ct * sp
-        # e_tt = -e ; e_tp = (0, -ct sp, ct cp) ; e_pp = (0, -st cp, -st sp)
-        acc_c[0] += lev * (-ct * wt * wt)
-        acc_c[1] += lev * (-st * cp * wt * wt - 2.0 * ct * sp * wt * wp - st * cp * wp * wp)
-        acc_c[2] += lev * (-st * sp * wt * wt + 2.0 * ct * cp * wt * wp - st * sp * wp * wp)
-
-
-@njit(**_JIT)
 def belt_table_force(p, elongation):
     """Belt tension [N] for an elongation [m] by linear interpolation of the table.
 
@@ -417,17 +371,18 @@ def state_diverged(x, p):
 
 @njit(**_JIT)
 def write_output(x, p, aux, out):
-    pos = np.empty(3)
-    acc_c = np.empty(3)
-    jac = np.empty((3, 3))
-    point_kinematics(x[0:3], x[3:6], p[P_A_H], p[P_B_H], pos, jac, acc_c)
-    out[O_HEAD_X] = pos[0] - p[P_HEAD0_X]
-    out[O_HEAD_Y] = pos[1] - p[P_HEAD0_X + 1]
-    out[O_HEAD_Z] = pos[2] - p[P_HEAD0_X + 2]
-    point_kinematics(x[0:3], x[3:6], p[P_A_T1], 0.0, pos, jac, acc_c)
-    out[O_T1_X] = pos[0] - p[P_T10_X]
-    out[O_T1_Y] = pos[1] - p[P_T10_X + 1]
-    out[O_T1_Z] = pos[2] - p[P_T10_X + 2]
+    """One output row: head and T1 displacement from the initial posture, belt, q, flags."""
+    c1, s1 = math.cos(x[0]), math.sin(x[0])
+    cp, sp = math.cos(x[1]), math.sin(x[1])
+    c2, s2 = math.cos(x[2]), math.sin(x[2])
+    head = _point(p[P_A_H], p[P_B_H], c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
+    t1 = _point(p[P_A_T1], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
+    out[O_HEAD_X] = head[0] - p[P_HEAD0_X]
+    out[O_HEAD_Y] = head[1] - p[P_HEAD0_X + 1]
+    out[O_HEAD_Z] = head[2] - p[P_HEAD0_X + 2]
+    out[O_T1_X] = t1[0] - p[P_T10_X]
+    out[O_T1_Y] = t1[1] - p[P_T10_X + 1]
+    out[O_T1_Z] = t1[2] - p[P_T10_X + 2]
     out[O_BELT] = aux[A_BELT_FORCE]
     out[O_Q0] = x[0]
     out[O_Q1] = x[1]

@@ -179,16 +179,12 @@ def pack(cfg: ModelConfig) -> np.ndarray:
     p[L.P_WHEEL_X:L.P_WHEEL_X + 3] = _mirror(a.wheel, sign)
     p[L.P_ARMS_K], p[L.P_ARMS_C] = a.stiffness, a.damping
     # arms rest length: sternum-to-wheel distance at the spring rest posture
-    e1 = _unit(q0[0], q0[1])
+    e1 = unit_vector(q0[0], q0[1])
     st = b.sternum_distance * e1
     p[L.P_ARMS_D0] = float(np.linalg.norm(st - p[L.P_WHEEL_X:L.P_WHEEL_X + 3]))
     return p
 
 
-def _unit(theta: float, phi: float) -> np.ndarray:
+def unit_vector(theta: float, phi: float) -> np.ndarray:
+    """Rod direction e(theta, phi) = (cos theta, sin theta cos phi, sin theta sin phi), vehicle frame."""
     return np.array([math.cos(theta), math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi)])
-
-
-def point_position(p: np.ndarray, q: np.ndarray, a_index: int, b: float = 0.0) -> np.ndarray:
-    """Position [m] of a point a*e(theta1, phi) + b*e(theta2, phi) (vectorised over lanes)."""
-    return p[a_index] * _unit(q[0], q[1]) + b * _unit(q[2], q[1])

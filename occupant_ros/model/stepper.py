@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import InputError, OccupantError
 from . import kernel
 from . import layout as L
-from .params import ModelConfig, pack
+from .params import ModelConfig, pack, unit_vector
 
 # lanes from which spreading over the cores pays for the thread start-up
 _PARALLEL_FROM = 32
@@ -99,17 +99,13 @@ def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             "(muscle springs too weak for gravity, or the seat is off?)"
         )
     p = p.copy()
-    e1 = _unit(q[0], q[1])
-    e2 = _unit(q[2], q[1])
+    e1 = unit_vector(q[0], q[1])
+    e2 = unit_vector(q[2], q[1])
     p[L.P_HEAD0_X:L.P_HEAD0_X + 3] = p[L.P_A_H] * e1 + p[L.P_B_H] * e2
     p[L.P_T10_X:L.P_T10_X + 3] = p[L.P_A_T1] * e1
     x = np.zeros(L.N_STATE)
     x[:3] = q
     return x, p
-
-
-def _unit(theta: float, phi: float) -> np.ndarray:
-    return np.array([math.cos(theta), math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi)])
 
 
 class Stepper:
