@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from occupant_ros.cli import main
-from occupant_ros.config import SCHEMA, load_model_config, parse_model_yaml
+from occupant_ros.config import SCHEMA, load_model_config, parse_model_yaml, parse_parameter_sets
 from occupant_ros.config import _read_yaml  # noqa: PLC2701 - the file the loader reads
 from occupant_ros.csvio import read_samples
 from occupant_ros.errors import ConfigError, InputError
@@ -112,52 +112,48 @@ def test_overrides_are_validated_or_refused_with_the_key_named(key: str, value: 
         assert isinstance(exc, EquilibriumError), exc
 
 
-def test_model_yaml_refuses_unknown_keys_wrong_units_and_range() -> None:
+def _set(path: tuple, value: object):
+    def mutate(tree: dict) -> None:
+        node = tree
+        for key in path[:-1]:
+            node = node[key]
+        if value is _DELETE:
+            del node[path[-1]]
+        else:
+            node[path[-1]] = value
+    return mutate
+
+
+_DELETE = object()
+
+
+@pytest.mark.parametrize("mutate, message", [
+    (_set(("seat", "colour"), {"value": 1, "unit": "-", "source": "x"}), "seat.colour: unknown key"),
+    (_set(("seat", "stiffness", "unit"), "kN/m"), "seat.stiffness: unit must be 'N/m'"),
+    (_set(("body", "t1_distance", "value"), 7.0), "body.t1_distance: 7.0 m is outside"),
+    (_set(("belt", "unlock_hold"), _DELETE), "belt.unlock_hold: missing"),
+    (_set(("gravity", "source"), ""), "gravity: a source is required"),
+])
+def test_model_yaml_refuses_unknown_keys_wrong_units_and_range(mutate, message: str) -> None:
     tree = _read_yaml(config_dir() / "model.yaml")
     parse_model_yaml(tree)  # the shipped file is valid
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    bad["seat"]["colour"] = {"value": 1, "unit": "-", "source": "x"}
-    with pytest.raises(ConfigError, match="seat.colour: unknown key"):
-        parse_model_yaml(bad)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    bad["seat"]["stiffness"]["unit"] = "kN/m"
-    with pytest.raises(ConfigError, match="seat.stiffness: unit must be 'N/m'"):
-        parse_model_yaml(bad)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    bad["body"]["t1_distance"]["value"] = 7.0
-    with pytest.raises(ConfigError, match="body.t1_distance: 7.0 m is outside"):
-        parse_model_yaml(bad)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    del bad["belt"]["unlock_hold"]
-    with pytest.raises(ConfigError, match="belt.unlock_hold: missing"):
-        parse_model_yaml(bad)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    bad["gravity"]["source"] = ""
-    with pytest.raises(ConfigError, match="gravity: a source is required"):
-        parse_model_yaml(bad)
+    mutate(tree)
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        parse_model_yaml(tree)
 
 
-def test_parameter_sets_refuse_wrong_units_missing_bounds_and_out_of_range() -> None:
-    from occupant_ros.config import parse_parameter_sets
-
+@pytest.mark.parametrize("mutate, message", [
+    (_set(("units", "k_phi"), "N*m/deg"), "units.k_phi: must be 'N*m/rad'"),
+    (_set(("bounds", "double", "c_phi"), _DELETE), "bounds.double.c_phi: missing"),
+    (_set(("double", "DD", "k_theta2"), 5000), "double.DD.k_theta2: 5000 is outside the search bounds"),
+    (_set(("single", "SA", "k_neck"), 1), "single.SA.k_neck: unknown key"),
+])
+def test_parameter_sets_refuse_wrong_units_missing_bounds_and_out_of_range(mutate, message: str) -> None:
     tree = _read_yaml(config_dir() / "parameter_sets.yaml")
-    parse_parameter_sets(tree)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    bad["units"]["k_phi"] = "N*m/deg"
-    with pytest.raises(ConfigError, match="units.k_phi: must be 'N\\*m/rad'"):
-        parse_parameter_sets(bad)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    del bad["bounds"]["double"]["c_phi"]
-    with pytest.raises(ConfigError, match="bounds.double.c_phi: missing"):
-        parse_parameter_sets(bad)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    bad["double"]["DD"]["k_theta2"] = 5000
-    with pytest.raises(ConfigError, match="double.DD.k_theta2: 5000 is outside the search bounds"):
-        parse_parameter_sets(bad)
-    bad = yaml.safe_load(yaml.safe_dump(tree))
-    bad["single"]["SA"]["k_neck"] = 1
-    with pytest.raises(ConfigError, match="single.SA.k_neck: unknown key"):
-        parse_parameter_sets(bad)
+    parse_parameter_sets(tree)  # the shipped file is valid
+    mutate(tree)
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        parse_parameter_sets(tree)
 
 
 def test_every_shipped_constant_has_unit_and_source() -> None:
