@@ -1,15 +1,17 @@
 """`occupant_node`: the occupant model live on vehicle IMU (or acceleration) messages.
 
 Thin adapter: node_params turns parameters into a Stepper, node_io converts
-messages and decides what is integrated; this module wires topics, the
-parameter callbacks, the reset service and the 1 Hz diagnostics.
-See docs/node.md.
+messages and decides what is integrated, node_input serves the input topic
+from a thread of its own; this module wires topics, the parameter callbacks,
+the reset service and the 1 Hz diagnostics. See docs/node.md.
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 import time
+import traceback
 from typing import Any
 
 import rclpy
@@ -29,10 +31,11 @@ from . import node_io as io
 from . import node_params as P
 from .errors import ConfigError, OccupantError
 from .model import Stepper
+from .node_input import InputThread
 
 NODE_NAME = "occupant_node"
 # Inputs: best effort like any sensor stream, but 1000 deep = 1 s at 1 kHz, so a
-# burst (executor busy with a parameter rebuild or a marker) is buffered, not dropped.
+# burst (the input thread waiting for a parameter rebuild) is buffered, not dropped.
 INPUT_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000,
     reliability=qos_profile_sensor_data.reliability, durability=qos_profile_sensor_data.durability,
@@ -42,7 +45,6 @@ OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 MARKER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.RELIABLE)
 DIAGNOSTICS_PERIOD_S = 1.0
-DRAIN_MAX = 50  # queued inputs handled per executor wake-up (~20 ms of work at most)
 
 
 class _LaneOutputs:
@@ -86,26 +88,31 @@ class OccupantNode(Node):
             # a bad start-up parameter (file or command line): one line, then main() exits 2
             raise ConfigError(P.one_line(exc)) from None
         self._candidate: tuple[P.NodeSettings, Stepper | None, list[str]] | None = None
+        # the input thread and the executor's callbacks share the model and the publishers
+        self._lock = threading.Lock()
+        self.fatal_error: str | None = None
         self.live = io.LiveModel(stepper, self.settings.input, self.settings.max_input_gap,
                                  self.settings.max_time_jump_back, self.settings.validity_acceleration)
         self._imu = io.ImuConverter(self.settings.mounting_rpy)
-        self._geometry = self._lane_geometry(stepper)
+        self._markers = self._marker_message(stepper)
         self._outputs_for(self.settings)
         self.joint_pub = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
         self.joint_msg = io.JointMessage(self.settings.frame_id)
         self.marker_pub = self.create_publisher(MarkerArray, "markers", MARKER_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._last_marker_ns: int | None = None
-        if self.settings.input == "imu":
-            self._input_sub = self.create_subscription(Imu, "imu", self._on_imu, INPUT_QOS)
-        else:
-            self._input_sub = self.create_subscription(AccelStamped, "accel", self._on_accel, INPUT_QOS)
         self.create_subscription(Bool, "err_command", self._on_err, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self._last_report = self.get_clock().now()
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._report)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+        # last, so no message is handled before the node is complete
+        if self.settings.input == "imu":
+            self._input = InputThread(self, Imu, "imu", INPUT_QOS, self._one_imu, self._lock, self._input_failed)
+        else:
+            self._input = InputThread(self, AccelStamped, "accel", INPUT_QOS, self._one_accel, self._lock,
+                                      self._input_failed)
         self.get_logger().info(
             f"model {self.settings.model}, sets {','.join(self.settings.set_names)}, "
             f"{self.settings.occupant}/{self.settings.drive}, belt {self.settings.belt}, input {self.settings.input}")
@@ -121,8 +128,10 @@ class OccupantNode(Node):
             else:
                 self.declare_parameter(name, default, desc)
 
-    def _lane_geometry(self, stepper: Stepper) -> list[io.LaneGeometry]:
-        return [io.LaneGeometry.from_config(n, c) for n, c in zip(self.settings.set_names, stepper.configs)]
+    def _marker_message(self, stepper: Stepper) -> io.MarkerMessage:
+        s = self.settings
+        return io.MarkerMessage(s.frame_id, [io.LaneGeometry.from_config(n, c)
+                                             for n, c in zip(s.set_names, stepper.configs)])
 
     def _outputs_for(self, s: P.NodeSettings) -> None:
         """(Re)create the output publishers for single-set or family mode."""
@@ -141,29 +150,17 @@ class OccupantNode(Node):
         else:
             self._lanes = [_LaneOutputs(self, "", s.frame_id, belt=True)]
 
-    # -- inputs --------------------------------------------------------------
-    def _on_imu(self, msg: Imu) -> None:
-        self._one_imu(msg)
-        self._drain(self._one_imu)
+    def destroy_node(self) -> None:
+        self._input.destroy()  # first: the thread publishes through this node
+        super().destroy_node()
 
-    def _on_accel(self, msg: AccelStamped) -> None:
-        self._one_accel(msg)
-        self._drain(self._one_accel)
-
-    def _drain(self, handle: Any) -> None:
-        """Take messages already queued without a round through the executor.
-
-        rclpy's executor costs a few hundred µs per callback at 1 kHz; after a
-        burst this catches up in one wake-up. Bounded so timers and services
-        still run; uses the subscription handle as rclpy's executor does.
-        """
-        sub = self._input_sub
-        for _ in range(DRAIN_MAX):
-            with sub.handle:
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
-            if taken is None:
-                return
-            handle(taken[0])
+    # -- inputs (input thread, holding self._lock) ------------------------------
+    def _input_failed(self, exc: BaseException) -> None:
+        """An exception in the input handling is a bug: log it and stop the node (main exits 1)."""
+        self.fatal_error = f"{type(exc).__name__}: {exc}"
+        self.get_logger().fatal("input handling failed, stopping: " + "".join(
+            traceback.format_exception(type(exc), exc, exc.__traceback__)).strip())
+        self.context.try_shutdown()
 
     def _one_imu(self, msg: Imu) -> None:
         t0 = time.perf_counter()
@@ -184,7 +181,8 @@ class OccupantNode(Node):
         self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
 
     def _on_err(self, msg: Bool) -> None:
-        self.live.set_err(bool(msg.data))
+        with self._lock:
+            self.live.set_err(bool(msg.data))
 
     def _integrate(self, stamp: Any, t_ns: int, ax: float, ay: float, third: float, t0: float) -> None:
         try:
@@ -209,26 +207,37 @@ class OccupantNode(Node):
         else:
             self._lanes[0].publish(stamp, out.head[0].tolist(), out.t1[0].tolist(), float(out.belt_force[0]))
             self.joint_pub.publish(self.joint_msg.fill(stamp, out.q[0]))
+        # stamp-to-publish of the displacements on the node clock (sim time when use_sim_time);
+        # processing (CPU clock) also covers the markers
+        w = self.live.window
+        w.latency_s.append((self.get_clock().now().nanoseconds - t_ns) / io.NS_PER_S)
         rate = self.settings.marker_rate
         if rate > 0.0 and (self._last_marker_ns is None or t_ns - self._last_marker_ns >= io.NS_PER_S / rate
                            or t_ns < self._last_marker_ns):
             self._last_marker_ns = t_ns
-            self.marker_pub.publish(io.markers(stamp, self.settings.frame_id, self._geometry, out.q))
-        # stamp-to-publish on the node clock (sim time when use_sim_time), processing on the CPU clock
-        w = self.live.window
-        w.latency_s.append((self.get_clock().now().nanoseconds - t_ns) / io.NS_PER_S)
+            self.marker_pub.publish(self._markers.fill(stamp, out.q))
         w.processing_s.append(time.perf_counter() - t0)
 
     # -- service and diagnostics ----------------------------------------------
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self.live.restart(io.RESTART_SERVICE)
-        self.live.window.messages.append("reset service: state reset")
+        with self._lock:
+            self.live.restart(io.RESTART_SERVICE)
+            self.live.window.messages.append("reset service: state reset")
         self.get_logger().info("reset service: model back to the initial posture")
         response.success = True
         response.message = "model reset to the initial posture; the next sample starts a new time axis"
         return response
 
     def _report(self) -> None:
+        # copy what the report needs under the lock; build the message (~1 ms of Python) outside it
+        with self._lock:
+            now, w, ctx = self._snapshot()
+        arr = DiagnosticArray()
+        arr.header.stamp = now.to_msg()
+        arr.status = [io.diagnostic_status(w, ctx)]
+        self.diag_pub.publish(arr)
+
+    def _snapshot(self) -> tuple[Any, io.Window, io.ReportContext]:
         now = self.get_clock().now()
         period = (now - self._last_report).nanoseconds / io.NS_PER_S
         self._last_report = now
@@ -242,14 +251,11 @@ class OccupantNode(Node):
             diverged=live.diverged_since_report,
             locked=None if last is None else [bool(v) for v in last.locked],
             err_force=None if last is None else [float(v) for v in last.err_force],
-            err_signal=live.err_signal, total_rejected=live.total_rejected,
-            total_restarts=live.total_restarts, validity_acceleration=self.settings.validity_acceleration,
+            err_signal=live.err_signal, total_rejected=dict(live.total_rejected),
+            total_restarts=dict(live.total_restarts), validity_acceleration=self.settings.validity_acceleration,
         )
         live.diverged_since_report = False
-        arr = DiagnosticArray()
-        arr.header.stamp = now.to_msg()
-        arr.status = [io.diagnostic_status(w, ctx)]
-        self.diag_pub.publish(arr)
+        return now, w, ctx
 
     # -- parameters -------------------------------------------------------------
     def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
@@ -268,6 +274,10 @@ class OccupantNode(Node):
 
     def _apply_parameters(self, params: list[Parameter]) -> None:
         """Called by rclpy after the values are stored: swap the validated candidate in."""
+        with self._lock:
+            self._swap_in_candidate()
+
+    def _swap_in_candidate(self) -> None:
         if self._candidate is None:
             return
         new, stepper, structural = self._candidate
@@ -287,9 +297,10 @@ class OccupantNode(Node):
             for _, m in self._env.values():
                 m.msg.header.frame_id = new.frame_id
         self.joint_msg.msg.header.frame_id = new.frame_id
+        self._markers.set_frame(new.frame_id)
         if stepper is not None:
             live.replace_stepper(stepper, ", ".join(structural))
-            self._geometry = self._lane_geometry(stepper)
+            self._markers = self._marker_message(stepper)
             self.get_logger().info(
                 f"parameter change ({', '.join(structural)}): new model sets {','.join(new.set_names)}; "
                 "state reset to the initial posture")
@@ -314,6 +325,9 @@ def main(args: list[str] | None = None) -> None:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is not None and node.fatal_error is not None:
+        print(f"occupant_node: error: {node.fatal_error}", flush=True, file=sys.stderr)
+        raise SystemExit(1)
 
 
 if __name__ == "__main__":

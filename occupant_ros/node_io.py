@@ -368,39 +368,61 @@ class LaneGeometry:
                    hip + p[L.P_DRING_X:L.P_DRING_X + 3], hip + p[L.P_BUCKLE_X:L.P_BUCKLE_X + 3])
 
 
-def _pt(v: np.ndarray) -> Point:
-    return Point(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+def _set(p: Point, v: np.ndarray) -> None:
+    p.x, p.y, p.z = v.tolist()
 
 
-def markers(stamp: Time, frame_id: str, lanes: Sequence[LaneGeometry], q: np.ndarray) -> MarkerArray:
-    """Rods (hip-T1-head), head sphere and belt (D-ring-sternum-buckle) per lane; ns = set name."""
-    arr = MarkerArray()
-    for i, g in enumerate(lanes):
-        e1 = unit_vector(q[i, 0], q[i, 1])
-        e2 = unit_vector(q[i, 2], q[i, 1])
-        t1 = g.hip + g.a_t1 * e1
-        head = g.hip + g.a_head * e1 + g.b_head * e2
-        sternum = g.hip + g.a_sternum * e1
-        base = dict(ns=g.name, action=Marker.ADD)
-        rods = Marker(id=0, type=Marker.LINE_STRIP, **base)
-        rods.scale.x = 0.02
-        rods.color = ColorRGBA(r=0.2, g=0.4, b=1.0, a=1.0)
-        rods.points = [_pt(g.hip), _pt(t1), _pt(head)]
-        sphere = Marker(id=1, type=Marker.SPHERE, **base)
-        sphere.pose.position = _pt(head)
-        sphere.pose.orientation.w = 1.0
-        sphere.scale.x = sphere.scale.y = sphere.scale.z = 0.16  # assumed head size [m]
-        sphere.color = ColorRGBA(r=1.0, g=0.8, b=0.6, a=0.8)
-        belt = Marker(id=2, type=Marker.LINE_STRIP, **base)
-        belt.scale.x = 0.01
-        belt.color = ColorRGBA(r=0.1, g=0.1, b=0.1, a=1.0)
-        belt.points = [_pt(g.d_ring), _pt(sternum), _pt(g.buckle)]
-        for m in (rods, sphere, belt):
-            m.header.stamp = stamp
+class MarkerMessage:
+    """A reused MarkerArray: rods (hip-T1-head), head sphere, belt (D-ring-sternum-buckle) per lane; ns = set name.
+
+    Built once per geometry; `fill` moves the points in place. Constructing
+    Marker messages costs a few hundred µs, which at 30 Hz would delay the
+    following input samples.
+    """
+
+    def __init__(self, frame_id: str, lanes: Sequence[LaneGeometry]) -> None:
+        self.lanes = list(lanes)
+        self.msg = MarkerArray()
+        for g in self.lanes:
+            base = dict(ns=g.name, action=Marker.ADD)
+            rods = Marker(id=0, type=Marker.LINE_STRIP, **base)
+            rods.scale.x = 0.02
+            rods.color = ColorRGBA(r=0.2, g=0.4, b=1.0, a=1.0)
+            rods.points = [Point(), Point(), Point()]
+            _set(rods.points[0], g.hip)
+            sphere = Marker(id=1, type=Marker.SPHERE, **base)
+            sphere.scale.x = sphere.scale.y = sphere.scale.z = 0.16  # assumed head size [m]
+            sphere.color = ColorRGBA(r=1.0, g=0.8, b=0.6, a=0.8)
+            belt = Marker(id=2, type=Marker.LINE_STRIP, **base)
+            belt.scale.x = 0.01
+            belt.color = ColorRGBA(r=0.1, g=0.1, b=0.1, a=1.0)
+            belt.points = [Point(), Point(), Point()]
+            _set(belt.points[0], g.d_ring)
+            _set(belt.points[2], g.buckle)
+            for m in (rods, sphere, belt):
+                m.header.frame_id = frame_id
+                m.pose.orientation.w = 1.0
+                self.msg.markers.append(m)
+
+    def set_frame(self, frame_id: str) -> None:
+        for m in self.msg.markers:
             m.header.frame_id = frame_id
-            m.pose.orientation.w = 1.0
-            arr.markers.append(m)
-    return arr
+
+    def fill(self, stamp: Time, q: np.ndarray) -> MarkerArray:
+        """q: (lanes, 3) generalized coordinates [rad], lanes in the order of the geometry."""
+        ms = self.msg.markers
+        for i, g in enumerate(self.lanes):
+            e1 = unit_vector(q[i, 0], q[i, 1])
+            e2 = unit_vector(q[i, 2], q[i, 1])
+            head = g.hip + g.a_head * e1 + g.b_head * e2
+            rods, sphere, belt = ms[3 * i], ms[3 * i + 1], ms[3 * i + 2]
+            _set(rods.points[1], g.hip + g.a_t1 * e1)
+            _set(rods.points[2], head)
+            _set(sphere.pose.position, head)
+            _set(belt.points[1], g.hip + g.a_sternum * e1)
+            for m in (rods, sphere, belt):
+                m.header.stamp = stamp
+        return self.msg
 
 
 # --------------------------------------------------------------------------- diagnostics

@@ -219,12 +219,16 @@ def test_marker_head_moves_by_the_published_displacement(default_cfg):
     geo = [io.LaneGeometry.from_config("DD", default_cfg)]
     q0 = st_.initial_q
     res = st_.run(np.column_stack([braking(400), np.full(400, np.nan), np.full(400, np.nan)]))
+    painter = io.MarkerMessage("base_link", geo)
     def head(q):
-        arr = io.markers(Time(), "base_link", geo, q)
+        arr = painter.fill(Time(), q)
         sphere = [m for m in arr.markers if m.type == m.SPHERE][0].pose.position
         return np.array([sphere.x, sphere.y, sphere.z])
     np.testing.assert_allclose(head(res.q[:, -1]) - head(q0), res.head[0, -1], atol=1e-12)
-    assert len(io.markers(Time(), "base_link", geo * 3, np.repeat(q0, 3, axis=0)).markers) == 9
+    # reuse moves the points: back at q0 the marker is where a fresh one puts it
+    fresh = io.MarkerMessage("base_link", geo).fill(Time(), q0)
+    assert painter.fill(Time(), q0) == fresh
+    assert len(io.MarkerMessage("base_link", geo * 3).fill(Time(), np.repeat(q0, 3, axis=0)).markers) == 9
 
 
 def test_envelope_is_componentwise():

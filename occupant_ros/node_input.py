@@ -1,0 +1,108 @@
+"""A subscription served by a thread of its own, outside rclpy's executor.
+
+rclpy's executor rebuilds a wait set of every entity of the node (subscriptions,
+timers, the parameter services) and runs a Python task per callback: a few
+hundred µs of CPU per message, which at 1 kHz is most of the node's work and,
+on a loaded machine, most of its latency. The input stream needs none of that:
+this thread waits on the input subscription alone and takes every queued
+message as soon as it wakes. The executor keeps everything else (parameters,
+the reset service, diagnostics), and a lock shared with those callbacks
+serialises them with the input handling.
+
+The wait set and `take_message` are used as `rclpy.wait_for_message` uses them.
+The subscription is created on the node's handle, so remapping and namespaces
+apply as to any of its subscriptions, but the node does not list it, so the
+executor never waits on it.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+from typing import Any, Callable
+
+from rclpy.guard_condition import GuardCondition
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.type_support import check_is_valid_msg_type
+
+WAKE_TIMEOUT_NS = 100_000_000  # check for shutdown at least this often even with no input
+# A thread that wakes for a message waits for the GIL until the running thread
+# yields it: by default after 5 ms of Python. 0.2 ms bounds what the executor's
+# Python work (diagnostics, parameter changes) can add to an input's latency.
+GIL_SWITCH_INTERVAL_S = 2e-4
+
+
+class InputThread:
+    """Subscribe `topic` on `node` and call `handle(msg)` for each message, holding `lock`, in a thread.
+
+    With `with_info`, `handle(msg, info)` also gets the middleware's message
+    info (a dict: source_timestamp and received_timestamp [ns], sequence numbers).
+
+    `on_error(exc)` is called (without the lock) if `handle` raises: the thread
+    then stops, since an exception there is a bug, not bad input.
+
+    Process-wide side effect: the interpreter's GIL switch interval is lowered
+    to GIL_SWITCH_INTERVAL_S (never raised).
+    """
+
+    def __init__(self, node: Node, msg_type: Any, topic: str, qos: QoSProfile, handle: Callable[[Any], None],
+                 lock: threading.Lock, on_error: Callable[[BaseException], None], with_info: bool = False) -> None:
+        check_is_valid_msg_type(msg_type)  # also loads the type support
+        self.msg_type = msg_type
+        self._context = node.context
+        with node.handle:
+            self._sub = _rclpy.Subscription(node.handle, msg_type, topic, qos.get_c_qos_profile())
+        self._handle = handle
+        self._with_info = with_info
+        self._lock = lock
+        self._on_error = on_error
+        self._stop = False
+        self._wake = GuardCondition(callback=None, callback_group=None, context=self._context)
+        sys.setswitchinterval(min(sys.getswitchinterval(), GIL_SWITCH_INTERVAL_S))
+        self._thread = threading.Thread(target=self._run, name=f"input:{topic}", daemon=True)
+        self._thread.start()
+
+    @property
+    def topic_name(self) -> str:
+        with self._sub:
+            return str(self._sub.get_topic_name())
+
+    def _run(self) -> None:
+        wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, self._context.handle)
+        sub, msg_type, handle, lock, with_info = self._sub, self.msg_type, self._handle, self._lock, self._with_info
+        try:
+            while not self._stop and self._context.ok():
+                with sub, self._wake.handle:
+                    wait_set.clear_entities()
+                    wait_set.add_subscription(sub)
+                    wait_set.add_guard_condition(self._wake.handle)
+                    wait_set.wait(WAKE_TIMEOUT_NS)  # releases the GIL while it waits
+                while not self._stop:
+                    with sub:
+                        taken = sub.take_message(msg_type, False)
+                    if taken is None:
+                        break
+                    with lock:
+                        if with_info:
+                            handle(taken[0], taken[1])
+                        else:
+                            handle(taken[0])
+        except Exception as exc:  # noqa: BLE001 - reported, then the thread ends
+            if not self._stop and self._context.ok():
+                self._on_error(exc)
+
+    def destroy(self) -> None:
+        """Stop the thread (waking it), wait for it, destroy the subscription. Idempotent."""
+        if self._stop:
+            return
+        self._stop = True
+        try:
+            self._wake.trigger()
+        except Exception:  # noqa: BLE001 - the context is already shut down: the thread exits on its timeout
+            pass
+        if self._thread is not threading.current_thread():
+            self._thread.join(timeout=2 * WAKE_TIMEOUT_NS / 1e9 + 1.0)
+        self._wake.destroy()
+        self._sub.destroy_when_not_in_use()

@@ -1,0 +1,151 @@
+"""InputThread over real DDS: every message handled in order, under the lock, outside the executor.
+
+The node tests cover it end to end (outputs equal the offline run); these pin
+its own contract: the executor never sees the subscription, remapping applies,
+a handler exception stops the thread and is reported, destroy() joins it.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any, Callable
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Int32
+
+from occupant_ros.node_input import InputThread
+
+pytestmark = pytest.mark.ros
+
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.01)
+    return cond()
+
+
+@pytest.fixture
+def ros() -> Any:
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, args=["--ros-args", "-r", "data:=renamed"])
+    node = rclpy.create_node("input_thread_test", context=ctx, namespace="input_test")
+    yield node
+    node.destroy_node()
+    rclpy.shutdown(context=ctx)
+
+
+def test_every_message_in_order_under_the_lock_with_middleware_info(ros: Any) -> None:
+    lock = threading.Lock()
+    got: list[tuple[int, bool, dict[str, int]]] = []
+    errors: list[BaseException] = []
+
+    def handle(msg: Int32, info: dict[str, int]) -> None:
+        got.append((msg.data, lock.locked(), info))
+
+    thread = InputThread(ros, Int32, "data", RELIABLE, handle, lock, errors.append, with_info=True)
+    try:
+        assert thread.topic_name == "/input_test/renamed"  # the node's remapping rules apply
+        assert not list(ros.subscriptions)  # the executor has nothing to wait on for it
+        pub = ros.create_publisher(Int32, "/input_test/renamed", RELIABLE)
+        assert wait_for(lambda: pub.get_subscription_count() == 1)
+        for k in range(300):
+            pub.publish(Int32(data=k))
+        assert wait_for(lambda: len(got) == 300), len(got)
+        assert [d for d, _, _ in got] == list(range(300))
+        assert all(locked for _, locked, _ in got)
+        t_pub = [info["source_timestamp"] for _, _, info in got]
+        assert t_pub == sorted(t_pub) and all(t > 0 for t in t_pub)
+        assert not errors
+    finally:
+        thread.destroy()
+    assert not thread._thread.is_alive()
+    thread.destroy()  # idempotent
+
+
+def test_a_handler_exception_is_reported_and_stops_the_thread(ros: Any) -> None:
+    errors: list[BaseException] = []
+    handled: list[int] = []
+
+    def handle(msg: Int32) -> None:
+        handled.append(msg.data)
+        if msg.data == 3:
+            raise RuntimeError("bug in the handler")
+
+    thread = InputThread(ros, Int32, "data", RELIABLE, handle, threading.Lock(), errors.append)
+    try:
+        pub = ros.create_publisher(Int32, "renamed", RELIABLE)
+        assert wait_for(lambda: pub.get_subscription_count() == 1)
+        for k in range(10):
+            pub.publish(Int32(data=k))
+        assert wait_for(lambda: bool(errors))
+        assert isinstance(errors[0], RuntimeError) and "bug in the handler" in str(errors[0])
+        assert wait_for(lambda: not thread._thread.is_alive())
+        assert handled == [0, 1, 2, 3]  # nothing after the failure
+    finally:
+        thread.destroy()
+
+
+def test_runs_beside_an_executor_and_stops_when_destroyed(ros: Any) -> None:
+    """The executor spins the node's own entities meanwhile; destroy() returns promptly."""
+    got: list[int] = []
+    timer_calls: list[int] = []
+    ros.create_timer(0.01, lambda: timer_calls.append(1))
+    ex = SingleThreadedExecutor(context=ros.context)
+    ex.add_node(ros)
+    spin = threading.Thread(target=ex.spin, daemon=True)
+    spin.start()
+    thread = InputThread(ros, Int32, "data", RELIABLE, lambda m: got.append(m.data), threading.Lock(),
+                         lambda exc: None)
+    try:
+        pub = ros.create_publisher(Int32, "renamed", RELIABLE)
+        assert wait_for(lambda: pub.get_subscription_count() == 1)
+        for k in range(50):
+            pub.publish(Int32(data=k))
+            time.sleep(0.001)
+        assert wait_for(lambda: len(got) == 50)
+        assert wait_for(lambda: len(timer_calls) >= 3)  # the executor ran its own timer meanwhile
+    finally:
+        t0 = time.monotonic()
+        thread.destroy()
+        assert time.monotonic() - t0 < 1.0
+        ex.shutdown()
+    assert not thread._thread.is_alive()
+
+
+def test_a_bug_in_the_node_input_handling_stops_the_node_loudly() -> None:
+    """occupant_node: an exception in the input thread is logged, shuts the context down, main exits 1."""
+    from builtin_interfaces.msg import Time
+    from sensor_msgs.msg import Imu
+
+    from occupant_ros.node import OccupantNode
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = OccupantNode(context=ctx, namespace="fatal_test")
+    tester = rclpy.create_node("fatal_tester", context=ctx, namespace="fatal_test")
+    try:
+        def broken(*args: Any) -> None:
+            raise ZeroDivisionError("injected")
+        node.live.process = broken  # type: ignore[method-assign]
+        pub = tester.create_publisher(Imu, "imu", RELIABLE)
+        assert wait_for(lambda: pub.get_subscription_count() == 1)
+        msg = Imu()
+        msg.linear_acceleration.z = 9.81
+        msg.header.stamp = Time(sec=1_700_000_000)
+        pub.publish(msg)
+        assert wait_for(lambda: node.fatal_error is not None)
+        assert node.fatal_error == "ZeroDivisionError: injected"
+        assert wait_for(lambda: not ctx.ok())  # rclpy.spin in main() returns, main exits 1
+    finally:
+        node.destroy_node()
+        tester.destroy_node()
+        rclpy.try_shutdown(context=ctx)
