@@ -253,6 +253,7 @@ class OccupantNode(Node):
             err_force=None if last is None else [float(v) for v in last.err_force],
             err_signal=live.err_signal, total_rejected=dict(live.total_rejected),
             total_restarts=dict(live.total_restarts), validity_acceleration=self.settings.validity_acceleration,
+            input_topic=self._input.topic_name, input_publishers=self._input.publisher_count,
         )
         live.diverged_since_report = False
         return now, w, ctx

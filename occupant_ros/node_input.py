@@ -69,6 +69,12 @@ class InputThread:
         with self._sub:
             return str(self._sub.get_topic_name())
 
+    @property
+    def publisher_count(self) -> int:
+        """Publishers matched with the subscription (0 also when their QoS is incompatible)."""
+        with self._sub:
+            return int(self._sub.get_publisher_count())
+
     def _run(self) -> None:
         wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, self._context.handle)
         sub, msg_type, handle, lock, with_info = self._sub, self.msg_type, self._handle, self._lock, self._with_info

@@ -442,6 +442,8 @@ class ReportContext:
     total_rejected: dict[str, int]
     total_restarts: dict[str, int]
     validity_acceleration: float
+    input_topic: str = ""  # fully qualified, after remapping
+    input_publishers: int = -1  # matched with the input subscription; -1 = not known
 
 
 def _quantile(values: list[float], q: float) -> float:
@@ -459,6 +461,8 @@ def diagnostic_status(w: Window, c: ReportContext) -> DiagnosticStatus:
     kv: list[tuple[str, str]] = []
     stamp_span = (w.last_ns - w.first_ns) / NS_PER_S if w.first_ns is not None and w.last_ns is not None else 0.0
     kv.append(("input.accepted", str(w.accepted)))
+    kv.append(("input.topic", c.input_topic))
+    kv.append(("input.publishers", str(c.input_publishers)))
     kv.append(("input.rate_hz", _fmt(w.accepted / c.period_s if c.period_s > 0 else 0.0)))
     kv.append(("input.stamp_rate_hz", _fmt((w.accepted - 1) / stamp_span if stamp_span > 0 else 0.0)))
     for name, vals in (("latency", w.latency_s), ("processing", w.processing_s)):
@@ -489,7 +493,8 @@ def diagnostic_status(w: Window, c: ReportContext) -> DiagnosticStatus:
         problems.append("model state diverged (reset)")
     warn = []
     if w.accepted == 0:
-        warn.append("no input")
+        # no matched publisher points at a remapping or QoS mistake rather than a silent sensor
+        warn.append(f"no input: no publisher matched on {c.input_topic}" if c.input_publishers == 0 else "no input")
     dropped = sum(w.rejected.values())
     if dropped:
         warn.append(f"{dropped} input messages dropped")

@@ -265,6 +265,8 @@ def test_diagnostics_report_rates_latency_and_validity(ros):
     warned = [r for r in reports if values(r)["validity.samples_outside"] != "0"]
     assert warned[0].level == DiagnosticStatus.WARN and "validity" in warned[0].message
     assert busy["belt.locked"] in ("true", "false") and busy["err.signal"] == "none"
+    # the input topic after namespacing, and the one test publisher matched with it
+    assert busy["input.topic"] == "/diag/imu" and busy["input.publishers"] == "1"
 
 
 def test_reset_service_returns_to_the_initial_posture(ros):

@@ -259,6 +259,11 @@ def test_diagnostic_levels_and_keys():
     warn = io.diagnostic_status(w, _ctx())
     assert warn.level == DiagnosticStatus.WARN and "3 input messages dropped" in warn.message
     assert io.diagnostic_status(io.Window(), _ctx()).level == DiagnosticStatus.WARN  # no input
+    lonely = io.diagnostic_status(io.Window(), _ctx(input_topic="/car/imu", input_publishers=0))
+    assert lonely.level == DiagnosticStatus.WARN and "no publisher matched on /car/imu" in lonely.message
+    assert {kv.key: kv.value for kv in lonely.values}["input.publishers"] == "0"
+    quiet = io.diagnostic_status(io.Window(), _ctx(input_topic="/car/imu", input_publishers=1))
+    assert "no publisher" not in quiet.message and "no input" in quiet.message
     assert io.diagnostic_status(w, _ctx(diverged=True)).level == DiagnosticStatus.ERROR
 
 
