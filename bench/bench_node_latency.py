@@ -1,17 +1,39 @@
 """Latency, drops and CPU of `occupant_node` at 1 kHz IMU input (single set, then family of 7).
 
-Three processes, as in a vehicle: the node (python -m occupant_ros.node), a
+Processes, as in a vehicle: the node (python -m occupant_ros.node), a
 publisher process that sends IMU messages stamped with the wall clock just
-before publishing, and this process, which subscribes to head_displacement
-(family mode: family/head_displacement/max, the last message the node
-publishes per sample) and measures receive time - header stamp. That figure
-includes both DDS hops and this process's own rclpy executor, so it bounds the
-node's latency from above. The node's own stamp-to-publish latency (median and
-p99 per 1 s window) and processing time come from its /diagnostics; CPU from
-/proc/<pid>/stat (utime + stime).
+before publishing, and this process, which takes head_displacement (family
+mode: family/head_displacement/max, the last message the node publishes per
+sample) on a thread of its own, as the node takes its input.
+
+The target figure is the node's stamp-to-publish latency per sample: the DDS
+source timestamp of the node's output (stamped by the middleware when the node
+publishes) minus the input's header stamp, both on this machine's clock.
+Stamp-to-receive here adds one DDS hop and is reported beside it. CPU comes
+from /proc/<pid>/stat (utime + stime), processing time from /diagnostics.
+
+Machine freezes. On a virtual machine the hypervisor can stop a vCPU, or all
+of them; then nothing on it runs, whatever its priority. One freeze probe per
+CPU, pinned and at real-time priority (SCHED_FIFO 50, so no process of ours can
+delay it), sleeps 1 ms at a time and logs every gap longer than FREEZE_S. A
+freeze is a time when every CPU's probe was stalled at once. The report gives
+the latency over every sample and, separately, over the samples whose
+stamp-to-publish interval overlaps no freeze (and, for information, no stall
+of any one CPU). The catch-up after a freeze is not excluded: it counts.
+
+Publisher pacing. By default the publisher paces like rclcpp::Rate
+(rclcpp/src/rclcpp/rate.cpp): when a whole period is missed it re-phases
+instead of sending the missed messages in a burst, as a ROS 2 IMU driver on
+that machine would. `--after-freeze burst` sends them all at once instead (a
+sensor FIFO read out late). The number of re-phased periods is reported.
 
     AMENT_PREFIX_PATH=.venv .venv/bin/python bench/bench_node_latency.py [--messages 10000]
-        [--skip-family] [--marker-rate 30] [--node-prefix 'chrt -f 20']
+        [--skip-family] [--marker-rate 30] [--node-prefix 'chrt -f 20'] [--after-freeze skip|burst]
+        [--no-freeze-probes] [--dump /tmp/latency]
+
+The publisher starts only once this process's reader is matched with the
+node's writer and the node's first diagnostics have arrived; samples are
+counted by stamp from the start of the measured phase.
 
 Target (issue 3): p99 <= 1 ms and no message dropped, for one parameter set.
 """
@@ -19,7 +41,9 @@ Target (issue 3): p99 <= 1 ms and no message dropped, for one parameter set.
 from __future__ import annotations
 
 import argparse
+import bisect
 import os
+import shutil
 import signal
 import statistics
 import subprocess
@@ -29,33 +53,124 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))  # occupant_ros.node_input, without an install
 # DDS stays on loopback in a private domain (set before rclpy is imported).
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 if "--publish" not in sys.argv:  # the publisher process inherits the bench's domain
     os.environ["ROS_DOMAIN_ID"] = str(101 + os.getpid() % 100)
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 
-import rclpy  # noqa: E402
-from builtin_interfaces.msg import Time  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from geometry_msgs.msg import PointStamped  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from sensor_msgs.msg import Imu  # noqa: E402
-
 NS = 1_000_000_000
 TARGET_P99_S = 1e-3
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20000, reliability=ReliabilityPolicy.RELIABLE)
 FAMILY = ["DA", "DB", "DC", "DD", "DE", "DF", "DG"]
 WARM_UP = 500  # messages before the measured ones
+FREEZE_S = 3e-3  # a probe gap longer than this is a stall of its CPU (3 sleeps)
+PROBE_SLEEP_S = 1e-3
+
+Interval = tuple[float, float]  # wall-clock seconds (time.time), start < end
 
 
-def publish_only(ns: str, warm_up: int, n_msgs: int, rate_hz: float) -> None:
-    """Publisher process: wait for the node, send warm_up + n_msgs Imu at rate_hz, print the wall time."""
+# --------------------------------------------------------------------------- freeze probes
+def probe_only(cpu: int) -> None:
+    """Probe process: on `cpu`, sleep PROBE_SLEEP_S at a time until SIGINT, then print each gap > FREEZE_S."""
+    os.sched_setaffinity(0, {cpu})
+    gaps: list[Interval] = []
+    last = time.time()
+    try:
+        while True:
+            time.sleep(PROBE_SLEEP_S)
+            now = time.time()
+            if now - last > FREEZE_S:
+                gaps.append((last, now))
+            last = now
+    except KeyboardInterrupt:
+        pass
+    for a, b in gaps:
+        print(f"{a:.6f} {b:.6f}")
+
+
+def start_probes(enabled: bool) -> tuple[list[subprocess.Popen[str]], str]:
+    """One probe per CPU, SCHED_FIFO 50 where allowed (root); returns the processes and how they run."""
+    if not enabled:
+        return [], "no probes"
+    cpus = sorted(os.sched_getaffinity(0))
+    rt = shutil.which("chrt") is not None and os.geteuid() == 0
+    prefix = ["chrt", "-f", "50"] if rt else []
+    procs = [subprocess.Popen([*prefix, sys.executable, __file__, "--probe", str(c)], stdout=subprocess.PIPE,
+                              text=True) for c in cpus]
+    return procs, f"{len(cpus)} probes, {'SCHED_FIFO 50' if rt else 'normal priority (not root: weaker evidence)'}"
+
+
+def stop_probes(procs: list[subprocess.Popen[str]]) -> list[list[Interval]]:
+    out = []
+    for p in procs:
+        p.send_signal(signal.SIGINT)
+    for p in procs:
+        text, _ = p.communicate(timeout=10)
+        out.append([(float(a), float(b)) for a, b in (line.split() for line in text.splitlines() if line.strip())])
+    return out
+
+
+def intersect(a: list[Interval], b: list[Interval]) -> list[Interval]:
+    """Intersection of two sorted lists of disjoint intervals."""
+    out, i, j = [], 0, 0
+    while i < len(a) and j < len(b):
+        lo, hi = max(a[i][0], b[j][0]), min(a[i][1], b[j][1])
+        if lo < hi:
+            out.append((lo, hi))
+        if a[i][1] < b[j][1]:
+            i += 1
+        else:
+            j += 1
+    return out
+
+
+def union(a: list[Interval], b: list[Interval]) -> list[Interval]:
+    """Union of two sorted lists of disjoint intervals, sorted and disjoint."""
+    out: list[Interval] = []
+    for lo, hi in sorted(a + b):
+        if out and lo <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], hi))
+        else:
+            out.append((lo, hi))
+    return out
+
+
+def any_cpu_stalls(per_cpu: list[list[Interval]]) -> list[Interval]:
+    """Times when at least one CPU's probe was stalled."""
+    out: list[Interval] = []
+    for gaps in per_cpu:
+        out = union(out, gaps)
+    return out
+
+
+def machine_freezes(per_cpu: list[list[Interval]]) -> list[Interval]:
+    """Times when every CPU's probe was stalled at once."""
+    if not per_cpu:
+        return []
+    frozen = per_cpu[0]
+    for gaps in per_cpu[1:]:
+        frozen = intersect(frozen, gaps)
+    return frozen
+
+
+def overlaps(freezes: list[Interval], starts: list[float], a: float, b: float) -> bool:
+    """Does [a, b] overlap a freeze? Freezes are sorted and disjoint, so their ends are sorted too."""
+    k = bisect.bisect_left(starts, b)  # freezes[:k] start before b
+    return k > 0 and freezes[k - 1][1] > a
+
+
+# --------------------------------------------------------------------------- publisher
+def publish_only(ns: str, warm_up: int, n_msgs: int, rate_hz: float, burst: bool) -> None:
+    """Publisher process: wait for the node, send warm_up + n_msgs Imu at rate_hz, print wall time and re-phases."""
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from sensor_msgs.msg import Imu
+
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("bench_publisher", context=ctx, namespace=ns)
-    pub = node.create_publisher(Imu, "imu", RELIABLE)
+    pub = node.create_publisher(Imu, "imu", reliable_qos())
     t_up = time.monotonic()
     while not pub.get_subscription_count() and time.monotonic() - t_up < 30:
         time.sleep(0.05)
@@ -64,24 +179,39 @@ def publish_only(ns: str, warm_up: int, n_msgs: int, rate_hz: float) -> None:
     msg.linear_acceleration.z = 9.81
     msg.angular_velocity.z = 0.1
     period = 1.0 / rate_hz
-    wall = 0.0
+    wall, rephased, t_measured = 0.0, 0, 0.0
     for count in (warm_up, n_msgs):
         start = time.monotonic()
+        t_measured = time.time()
+        due = start
+        rephased = 0
         for k in range(count):
-            delay = start + k * period - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
+            now = time.monotonic()
+            if now < due:
+                time.sleep(due - now)
+            elif not burst and now > due + period:
+                # rclcpp::Rate: a whole cycle missed -> re-phase, do not catch up
+                rephased += int((now - due) / period)
+                due = now
             s = time.time_ns()
             msg.header.stamp = Time(sec=s // NS, nanosec=s % NS)
             msg.linear_acceleration.x = -6.0 if (k // 2000) % 2 else -1.0  # braking pulses
             pub.publish(msg)
+            due += period
         wall = time.monotonic() - start
         time.sleep(0.5)
     node.destroy_node()
     rclpy.shutdown(context=ctx)
-    print(wall)
+    print(wall, rephased, t_measured)
 
 
+def reliable_qos():  # type: ignore[no-untyped-def]
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+# --------------------------------------------------------------------------- one case
 def cpu_seconds(pid: int) -> float:
     """utime + stime of a process [s] from /proc/<pid>/stat."""
     with open(f"/proc/{pid}/stat") as fh:
@@ -95,7 +225,15 @@ def pct(values: list[float], q: float) -> float:
 
 
 def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_rate: float = 30.0,
-             node_prefix: tuple[str, ...] = ()) -> None:
+             node_prefix: tuple[str, ...] = (), burst: bool = False, probes: bool = True,
+             dump: Path | None = None) -> None:
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PointStamped
+    from rclpy.executors import SingleThreadedExecutor
+
+    from occupant_ros.node_input import InputThread
+
     ns = "bench_" + ("family" if family else "single")
     args = ["-r", f"__ns:=/{ns}", "-p", f"marker_rate:={marker_rate!r}"]
     if family:
@@ -107,90 +245,155 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     rclpy.init(context=ctx)
     node = rclpy.create_node("bench_client", context=ctx, namespace=ns)
     topic = "family/head_displacement/max" if family else "head_displacement"
-    lat: list[float] = []
+    # (stamp, node publish = DDS source timestamp, receive) wall-clock seconds
+    samples: list[tuple[float, float, float]] = []
     measuring = threading.Event()
-    received = [0]
 
-    def on_out(msg: PointStamped) -> None:
+    def on_out(msg: PointStamped, info: dict[str, int]) -> None:
         now = time.time_ns()
-        received[0] += 1
-        lat.append((now - (msg.header.stamp.sec * NS + msg.header.stamp.nanosec)) / NS)
+        samples.append(((msg.header.stamp.sec * NS + msg.header.stamp.nanosec) / NS, info["source_timestamp"] / NS,
+                        now / NS))
 
     diag: list[dict[str, str]] = []
 
+    diag_seen = threading.Event()
+
     def on_diag(arr: DiagnosticArray) -> None:
         for st in arr.status:
-            if st.hardware_id == f"/{ns}/occupant_node" and measuring.is_set():
-                diag.append({kv.key: kv.value for kv in st.values})
+            if st.hardware_id == f"/{ns}/occupant_node":
+                diag_seen.set()
+                if measuring.is_set():
+                    diag.append({kv.key: kv.value for kv in st.values})
 
-    node.create_subscription(PointStamped, topic, on_out, RELIABLE)
+    # the outputs are taken as the node takes its input (own thread and wait set):
+    # rclpy's executor would add its own per-message cost to the figure
+    errors: list[BaseException] = []
+    outputs = InputThread(node, PointStamped, topic, reliable_qos(), on_out, threading.Lock(), errors.append,
+                          with_info=True)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     spin = threading.Thread(target=ex.spin, daemon=True)
     spin.start()
-    # the publisher runs in a process of its own: in this one it would share the
-    # GIL with the subscriber's executor and stamp messages it then sends late
-    publisher = subprocess.Popen([sys.executable, __file__, "--publish", ns, str(WARM_UP), str(n_msgs), str(rate_hz)],
-                                 env=env, stdout=subprocess.PIPE, text=True)
+    probe_procs, probe_kind = start_probes(probes)
+    publisher: subprocess.Popen[str] | None = None
     try:
         t_up = time.monotonic()
-        while not node.count_publishers(f"/{ns}/{topic}"):
+        # every sample must reach this process: wait until its reader is matched with
+        # the node's writer and the first diagnostics have arrived
+        while not (outputs.publisher_count and diag_seen.is_set()):
             if proc.poll() is not None or time.monotonic() - t_up > 30:
-                raise SystemExit(f"{label}: node did not start: {proc.stderr.read()}")
+                raise SystemExit(f"{label}: node did not start")
             time.sleep(0.05)
         measuring.set()
+        # the publisher runs in a process of its own: in this one it would share the
+        # GIL with the subscriber's threads and stamp messages it then sends late
+        publisher = subprocess.Popen([sys.executable, __file__, "--publish", ns, str(WARM_UP), str(n_msgs),
+                                      str(rate_hz), "burst" if burst else "skip"],
+                                     env=env, stdout=subprocess.PIPE, text=True)
         cpu0, w0 = cpu_seconds(proc.pid), time.monotonic()
         out, _ = publisher.communicate(timeout=120 + 2 * n_msgs / rate_hz)
-        wall = float(out.split()[-1])
+        wall, rephased, t_measured = float(out.split()[-3]), int(out.split()[-2]), float(out.split()[-1])
         deadline = time.monotonic() + 5.0
-        while received[0] < WARM_UP + n_msgs and time.monotonic() < deadline:
+        while sum(s >= t_measured for s, _, _ in samples[-n_msgs:]) < n_msgs and time.monotonic() < deadline:
             time.sleep(0.05)
         cpu1, w1 = cpu_seconds(proc.pid), time.monotonic()
         time.sleep(1.2)  # one more diagnostics report
         measuring.clear()
     finally:
-        if publisher.poll() is None:
+        if publisher is not None and publisher.poll() is None:
             publisher.kill()
+        per_cpu = stop_probes(probe_procs)
+        outputs.destroy()
         ex.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=ctx)
         proc.send_signal(signal.SIGINT)
         try:
-            proc.wait(timeout=10)
+            _, err = proc.communicate(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
+            _, err = proc.communicate()
+        if proc.returncode not in (0, -signal.SIGINT):
+            print(f"{label}: the node exited with {proc.returncode}:\n{err}", file=sys.stderr)
 
-    lat = lat[WARM_UP:]  # the first messages load the compiled kernel: not counted
-    received[0] -= WARM_UP
-    dropped = n_msgs - received[0]
-    med, p99, mx = statistics.median(lat), pct(lat, 99.0), max(lat)
-    proc_med = [float(d["processing.median_s"]) for d in diag if d["processing.median_s"] != "nan"]
-    proc_max = [float(d["processing.max_s"]) for d in diag if d["processing.max_s"] != "nan"]
-    node_lat = [float(d["latency.median_s"]) for d in diag if d["latency.median_s"] != "nan"]
-    node_p99 = [float(d["latency.p99_s"]) for d in diag if d["latency.p99_s"] != "nan"]
+    if errors:
+        raise SystemExit(f"{label}: the bench's output thread failed: {errors[0]!r}")
+    measured = [x for x in samples if x[0] >= t_measured]  # the warm-up is not counted
     rejected = sum(int(v) for d in diag for k, v in d.items() if k.startswith("rejected."))
-    cpu = (cpu1 - cpu0) / (w1 - w0)
-    print(f"\n== {label}: {n_msgs} Imu messages at {rate_hz:g} Hz (achieved {n_msgs / wall:.0f} Hz) ==")
-    print(f"stamp-to-receive latency (subscriber side): median {med * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, "
-          f"max {mx * 1e3:.3f} ms; p99/target = {p99 / TARGET_P99_S:.2f}")
+    accepted = sum(int(d["input.accepted"]) for d in diag)  # includes the warm-up messages
+    proc_med = [float(d["processing.median_s"]) for d in diag if d["processing.median_s"] != "nan"]
+    print(f"\n== {label}: {n_msgs} Imu messages at {rate_hz:g} Hz (achieved {n_msgs / wall:.0f} Hz; "
+          f"{rephased} periods re-phased after freezes, pacing '{'burst' if burst else 'skip'}') ==")
+    verdict = summarise(measured, per_cpu, probe_kind)
+    if dump is not None:
+        write_dump(dump, measured, per_cpu)
     if proc_med:
-        print(f"node processing time (diagnostics, per 1 s window): median of medians "
-              f"{statistics.median(proc_med) * 1e6:.0f} us, worst window max {max(proc_max) * 1e6:.0f} us")
-    if node_lat:
-        print(f"node stamp-to-publish latency (diagnostics, per 1 s window): median of medians "
-              f"{statistics.median(node_lat) * 1e6:.0f} us, p99 median over windows "
-              f"{statistics.median(node_p99) * 1e6:.0f} us, worst window p99 {max(node_p99) * 1e6:.0f} us "
-              f"({sum(p <= TARGET_P99_S for p in node_p99)} of {len(node_p99)} windows meet {TARGET_P99_S * 1e3:g} ms)")
-    print(f"dropped: {dropped} of {n_msgs} ({dropped / n_msgs:.2%}); node-side rejected: {rejected}; "
+        print(f"node processing per sample (diagnostics): median of 1 s medians {statistics.median(proc_med) * 1e6:.0f} us")
+    dropped = n_msgs - len(measured)
+    print(f"dropped: {dropped} of {n_msgs} ({dropped / n_msgs:.2%}); node integrated {accepted} of "
+          f"{WARM_UP + n_msgs} (warm-up included), rejected {rejected}; "
           f"target 0 -> {'met' if dropped == 0 else 'MISSED'}")
-    print(f"node CPU: {cpu:.0%} of one core ({(cpu1 - cpu0) / n_msgs * 1e6:.0f} us CPU per message)")
-    print(f"target p99 <= {TARGET_P99_S * 1e3:g} ms: {'met' if p99 <= TARGET_P99_S else 'MISSED'}")
+    print(f"node CPU: {(cpu1 - cpu0) / (w1 - w0):.0%} of one core ({(cpu1 - cpu0) / n_msgs * 1e6:.0f} us CPU per message)")
+    print(verdict)
+
+
+def write_dump(path: Path, measured: list[tuple[float, float, float]], per_cpu: list[list[Interval]]) -> None:
+    """CSV for a closer look: one row per sample, then one per probe gap (kind = cpu<N>)."""
+    with open(path, "w") as fh:
+        fh.write("kind,t0_s,t1_s,t2_s\n")
+        for s, p, r in measured:
+            fh.write(f"sample,{s:.6f},{p:.6f},{r:.6f}\n")
+        for cpu, gaps in enumerate(per_cpu):
+            for a, b in gaps:
+                fh.write(f"cpu{cpu},{a:.6f},{b:.6f},\n")
+    print(f"samples and probe gaps written to {path}")
+
+
+def _stats(values: list[float]) -> str:
+    if not values:
+        return "no samples"
+    return (f"median {statistics.median(values) * 1e3:.3f} ms, p99 {pct(values, 99.0) * 1e3:.3f} ms, "
+            f"max {max(values) * 1e3:.3f} ms")
+
+
+def summarise(measured: list[tuple[float, float, float]], per_cpu: list[list[Interval]], probe_kind: str) -> str:
+    """Print the latency figures, all samples and outside freezes; return the verdict line.
+
+    measured: (stamp, node publish, receive) per sample [s, wall clock]. The
+    node's stamp-to-publish is the target figure: publish is the DDS source
+    timestamp of the node's head_displacement message.
+    """
+    t_lo, t_hi = measured[0][0], measured[-1][2]
+    freezes = [f for f in machine_freezes(per_cpu) if f[1] > t_lo and f[0] < t_hi]
+    stalls = [f for f in any_cpu_stalls(per_cpu) if f[1] > t_lo and f[0] < t_hi]
+    print(f"machine freezes ({probe_kind}; every CPU stalled > {FREEZE_S * 1e3:g} ms at once): {len(freezes)}, "
+          f"{sum(b - a for a, b in freezes) * 1e3:.0f} ms in {t_hi - t_lo:.1f} s, largest "
+          f"{max((b - a for a, b in freezes), default=0.0) * 1e3:.0f} ms; some CPU stalled: "
+          f"{sum(b - a for a, b in stalls) * 1e3:.0f} ms")
+    node = [p - s for s, p, _ in measured]
+    f_starts, s_starts = [f[0] for f in freezes], [f[0] for f in stalls]
+    node_clear = [p - s for s, p, _ in measured if not overlaps(freezes, f_starts, s, p)]
+    node_no_stall = [p - s for s, p, _ in measured if not overlaps(stalls, s_starts, s, p)]
+    recv = [r - s for s, _, r in measured]
+    recv_clear = [r - s for s, _, r in measured if not overlaps(freezes, f_starts, s, r)]
+    print(f"node stamp-to-publish, all {len(node)} samples: {_stats(node)}")
+    print(f"  the {len(node_clear)} not overlapping a freeze: {_stats(node_clear)}")
+    print(f"  the {len(node_no_stall)} not overlapping a stall of any CPU: {_stats(node_no_stall)}")
+    print(f"stamp-to-receive at this subscriber (one DDS hop more), all: {_stats(recv)}; "
+          f"outside freezes: {_stats(recv_clear)}")
+    p99, p99_clear = pct(node, 99.0), pct(node_clear, 99.0)
+    return (f"target p99 <= {TARGET_P99_S * 1e3:g} ms (node stamp-to-publish): all samples "
+            f"{'met' if p99 <= TARGET_P99_S else 'MISSED'} ({p99 / TARGET_P99_S:.2f} x target), outside machine freezes "
+            f"{'met' if p99_clear <= TARGET_P99_S else 'MISSED'} ({p99_clear / TARGET_P99_S:.2f} x target)")
 
 
 def main() -> int:
     if len(sys.argv) > 1 and sys.argv[1] == "--publish":
-        publish_only(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5]))
+        publish_only(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5]), sys.argv[6] == "burst")
+        return 0
+    if len(sys.argv) > 1 and sys.argv[1] == "--probe":
+        probe_only(int(sys.argv[2]))
         return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--messages", type=int, default=10000)
@@ -198,12 +401,21 @@ def main() -> int:
     ap.add_argument("--skip-family", action="store_true")
     ap.add_argument("--marker-rate", type=float, default=30.0, help="node marker rate [Hz] (0 = none)")
     ap.add_argument("--node-prefix", default="", help="command prefix for the node, e.g. 'chrt -f 20'")
+    ap.add_argument("--after-freeze", choices=("skip", "burst"), default="skip",
+                    help="publisher pacing after a missed period: re-phase like rclcpp::Rate, or send the backlog")
+    ap.add_argument("--no-freeze-probes", action="store_true", help="run without the freeze probes")
+    ap.add_argument("--dump", type=Path, help="write samples and probe gaps to <DUMP>-single.csv / -family.csv")
     a = ap.parse_args()
-    extra = dict(marker_rate=a.marker_rate, node_prefix=tuple(a.node_prefix.split()))
-    print(f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, cores: {os.cpu_count()}")
-    run_case("single parameter set (DD)", [], a.messages, a.rate, **extra)
+    extra = dict(marker_rate=a.marker_rate, node_prefix=tuple(a.node_prefix.split()), burst=a.after_freeze == "burst",
+                 probes=not a.no_freeze_probes)
+    print(f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, cores: {os.cpu_count()}, "
+          f"FASTDDS_BUILTIN_TRANSPORTS={os.environ.get('FASTDDS_BUILTIN_TRANSPORTS', '(unset: SHM + UDPv4)')}")
+    def dump(case: str) -> Path | None:
+        return None if a.dump is None else a.dump.with_name(f"{a.dump.stem}-{case}.csv")
+
+    run_case("single parameter set (DD)", [], a.messages, a.rate, **extra, dump=dump("single"))
     if not a.skip_family:
-        run_case(f"family mode ({len(FAMILY)} sets)", FAMILY, a.messages, a.rate, **extra)
+        run_case(f"family mode ({len(FAMILY)} sets)", FAMILY, a.messages, a.rate, **extra, dump=dump("family"))
     return 0
 
 
