@@ -44,7 +44,7 @@ INPUT_QOS = QoSProfile(
 OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 MARKER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.RELIABLE)
-DIAGNOSTICS_PERIOD_S = 1.0
+DIAGNOSTICS_PERIOD_NS = 1_000_000_000  # on the node clock
 
 
 class _LaneOutputs:
@@ -104,15 +104,16 @@ class OccupantNode(Node):
         self.create_subscription(Bool, "err_command", self._on_err, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self._last_report = self.get_clock().now()
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._report)
+        self._next_report_ns = self._last_report.nanoseconds + DIAGNOSTICS_PERIOD_NS
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         # last, so no message is handled before the node is complete
         if self.settings.input == "imu":
-            self._input = InputThread(self, Imu, "imu", INPUT_QOS, self._one_imu, self._lock, self._input_failed)
+            self._input = InputThread(self, Imu, "imu", INPUT_QOS, self._one_imu, self._lock, self._input_failed,
+                                      idle=self._between_samples)
         else:
             self._input = InputThread(self, AccelStamped, "accel", INPUT_QOS, self._one_accel, self._lock,
-                                      self._input_failed)
+                                      self._input_failed, idle=self._between_samples)
         self.get_logger().info(
             f"model {self.settings.model}, sets {','.join(self.settings.set_names)}, "
             f"{self.settings.occupant}/{self.settings.drive}, belt {self.settings.belt}, input {self.settings.input}")
@@ -228,10 +229,26 @@ class OccupantNode(Node):
         response.message = "model reset to the initial posture; the next sample starts a new time axis"
         return response
 
+    def _between_samples(self) -> None:
+        """Input thread, queue empty: the 1 Hz diagnostics, due on the node clock (sim time with use_sim_time).
+
+        Here rather than on an executor timer: building the report is ~0.3-1 ms of
+        Python, which in another thread would share the GIL with the next sample.
+        """
+        n = self.get_clock().now().nanoseconds
+        due = self._next_report_ns
+        if n < due - DIAGNOSTICS_PERIOD_NS or n >= due + DIAGNOSTICS_PERIOD_NS:
+            # the clock jumped (sim time starting, a looping recording): re-phase as an rcl timer
+            # does; the window goes on and is reported a period from now
+            self._next_report_ns = n + DIAGNOSTICS_PERIOD_NS
+            return
+        if n < due:
+            return
+        self._next_report_ns = due + DIAGNOSTICS_PERIOD_NS
+        self._report()
+
     def _report(self) -> None:
-        # copy what the report needs under the lock; build the message (~1 ms of Python) outside it
-        with self._lock:
-            now, w, ctx = self._snapshot()
+        now, w, ctx = self._snapshot()
         arr = DiagnosticArray()
         arr.header.stamp = now.to_msg()
         arr.status = [io.diagnostic_status(w, ctx)]

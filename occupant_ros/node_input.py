@@ -39,6 +39,9 @@ class InputThread:
 
     With `with_info`, `handle(msg, info)` also gets the middleware's message
     info (a dict: source_timestamp and received_timestamp [ns], sequence numbers).
+    `idle()`, if given, is called (holding `lock`) each time the queue has been
+    emptied, and at least every WAKE_TIMEOUT_NS with no input: the place for
+    periodic work that must not compete with a sample for the GIL.
 
     `on_error(exc)` is called (without the lock) if `handle` raises: the thread
     then stops, since an exception there is a bug, not bad input.
@@ -48,7 +51,8 @@ class InputThread:
     """
 
     def __init__(self, node: Node, msg_type: Any, topic: str, qos: QoSProfile, handle: Callable[[Any], None],
-                 lock: threading.Lock, on_error: Callable[[BaseException], None], with_info: bool = False) -> None:
+                 lock: threading.Lock, on_error: Callable[[BaseException], None], with_info: bool = False,
+                 idle: Callable[[], None] | None = None) -> None:
         check_is_valid_msg_type(msg_type)  # also loads the type support
         self.msg_type = msg_type
         self._context = node.context
@@ -56,6 +60,7 @@ class InputThread:
             self._sub = _rclpy.Subscription(node.handle, msg_type, topic, qos.get_c_qos_profile())
         self._handle = handle
         self._with_info = with_info
+        self._idle = idle
         self._lock = lock
         self._on_error = on_error
         self._stop = False
@@ -77,7 +82,8 @@ class InputThread:
 
     def _run(self) -> None:
         wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, self._context.handle)
-        sub, msg_type, handle, lock, with_info = self._sub, self.msg_type, self._handle, self._lock, self._with_info
+        sub, msg_type, handle, lock, with_info, idle = (self._sub, self.msg_type, self._handle, self._lock,
+                                                        self._with_info, self._idle)
         try:
             while not self._stop and self._context.ok():
                 with sub, self._wake.handle:
@@ -95,6 +101,9 @@ class InputThread:
                             handle(taken[0], taken[1])
                         else:
                             handle(taken[0])
+                if idle is not None and not self._stop:
+                    with lock:
+                        idle()
         except Exception as exc:  # noqa: BLE001 - reported, then the thread ends
             if not self._stop and self._context.ok():
                 self._on_error(exc)

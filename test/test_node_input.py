@@ -149,3 +149,25 @@ def test_a_bug_in_the_node_input_handling_stops_the_node_loudly() -> None:
         node.destroy_node()
         tester.destroy_node()
         rclpy.try_shutdown(context=ctx)
+
+
+def test_idle_runs_under_the_lock_between_samples_and_without_input(ros: Any) -> None:
+    lock = threading.Lock()
+    events: list[str] = []
+
+    def idle() -> None:
+        assert lock.locked()
+        events.append("idle")
+
+    thread = InputThread(ros, Int32, "data", RELIABLE, lambda m: events.append(f"msg{m.data}"), lock,
+                         lambda exc: events.append(repr(exc)), idle=idle)
+    try:
+        # no input: still called, at least every WAKE_TIMEOUT_NS (0.1 s)
+        assert wait_for(lambda: events.count("idle") >= 3, timeout=2.0)
+        pub = ros.create_publisher(Int32, "renamed", RELIABLE)
+        assert wait_for(lambda: pub.get_subscription_count() == 1)
+        pub.publish(Int32(data=7))
+        assert wait_for(lambda: "msg7" in events and events[-1] == "idle")
+        assert events[events.index("msg7") + 1] == "idle"  # straight after the queue is emptied
+    finally:
+        thread.destroy()
