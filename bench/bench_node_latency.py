@@ -180,9 +180,11 @@ def publish_only(ns: str, warm_up: int, n_msgs: int, rate_hz: float, burst: bool
     msg.angular_velocity.z = 0.1
     period = 1.0 / rate_hz
     wall, rephased, t_measured = 0.0, 0, 0.0
+    sent_ns: list[int] = []  # stamp to publish() returned, per measured message
     for count in (warm_up, n_msgs):
         start = time.monotonic()
         t_measured = time.time()
+        sent_ns.clear()
         due = start
         rephased = 0
         for k in range(count):
@@ -197,11 +199,14 @@ def publish_only(ns: str, warm_up: int, n_msgs: int, rate_hz: float, burst: bool
             msg.header.stamp = Time(sec=s // NS, nanosec=s % NS)
             msg.linear_acceleration.x = -6.0 if (k // 2000) % 2 else -1.0  # braking pulses
             pub.publish(msg)
+            sent_ns.append(time.time_ns() - s)
             due += period
         wall = time.monotonic() - start
         time.sleep(0.5)
     node.destroy_node()
     rclpy.shutdown(context=ctx)
+    sent_ns.sort()
+    print(sent_ns[len(sent_ns) // 2], sent_ns[int(0.99 * (len(sent_ns) - 1))], sent_ns[-1])
     print(wall, rephased, t_measured)
 
 
@@ -293,7 +298,9 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
                                      env=env, stdout=subprocess.PIPE, text=True)
         cpu0, w0 = cpu_seconds(proc.pid), time.monotonic()
         out, _ = publisher.communicate(timeout=120 + 2 * n_msgs / rate_hz)
-        wall, rephased, t_measured = float(out.split()[-3]), int(out.split()[-2]), float(out.split()[-1])
+        lines = out.split("\n")
+        sent = [int(v) / NS for v in lines[-3].split()]  # publisher: stamp to publish() returned
+        wall, rephased, t_measured = float(lines[-2].split()[0]), int(lines[-2].split()[1]), float(lines[-2].split()[2])
         deadline = time.monotonic() + 5.0
         while sum(s >= t_measured for s, _, _ in samples[-n_msgs:]) < n_msgs and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -325,11 +332,17 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     proc_med = [float(d["processing.median_s"]) for d in diag if d["processing.median_s"] != "nan"]
     print(f"\n== {label}: {n_msgs} Imu messages at {rate_hz:g} Hz (achieved {n_msgs / wall:.0f} Hz; "
           f"{rephased} periods re-phased after freezes, pacing '{'burst' if burst else 'skip'}') ==")
+    print(f"publisher, stamp to publish() returned: median {sent[0] * 1e3:.3f} ms, p99 {sent[1] * 1e3:.3f} ms, "
+          f"max {sent[2] * 1e3:.3f} ms (counted in the node's latency)")
     verdict = summarise(measured, per_cpu, probe_kind)
     if dump is not None:
         write_dump(dump, measured, per_cpu)
     if proc_med:
-        print(f"node processing per sample (diagnostics): median of 1 s medians {statistics.median(proc_med) * 1e6:.0f} us")
+        proc_p99 = [float(d["processing.p99_s"]) for d in diag if d["processing.p99_s"] != "nan"]
+        proc_max = [float(d["processing.max_s"]) for d in diag if d["processing.max_s"] != "nan"]
+        print(f"node processing per sample (diagnostics, 1 s windows): median of medians "
+              f"{statistics.median(proc_med) * 1e6:.0f} us, median p99 {statistics.median(proc_p99) * 1e6:.0f} us, "
+              f"window maxima {' '.join(f'{m * 1e3:.1f}' for m in proc_max)} ms")
     dropped = n_msgs - len(measured)
     print(f"dropped: {dropped} of {n_msgs} ({dropped / n_msgs:.2%}); node integrated {accepted} of "
           f"{WARM_UP + n_msgs} (warm-up included), rejected {rejected}; "
@@ -388,6 +401,21 @@ def summarise(measured: list[tuple[float, float, float]], per_cpu: list[list[Int
             f"{'met' if p99_clear <= TARGET_P99_S else 'MISSED'} ({p99_clear / TARGET_P99_S:.2f} x target)")
 
 
+def machine_only(seconds: float) -> int:
+    """The freeze probes alone: how often this machine stops, with none of our processes running."""
+    procs, kind = start_probes(True)
+    time.sleep(seconds)
+    per_cpu = stop_probes(procs)
+    freezes, stalls = machine_freezes(per_cpu), any_cpu_stalls(per_cpu)
+    print(f"idle machine, {seconds:g} s, {kind}: {len(freezes)} freezes (every CPU stalled > {FREEZE_S * 1e3:g} ms at "
+          f"once) totalling {sum(b - a for a, b in freezes) * 1e3:.0f} ms, largest "
+          f"{max((b - a for a, b in freezes), default=0.0) * 1e3:.0f} ms; some CPU stalled for "
+          f"{sum(b - a for a, b in stalls) * 1e3:.0f} ms, longest {max((b - a for a, b in stalls), default=0.0) * 1e3:.0f} ms")
+    # at 1 kHz, p99 <= 1 ms over 10 s allows 100 late samples: one 100 ms freeze alone spends that
+    print(f"freezes of 100 ms or more per 10 s: {10.0 * sum(b - a >= 0.1 for a, b in freezes) / seconds:.1f}")
+    return 0
+
+
 def main() -> int:
     if len(sys.argv) > 1 and sys.argv[1] == "--publish":
         publish_only(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5]), sys.argv[6] == "burst")
@@ -405,7 +433,11 @@ def main() -> int:
                     help="publisher pacing after a missed period: re-phase like rclcpp::Rate, or send the backlog")
     ap.add_argument("--no-freeze-probes", action="store_true", help="run without the freeze probes")
     ap.add_argument("--dump", type=Path, help="write samples and probe gaps to <DUMP>-single.csv / -family.csv")
+    ap.add_argument("--machine-only", type=float, metavar="SECONDS",
+                    help="only run the freeze probes for SECONDS on the otherwise idle machine, and report")
     a = ap.parse_args()
+    if a.machine_only is not None:
+        return machine_only(a.machine_only)
     extra = dict(marker_rate=a.marker_rate, node_prefix=tuple(a.node_prefix.split()), burst=a.after_freeze == "burst",
                  probes=not a.no_freeze_probes)
     print(f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, cores: {os.cpu_count()}, "
