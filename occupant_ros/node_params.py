@@ -9,6 +9,7 @@ starts with the same occupant as `occupant simulate`.
 
 from __future__ import annotations
 
+import collections.abc
 import math
 from dataclasses import dataclass, fields, replace
 from functools import lru_cache
@@ -172,28 +173,50 @@ def settings_from_values(values: Mapping[str, Any], base: NodeSettings | None = 
     return s
 
 
+def _number(name: str, value: Any) -> float:
+    # bool is an int in Python, but True is no ERR force
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{name}: {value!r} is not a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ConfigError(f"{name}: {value!r} is not a finite number")
+    return v
+
+
 def _coerce(name: str, value: Any) -> Any:
+    """A parameter value as NodeSettings holds it; ConfigError naming the parameter otherwise.
+
+    rclpy's descriptors already refuse other types at the node; this also holds for
+    callers that pass plain values (tests, tools).
+    """
     spec = SPEC_BY_NAME[name]
+    if name == "family" or spec.array_length is not None:
+        if value is None:
+            value = ()
+        # rclpy hands arrays over as list or array.array
+        if isinstance(value, (str, bytes)) or not isinstance(value, collections.abc.Sequence):
+            raise ConfigError(f"{name}: expected a list, got {value!r}")
     if name == "family":
-        names = tuple(str(v) for v in (value or ()))
+        if not all(isinstance(v, str) for v in value):
+            raise ConfigError(f"{name}: parameter set names must be strings, got {list(value)!r}")
+        names = tuple(value)
         if any(not n for n in names):
             raise ConfigError("family: parameter set names must not be empty")
         if len(set(names)) != len(names):
             raise ConfigError(f"family: duplicate parameter set names in {list(names)}")
         return names
     if spec.array_length is not None:
-        vals = tuple(float(v) for v in (value or ()))
-        if len(vals) != spec.array_length:
-            raise ConfigError(f"{name}: expected {spec.array_length} numbers, got {len(vals)}")
-        if not all(math.isfinite(v) for v in vals):
-            raise ConfigError(f"{name}: values must be finite numbers")
-        return vals
+        if len(value) != spec.array_length:
+            raise ConfigError(f"{name}: expected {spec.array_length} numbers, got {len(value)}")
+        try:
+            return tuple(_number(name, v) for v in value)
+        except ConfigError:
+            raise ConfigError(f"{name}: values must be finite numbers, got {list(value)!r}") from None
     if spec.lo is not None:
-        v = float(value)
-        if not math.isfinite(v):
-            raise ConfigError(f"{name}: {value!r} is not a finite number")
-        return v
-    return str(value)
+        return _number(name, value)
+    if not isinstance(value, str):
+        raise ConfigError(f"{name}: expected a string, got {value!r}")
+    return value
 
 
 def _check_choices(s: NodeSettings) -> None:

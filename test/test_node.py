@@ -193,6 +193,13 @@ def test_parameter_changes_refused_and_accepted(ros):
     wrong_set = h.set_params([Parameter("parameter_set", value="SA")])[0]
     assert not wrong_set.successful and "SA" in wrong_set.reason
     assert h.node.get_parameter("parameter_set").value == "DD"
+    # arrays arrive through the service as rclpy builds them (array.array)
+    rpy = h.set_params([Parameter("mounting_rpy", value=[0.0, 0.0, 0.1])])[0]
+    assert rpy.successful, rpy.reason
+    short = h.set_params([Parameter("mounting_rpy", value=[0.0, 0.1])])[0]
+    assert not short.successful and "mounting_rpy" in short.reason
+    assert list(h.node.get_parameter("mounting_rpy").value) == [0.0, 0.0, 0.1]
+    assert h.set_params([Parameter("mounting_rpy", value=[0.0, 0.0, 0.0])])[0].successful
     ok = h.set_params([Parameter("parameter_set", value="DA")])[0]
     assert ok.successful
     st = h.next_diagnostic()

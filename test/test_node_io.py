@@ -299,6 +299,30 @@ def test_bad_settings_name_the_parameter(values, key):
         P.settings_from_values(values)
 
 
+any_value = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=12), st.sampled_from(["double", "single", "DA", "SA", "err", "rhd", "imu", "accel", ""]),
+    st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 5), st.text(max_size=4),
+                       st.booleans()), max_size=5),
+    st.binary(max_size=4),
+)
+
+
+@given(st.dictionaries(st.sampled_from(sorted(P.SPEC_BY_NAME)), any_value, min_size=1, max_size=4))
+def test_generated_parameter_values_are_refused_with_one_line_naming_the_parameter(values):
+    """What the node's validation callback does: any refusal is a ConfigError that names a parameter."""
+    try:
+        s = P.settings_from_values(values, base=P.default_settings())
+    except ConfigError as exc:
+        reason = P.one_line(exc)
+        assert "\n" not in reason and any(reason.startswith(f"{name}:") for name in values), reason
+        return
+    try:
+        P.build_configs(s)
+    except ConfigError as exc:
+        assert "\n" not in P.one_line(exc)
+
+
 def test_family_of_wrong_model_is_refused_by_the_config():
     with pytest.raises(ConfigError, match="SA"):
         P.build_configs(P.settings_from_values({"family": ["DA", "SA"]}))
