@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pytest
@@ -29,6 +29,7 @@ from visualization_msgs.msg import MarkerArray
 from occupant_ros.config import load_model_config
 from occupant_ros.model import Stepper
 from occupant_ros.node import OccupantNode
+from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -48,15 +49,6 @@ def offline(signal: np.ndarray, **cfg_kw: Any) -> np.ndarray:
     n = len(signal)
     samples = np.column_stack([signal, np.full(n, np.nan), np.full(n, np.nan)])
     return Stepper([load_model_config(**cfg_kw)]).run(samples).head[0]
-
-
-def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.01)
-    return cond()
 
 
 class Harness:

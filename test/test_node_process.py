@@ -24,6 +24,7 @@ from sensor_msgs.msg import Imu
 
 from occupant_ros.config import load_model_config
 from occupant_ros.model import Stepper
+from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -37,15 +38,6 @@ def node_env() -> dict[str, str]:
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
     env["PYTHONUNBUFFERED"] = "1"
     return env
-
-
-def wait_for(cond, timeout: float = 15.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return cond()
 
 
 @pytest.fixture()
