@@ -1,0 +1,118 @@
+"""Our recordings as another ROS 2 tool sees them: rosbags reads every file, field for field.
+
+rosbags (https://gitlab.com/ternaris/rosbags) is an independent implementation of
+rosbag2's MCAP storage, the `ros2msg` schema text and CDR; it shares no code
+with mcap-ros2-support, which writes and reads the files here. Agreement on
+every message of every bundled bag, and of the files `occupant replay` writes,
+is the evidence behind "ros2 bag and Foxglove read them" in
+docs/recording-convention.md (Foxglove's own decoder: tools/foxglove_decode_check.mjs).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+from occupant_ros.cli import main as cli_main
+from occupant_ros.recording import convention as cv
+from occupant_ros.recording.reader import open_recording
+from occupant_ros.recording.writer import RecordingWriter
+
+ROOT = Path(__file__).resolve().parents[1]
+BUNDLED = sorted((ROOT / "bags").glob("*.mcap"))
+
+
+def flatten(msg: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
+    """(dotted field name, leaf value) of a decoded message, following rosbags' field names.
+
+    rosbags messages are dataclasses; mcap-ros2-support's have the same
+    attribute names, so one walk over rosbags' fields reads both.
+    """
+    for name in msg.__dataclass_fields__:
+        if name.startswith("__"):  # rosbags' own class attributes (__msgtype__)
+            continue
+        value = getattr(msg, name)
+        if hasattr(value, "__dataclass_fields__"):
+            yield from flatten(value, f"{prefix}{name}.")
+        else:
+            yield f"{prefix}{name}", value
+
+
+def same(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, (list, tuple, np.ndarray)):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and math.isnan(a):
+        return isinstance(b, float) and math.isnan(b)
+    return bool(a == b)
+
+
+def ours(path: Path) -> dict[str, list[tuple[int, Any]]]:
+    out: dict[str, list[tuple[int, Any]]] = {}
+    with open_recording(path) as rec:
+        for topic, t_ns, msg in rec.messages():
+            out.setdefault(topic, []).append((t_ns, msg))
+    return out
+
+
+def assert_rosbags_reads_the_same(path: Path) -> int:
+    mine = ours(path)
+    with open_recording(path) as rec:
+        types = rec.topics()
+    checked = 0
+    with AnyReader([path]) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections} == types
+        counts: dict[str, int] = {}
+        for conn, t_ns, raw in reader.messages():
+            theirs = reader.deserialize(raw, conn.msgtype)
+            k = counts.get(conn.topic, 0)
+            counts[conn.topic] = k + 1
+            t_mine, msg_mine = mine[conn.topic][k]
+            assert t_ns == t_mine, (conn.topic, k)
+            for name, value in flatten(theirs):
+                got = msg_mine
+                for part in name.split("."):
+                    got = getattr(got, part)
+                assert same(value, got), f"{path.name} {conn.topic}[{k}].{name}: rosbags {value!r}, ours {got!r}"
+                checked += 1
+        assert counts == {topic: len(v) for topic, v in mine.items()}
+    return checked
+
+
+@pytest.mark.parametrize("path", BUNDLED, ids=[p.stem for p in BUNDLED])
+def test_rosbags_reads_every_bundled_bag_field_for_field(path: Path) -> None:
+    assert assert_rosbags_reads_the_same(path) > 1000
+
+
+def test_rosbags_reads_what_replay_writes(tmp_path: Path) -> None:
+    src = ROOT / "bags" / "safer_longitudinal_braking_err.mcap"
+    out = tmp_path / "predicted.mcap"
+    assert cli_main(["replay", str(src), "--report", str(tmp_path / "report"), "--output-bag", str(out)]) == 0
+    assert any(t.startswith("/occupant/") for t in ours(out))
+    assert assert_rosbags_reads_the_same(out) > 1000
+
+
+def test_rosbags_reads_every_message_kind_the_writer_has(tmp_path: Path) -> None:
+    """Including Vector3Stamped (belt force) and volunteer topics, which no bundled bag carries."""
+    with open_recording(BUNDLED[0]) as rec:
+        meta = rec.metadata
+    path = tmp_path / "all_kinds.mcap"
+    with RecordingWriter(path, meta) as w:
+        for k in range(20):
+            t = 0.01 * k
+            w.write_imu(t, -1.0 * k, 0.5, 0.01)
+            w.write_accel(t, -1.0 * k, 0.5, 0.0)
+            w.write_err(t, k % 2 == 0)
+            w.write_point(cv.volunteer_topic("v01", "head"), t, 0.01 * k, math.nan, 0.0)
+            w.write_vector(cv.BELT_FORCE_TOPICS["mean"], t, 100.0 + k, 0.0, 0.0)
+    assert {"std_msgs/msg/Bool", "geometry_msgs/msg/Vector3Stamped"} <= set(open_types(path).values())
+    assert assert_rosbags_reads_the_same(path) > 100
+
+
+def open_types(path: Path) -> dict[str, str]:
+    with open_recording(path) as rec:
+        return rec.topics()
