@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import argparse
 import bisect
+import math
 import os
 import shutil
 import signal
@@ -370,6 +371,24 @@ def _stats(values: list[float]) -> str:
             f"max {max(values) * 1e3:.3f} ms")
 
 
+def late_samples_by_stall(measured: list[tuple[float, float, float]], stalls: list[Interval]) -> dict[str, int]:
+    """Samples over the target, by where they are relative to the CPU stalls the probes saw."""
+    ends = [b for _, b in stalls]
+    starts = [a for a, _ in stalls]
+    out = {"overlapping a CPU stall": 0, "within 20 ms after one": 0, "20-100 ms after one": 0, "elsewhere": 0}
+    for s, p, _ in measured:
+        if p - s <= TARGET_P99_S:
+            continue
+        if overlaps(stalls, starts, s, p):
+            out["overlapping a CPU stall"] += 1
+            continue
+        k = bisect.bisect_right(ends, s) - 1
+        since = s - ends[k] if k >= 0 else math.inf
+        key = "within 20 ms after one" if since < 0.02 else "20-100 ms after one" if since < 0.1 else "elsewhere"
+        out[key] += 1
+    return out
+
+
 def summarise(measured: list[tuple[float, float, float]], per_cpu: list[list[Interval]], probe_kind: str) -> str:
     """Print the latency figures, all samples and outside freezes; return the verdict line.
 
@@ -393,6 +412,8 @@ def summarise(measured: list[tuple[float, float, float]], per_cpu: list[list[Int
     print(f"node stamp-to-publish, all {len(node)} samples: {_stats(node)}")
     print(f"  the {len(node_clear)} not overlapping a freeze: {_stats(node_clear)}")
     print(f"  the {len(node_no_stall)} not overlapping a stall of any CPU: {_stats(node_no_stall)}")
+    print(f"  where the {sum(p - s > TARGET_P99_S for s, p, _ in measured)} samples over {TARGET_P99_S * 1e3:g} ms are: "
+          + ", ".join(f"{n} {what}" for what, n in late_samples_by_stall(measured, stalls).items()))
     print(f"stamp-to-receive at this subscriber (one DDS hop more), all: {_stats(recv)}; "
           f"outside freezes: {_stats(recv_clear)}")
     p99, p99_clear = pct(node, 99.0), pct(node_clear, 99.0)
