@@ -173,6 +173,24 @@ def test_braking_at_1khz_equals_the_offline_run(ros):
     assert 50 <= len(marks) <= 70 and len(marks[0].markers) == 3
 
 
+def test_100hz_input_is_sub_stepped_like_the_offline_run(ros):
+    """10 ms between stamps: the node sub-steps to the model's 1 ms, as Stepper.run does offline."""
+    h = ros("rate100")
+    heads = h.listen("head_displacement", PointStamped)
+    h.wait_connected(["head_displacement"])
+    sig = braking(150, dt=0.01)  # 1.5 s at 100 Hz
+    base = BASE_SEC * NS
+    stamps = [base + k * 10_000_000 for k in range(len(sig))]
+    h.publish(stamps, sig)
+    assert wait_for(lambda: len(heads) >= len(sig))
+    got = head_by_stamp(heads)
+    ref = offline(sig)
+    assert max(float(np.max(np.abs(got[s] - ref[k]))) for k, s in enumerate(stamps)) <= 1e-9
+    # and sub-stepping is physics, not bookkeeping: the 1 kHz run of the same manoeuvre agrees
+    fine = offline(braking(1491))
+    assert np.max(np.abs(ref[:, 0] - fine[::10, 0])) < 1e-5 and np.max(np.abs(fine[:, 0])) > 0.05
+
+
 def test_parameter_changes_refused_and_accepted(ros):
     h = ros("params")
     heads = h.listen("head_displacement", PointStamped)
