@@ -64,7 +64,7 @@ def test_bad_start_parameter_exits_2_with_one_line(node_process):
     assert "Traceback" not in err
 
 
-def test_process_braking_equals_offline_and_parameters_work(node_process):
+def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_path):
     p = node_process("-r", "__ns:=/proc", "--params-file", str(REPO / "config" / "occupant_node.yaml"))
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
@@ -105,6 +105,18 @@ def test_process_braking_equals_offline_and_parameters_work(node_process):
         err = max(abs(got[base + k * 1_000_000].point.x - ref[k, 0]) + abs(got[base + k * 1_000_000].point.z - ref[k, 2])
                   for k in range(n))
         assert err <= 1e-9 and abs(ref[-1, 0]) > 0.01
+        # and equal to `occupant simulate` run as a user would, on the same samples as a CSV
+        csv_in, csv_out = tmp_path / "braking.csv", tmp_path / "predicted.csv"
+        np.savetxt(csv_in, np.column_stack([t, ax, np.zeros(n), np.zeros(n)]), delimiter=",", fmt="%.17g",
+                   header="t,ax,ay,yaw_rate", comments="")
+        sim = subprocess.run([sys.executable, "-m", "occupant_ros.cli", "simulate", "--input", str(csv_in),
+                              "--output", str(csv_out)], env=node_env(), capture_output=True, text=True, timeout=120)
+        assert sim.returncode == 0, sim.stderr
+        table = np.genfromtxt(csv_out, delimiter=",", names=True)
+        assert len(table) == n
+        cli_err = max(max(abs(got[base + k * 1_000_000].point.x - table["head_x"][k]),
+                          abs(got[base + k * 1_000_000].point.z - table["head_z"][k])) for k in range(n))
+        assert cli_err <= 1e-9  # the CSV's 9 significant digits: ~1e-10 m here
 
         assert client.wait_for_service(timeout_sec=5.0)
         fut = client.call_async(SetParameters.Request(parameters=[
