@@ -24,6 +24,9 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-sympy</test_depend>
+  <!-- rosbags (test/test_interop.py) has no rosdep key: pip install rosbags; the test skips without it -->
 
   <export>
     <build_type>ament_python</build_type>

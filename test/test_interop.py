@@ -16,12 +16,14 @@ from typing import Any, Iterator
 
 import numpy as np
 import pytest
-from rosbags.highlevel import AnyReader
 
 from occupant_ros.cli import main as cli_main
 from occupant_ros.recording import convention as cv
 from occupant_ros.recording.reader import open_recording
 from occupant_ros.recording.writer import RecordingWriter
+
+# a test dependency from PyPI (requirements-dev.txt); a colcon workspace may lack it (no rosdep key)
+AnyReader = pytest.importorskip("rosbags.highlevel", reason="rosbags is not installed").AnyReader
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = sorted((ROOT / "bags").glob("*.mcap"))

@@ -74,7 +74,7 @@ def test_manifest_lists_exec_and_test_depends() -> None:
     root = _manifest()
     exec_depends = {e.text for e in root.findall("exec_depend")}
     assert EXPECTED_EXEC_DEPENDS <= exec_depends, EXPECTED_EXEC_DEPENDS - exec_depends
-    assert "python3-pytest" in {e.text for e in root.findall("test_depend")}
+    assert {"python3-pytest", "python3-hypothesis", "python3-sympy"} <= {e.text for e in root.findall("test_depend")}
 
 
 def test_versions_agree() -> None:
