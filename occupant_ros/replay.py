@@ -401,24 +401,9 @@ class _BagCopier:
         self._t0 = t0
         prefix = ["/occupant"] if len(sets) == 1 else [f"/occupant/{name}" for name in sets]
         self._prefixes = prefix
-        self._last_log_s = 0.0
 
-    def _copy(self, topic: str, msg: Any) -> None:
-        w = self._writer
-        type_name = self._types[topic]
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 if hasattr(msg, "header") else None
-        frame = msg.header.frame_id if hasattr(msg, "header") else cv.VEHICLE_FRAME
-        if type_name == cv.IMU_TYPE:
-            f = msg.linear_acceleration
-            w.write_imu(t, f.x, f.y, msg.angular_velocity.z, frame_id=frame)
-        elif type_name == cv.ACCEL_TYPE:
-            w.write_accel(t, msg.accel.linear.x, msg.accel.linear.y, msg.accel.angular.z, frame_id=frame)
-        elif type_name == cv.BOOL_TYPE:
-            w.write_err(self._last_log_s, bool(msg.data))  # Bool has no stamp: keep its log time
-        elif type_name == cv.POINT_TYPE:
-            w.write_point(topic, t, msg.point.x, msg.point.y, msg.point.z, frame_id=frame)
-        elif type_name == cv.VECTOR_TYPE:
-            w.write_vector(topic, t, msg.vector.x, msg.vector.y, msg.vector.z, frame_id=frame)
+    def _copy(self, topic: str, log_time_ns: int, msg: Any) -> None:
+        self._writer.write_copy(topic, self._types[topic], log_time_ns, msg)
 
     def write_chunk(self, t_rel: np.ndarray, out: np.ndarray) -> None:
         t_abs = t_rel + self._t0
@@ -442,8 +427,7 @@ class _BagCopier:
             topic, log_time, msg = self._pending
             if log_time > limit_ns:
                 return
-            self._last_log_s = log_time * 1e-9
-            self._copy(topic, msg)
+            self._copy(topic, log_time, msg)
             self._pending = None
 
     def finish(self) -> None:

@@ -46,6 +46,10 @@ def flatten(msg: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
 
 
 def same(a: Any, b: Any) -> bool:
+    """Equal, NaN equal to NaN, in nested lists, arrays and dicts."""
+    if isinstance(a, dict) or isinstance(b, dict):
+        return isinstance(a, dict) and isinstance(b, dict) and a.keys() == b.keys() and all(
+            same(a[k], b[k]) for k in a)
     if isinstance(a, np.ndarray) or isinstance(b, (list, tuple, np.ndarray)):
         return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
     if isinstance(a, float) and math.isnan(a):
@@ -96,6 +100,34 @@ def test_rosbags_reads_what_replay_writes(tmp_path: Path) -> None:
     assert cli_main(["replay", str(src), "--report", str(tmp_path / "report"), "--output-bag", str(out)]) == 0
     assert any(t.startswith("/occupant/") for t in ours(out))
     assert assert_rosbags_reads_the_same(out) > 1000
+
+
+def test_replay_copies_the_input_topics_verbatim(tmp_path: Path) -> None:
+    """Fields the model does not read (IMU z on a slope, covariances) survive the output bag."""
+    src, out = tmp_path / "tilted.mcap", tmp_path / "predicted.mcap"
+    with open_recording(BUNDLED[-1]) as rec:
+        meta, messages, types = rec.metadata, list(rec.messages()), rec.topics()
+    with RecordingWriter(src, meta) as w:
+        for topic, t_ns, msg in messages:
+            if topic == cv.IMU_TOPIC:
+                msg.linear_acceleration.z = 9.5  # a vehicle on a slope
+                msg.linear_acceleration_covariance = [0.01 * (k + 1) for k in range(9)]
+            w.write_copy(topic, types[topic], t_ns, msg)
+    assert cli_main(["replay", str(src), "--report", str(tmp_path / "report"), "--output-bag", str(out)]) == 0
+    before, after = ours(src), ours(out)
+    for topic, msgs in before.items():  # same log times, every field equal
+        assert [t for t, _ in after[topic]] == [t for t, _ in msgs], topic
+        assert all(same(as_tree(x), as_tree(y)) for (_, x), (_, y) in zip(after[topic], msgs)), topic
+    assert after[cv.IMU_TOPIC][0][1].linear_acceleration.z == 9.5
+
+
+def as_tree(msg: Any) -> Any:
+    """A decoded mcap-ros2 message as nested dicts (its classes are made per file, so == needs this)."""
+    if hasattr(msg, "__slots__"):
+        return {name: as_tree(getattr(msg, name)) for name in msg.__slots__}
+    if isinstance(msg, (list, tuple)):
+        return [as_tree(v) for v in msg]
+    return msg
 
 
 def test_rosbags_reads_every_message_kind_the_writer_has(tmp_path: Path) -> None:

@@ -380,3 +380,21 @@ def test_random_byte_corruption_raises_only_recording_error(position: int, flip:
     valid = bytearray(_valid_file_bytes())
     valid[position % len(valid)] ^= flip
     _only_recording_errors(bytes(valid))
+
+
+@pytest.mark.parametrize("topic, type_name, log_time, fragment", [
+    ("/vehicle/imu", "sensor_msgs/msg/Range", 0, "not a convention type"),
+    ("/vehicle/imu", cv.IMU_TYPE, -1, "log time"),
+    ("/vehicle/imu", cv.IMU_TYPE, True, "log time"),
+    ("/vehicle/imu", cv.IMU_TYPE, 1.5, "log time"),
+    ("vehicle/imu", cv.IMU_TYPE, 0, "must be a string starting with '/'"),
+])
+def test_write_copy_refuses_with_one_line_and_writes_nothing(tmp_path: Path, topic: str, type_name: str,
+                                                             log_time: object, fragment: str) -> None:
+    path = tmp_path / "copy.mcap"
+    with RecordingWriter(path, _metadata()) as w:
+        with pytest.raises(RecordingError, match=fragment) as exc:
+            w.write_copy(topic, type_name, log_time, {"data": True})  # type: ignore[arg-type]
+        assert "\n" not in str(exc.value)
+    with open_recording(path) as rec:
+        assert list(rec.messages()) == []

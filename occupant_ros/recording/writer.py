@@ -100,6 +100,19 @@ class RecordingWriter:
         """Vector3Stamped on any topic (belt force: x = tension [N]); NaN = not recorded."""
         self._write_xyz(topic, cv.VECTOR_TYPE, "vector", t, x, y, z, frame_id)
 
+    def write_copy(self, topic: str, type_name: str, log_time_ns: int, message: Any) -> None:
+        """A message read from another recording, every field as it was, at its log time [ns].
+
+        For `occupant replay --output-bag`: re-encoding through write_imu would
+        rewrite fields the model does not use (IMU z, covariances).
+        """
+        self._check_finite(topic)
+        if type_name not in cv.MESSAGE_DEFINITIONS:
+            raise RecordingError(f"{self.path}: {topic}: cannot copy {type_name!r}, not a convention type")
+        if isinstance(log_time_ns, bool) or not isinstance(log_time_ns, int) or log_time_ns < 0:
+            raise RecordingError(f"{self.path}: {topic} log time must be an integer >= 0 [ns], not {log_time_ns!r}")
+        self._write_ns(topic, type_name, log_time_ns, message)
+
     def _write_xyz(
         self, topic: str, msg_type: str, field: str, t: float, x: float, y: float, z: float, frame_id: str
     ) -> None:
@@ -166,6 +179,9 @@ class RecordingWriter:
                 raise RecordingError(f"{self.path}: {topic} {name} must be a number or NaN, not {value!r}")
 
     def _write(self, topic: str, type_name: str, t: float, message: dict[str, Any]) -> None:
+        self._write_ns(topic, type_name, _stamp(t)[0], message)
+
+    def _write_ns(self, topic: str, type_name: str, log_time: int, message: Any) -> None:
         known = self._topic_types.setdefault(topic, type_name)
         if known != type_name:
             raise RecordingError(f"{self.path}: topic {topic} already carries {known}, not {type_name}")
@@ -173,5 +189,4 @@ class RecordingWriter:
         if schema is None:
             schema = self._writer.register_msgdef(type_name, cv.MESSAGE_DEFINITIONS[type_name])
             self._schemas[type_name] = schema
-        log_time = _stamp(t)[0]
         self._writer.write_message(topic, schema, message, log_time=log_time, publish_time=log_time)
