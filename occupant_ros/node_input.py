@@ -32,6 +32,9 @@ WAKE_TIMEOUT_NS = 100_000_000  # check for shutdown at least this often even wit
 # yields it: by default after 5 ms of Python. 0.2 ms bounds what the executor's
 # Python work (diagnostics, parameter changes) can add to an input's latency.
 GIL_SWITCH_INTERVAL_S = 2e-4
+# idle() also runs after this many messages in one drain, so a sustained overload
+# (input faster than it is handled) still gets its diagnostics out
+IDLE_AT_LEAST_EVERY = 100
 
 
 class InputThread:
@@ -40,11 +43,12 @@ class InputThread:
     With `with_info`, `handle(msg, info)` also gets the middleware's message
     info (a dict: source_timestamp and received_timestamp [ns], sequence numbers).
     `idle()`, if given, is called (holding `lock`) each time the queue has been
-    emptied, and at least every WAKE_TIMEOUT_NS with no input: the place for
-    periodic work that must not compete with a sample for the GIL.
+    emptied, after IDLE_AT_LEAST_EVERY messages in a row, and at least every
+    WAKE_TIMEOUT_NS with no input: the place for periodic work that must not
+    compete with a sample for the GIL.
 
-    `on_error(exc)` is called (without the lock) if `handle` raises: the thread
-    then stops, since an exception there is a bug, not bad input.
+    `on_error(exc)` is called (without the lock) if `handle` or `idle` raises:
+    the thread then stops, since an exception there is a bug, not bad input.
 
     Process-wide side effect: the interpreter's GIL switch interval is lowered
     to GIL_SWITCH_INTERVAL_S (never raised).
@@ -91,6 +95,7 @@ class InputThread:
                     wait_set.add_subscription(sub)
                     wait_set.add_guard_condition(self._wake.handle)
                     wait_set.wait(WAKE_TIMEOUT_NS)  # releases the GIL while it waits
+                handled = 0
                 while not self._stop:
                     with sub:
                         taken = sub.take_message(msg_type, False)
@@ -101,6 +106,10 @@ class InputThread:
                             handle(taken[0], taken[1])
                         else:
                             handle(taken[0])
+                    handled += 1
+                    if idle is not None and handled % IDLE_AT_LEAST_EVERY == 0:
+                        with lock:
+                            idle()
                 if idle is not None and not self._stop:
                     with lock:
                         idle()

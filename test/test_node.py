@@ -29,7 +29,7 @@ from visualization_msgs.msg import MarkerArray
 from occupant_ros.config import load_model_config
 from occupant_ros.model import Stepper
 from occupant_ros.node import OccupantNode
-from ros_helpers import wait_for
+from ros_helpers import Spinner, wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -123,21 +123,19 @@ def ros():
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     ex = SingleThreadedExecutor(context=ctx)
-    thread = threading.Thread(target=ex.spin, daemon=True)
     harnesses: list[Harness] = []
 
     def make(ns: str, overrides: list[Parameter] | None = None) -> Harness:
         h = Harness(ctx, ex, ns, overrides or [])
         harnesses.append(h)
         return h
-    thread.start()
+    spinner = Spinner(ex)
     yield make
-    ex.shutdown()
+    spinner.stop()  # before anything is destroyed
     for h in harnesses:
         h.node.destroy_node()
         h.tester.destroy_node()
     rclpy.shutdown(context=ctx)
-    thread.join(timeout=5.0)
 
 
 def values(st: DiagnosticStatus) -> dict[str, str]:

@@ -7,6 +7,7 @@ a handler exception stops the thread and is reported, destroy() joins it.
 
 from __future__ import annotations
 
+import itertools
 import threading
 import time
 from typing import Any
@@ -18,7 +19,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Int32
 
 from occupant_ros.node_input import InputThread
-from ros_helpers import wait_for
+from ros_helpers import Spinner, wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -93,8 +94,7 @@ def test_runs_beside_an_executor_and_stops_when_destroyed(ros: Any) -> None:
     ros.create_timer(0.01, lambda: timer_calls.append(1))
     ex = SingleThreadedExecutor(context=ros.context)
     ex.add_node(ros)
-    spin = threading.Thread(target=ex.spin, daemon=True)
-    spin.start()
+    spinner = Spinner(ex)
     thread = InputThread(ros, Int32, "data", RELIABLE, lambda m: got.append(m.data), threading.Lock(),
                          lambda exc: None)
     try:
@@ -109,7 +109,7 @@ def test_runs_beside_an_executor_and_stops_when_destroyed(ros: Any) -> None:
         t0 = time.monotonic()
         thread.destroy()
         assert time.monotonic() - t0 < 1.0
-        ex.shutdown()
+        spinner.stop()
     assert not thread._thread.is_alive()
 
 
@@ -161,5 +161,36 @@ def test_idle_runs_under_the_lock_between_samples_and_without_input(ros: Any) ->
         pub.publish(Int32(data=7))
         assert wait_for(lambda: "msg7" in events and events[-1] == "idle")
         assert events[events.index("msg7") + 1] == "idle"  # straight after the queue is emptied
+    finally:
+        thread.destroy()
+
+
+def test_idle_still_runs_when_the_queue_never_empties(ros: Any) -> None:
+    """A sustained overload: 500 messages already queued are handled with idle() between them."""
+    from occupant_ros.node_input import IDLE_AT_LEAST_EVERY
+
+    events: list[str] = []
+    gate = threading.Event()
+
+    def handle(msg: Int32) -> None:
+        gate.wait(5.0)  # hold the first message until all 500 are queued
+        events.append("msg")
+
+    pub = ros.create_publisher(Int32, "renamed", RELIABLE)
+    thread = InputThread(ros, Int32, "data", RELIABLE, handle, threading.Lock(), lambda exc: events.append("error"),
+                         idle=lambda: events.append("idle"))
+    try:
+        assert wait_for(lambda: pub.get_subscription_count() == 1)
+        for k in range(500):
+            pub.publish(Int32(data=k))
+        time.sleep(0.3)
+        start = len(events)
+        gate.set()
+        assert wait_for(lambda: events.count("msg") == 500)
+        run = events[start:]
+        first_msg = run.index("msg")
+        gaps = [len(list(g)) for is_msg, g in itertools.groupby(run[first_msg:], lambda e: e == "msg")
+                if is_msg]
+        assert max(gaps) <= IDLE_AT_LEAST_EVERY + 1, gaps  # never more than that many samples without idle()
     finally:
         thread.destroy()

@@ -6,7 +6,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -24,7 +23,7 @@ from sensor_msgs.msg import Imu
 
 from occupant_ros.config import load_model_config
 from occupant_ros.model import Stepper
-from ros_helpers import wait_for
+from ros_helpers import Spinner, wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -77,8 +76,7 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
     tester.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
     pub = tester.create_publisher(Imu, "imu", RELIABLE)
     client = tester.create_client(SetParameters, "/proc/occupant_node/set_parameters")
-    thread = threading.Thread(target=ex.spin, daemon=True)
-    thread.start()
+    spinner = Spinner(ex)
     try:
         assert wait_for(lambda: pub.get_subscription_count() >= 1 and tester.count_publishers("/proc/head_displacement") >= 1), \
             f"node did not come up: {p.poll()}"
@@ -131,10 +129,9 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
                                     for d in diags for st in d.status if st.hardware_id == "/proc/occupant_node"
                                     for kv in st.values), timeout=5.0)
     finally:
-        ex.shutdown()
+        spinner.stop()  # before the node it spins is destroyed
         tester.destroy_node()
         rclpy.shutdown(context=ctx)
-        thread.join(timeout=5)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=20)
     assert p.returncode == 0, err

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import threading
 import time
 from pathlib import Path
 
@@ -17,6 +16,7 @@ from occupant_ros import cli
 from occupant_ros.errors import RecordingError
 from occupant_ros.play import PlayError, message_class, parse_remap
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
+from ros_helpers import Spinner
 
 N_IMU = 300
 RATE_HZ = 200.0
@@ -106,8 +106,7 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
                                      qos)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(sub_node)
-        spinner = threading.Thread(target=executor.spin, daemon=True)
-        spinner.start()
+        spinner = Spinner(executor)
 
         player = RecordingPlayer(player_node, bag, rate=4.0, remaps={"/vehicle/imu": "/imu"},
                                  delay_s=0.2, wait_for_subscribers=["/imu", "/vehicle/err_command"])
@@ -117,8 +116,7 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
         deadline = time.monotonic() + 5.0
         while len(got_imu) < N_IMU and time.monotonic() < deadline:
             time.sleep(0.05)
-        executor.shutdown()
-        spinner.join(timeout=5)
+        spinner.stop()
     finally:
         rclpy.shutdown(context=context)
 

@@ -162,7 +162,12 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
                                  lambda m: got["belt"].append((stamp(m), (m.vector.x,))), qos)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        spinner = threading.Thread(target=executor.spin, daemon=True)
+        stop_spin = threading.Event()
+
+        def spin() -> None:  # not executor.spin(): shutdown() racing a spin prints a traceback
+            while not stop_spin.is_set():
+                executor.spin_once(timeout_sec=0.05)
+        spinner = threading.Thread(target=spin, daemon=True)
         spinner.start()
         # Wait until the node subscribes to the input and we are matched to its output.
         player = RecordingPlayer(node, bag, topics=["/vehicle/imu"], delay_s=0.0)
@@ -181,8 +186,9 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
         while min(len(v) for v in got.values()) < sent and time.monotonic() < deadline:
             time.sleep(0.05)
         time.sleep(0.3)
-        executor.shutdown()
+        stop_spin.set()
         spinner.join(timeout=5)
+        executor.shutdown()
     finally:
         rclpy.shutdown(context=context)
     if not got["head"]:
