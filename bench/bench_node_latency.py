@@ -238,6 +238,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     from geometry_msgs.msg import PointStamped
     from rclpy.executors import SingleThreadedExecutor
 
+    from occupant_ros.executor_thread import ExecutorThread
     from occupant_ros.node_input import InputThread
 
     ns = "bench_" + ("family" if family else "single")
@@ -279,13 +280,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
-    stop_spin = threading.Event()
-
-    def spin_until_stopped() -> None:  # not ex.spin(): shutdown() racing a spin prints a traceback
-        while not stop_spin.is_set():
-            ex.spin_once(timeout_sec=0.05)
-    spin = threading.Thread(target=spin_until_stopped, daemon=True)
-    spin.start()
+    spinner = ExecutorThread(ex)
     probe_procs, probe_kind = start_probes(probes)
     publisher: subprocess.Popen[str] | None = None
     try:
@@ -318,9 +313,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
             publisher.kill()
         per_cpu = stop_probes(probe_procs)
         outputs.destroy()
-        stop_spin.set()
-        spin.join(timeout=5.0)
-        ex.shutdown()
+        spinner.stop()
         node.destroy_node()
         rclpy.shutdown(context=ctx)
         proc.send_signal(signal.SIGINT)

@@ -27,9 +27,10 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from occupant_ros.config import load_model_config
+from occupant_ros.executor_thread import ExecutorThread
 from occupant_ros.model import Stepper
 from occupant_ros.node import OccupantNode
-from ros_helpers import Spinner, wait_for
+from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -129,7 +130,7 @@ def ros():
         h = Harness(ctx, ex, ns, overrides or [])
         harnesses.append(h)
         return h
-    spinner = Spinner(ex)
+    spinner = ExecutorThread(ex)
     yield make
     spinner.stop()  # before anything is destroyed
     for h in harnesses:

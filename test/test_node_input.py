@@ -18,8 +18,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Int32
 
+from occupant_ros.executor_thread import ExecutorThread
 from occupant_ros.node_input import InputThread
-from ros_helpers import Spinner, wait_for
+from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -94,7 +95,7 @@ def test_runs_beside_an_executor_and_stops_when_destroyed(ros: Any) -> None:
     ros.create_timer(0.01, lambda: timer_calls.append(1))
     ex = SingleThreadedExecutor(context=ros.context)
     ex.add_node(ros)
-    spinner = Spinner(ex)
+    spinner = ExecutorThread(ex)
     thread = InputThread(ros, Int32, "data", RELIABLE, lambda m: got.append(m.data), threading.Lock(),
                          lambda exc: None)
     try:

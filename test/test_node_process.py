@@ -22,8 +22,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
 from occupant_ros.config import load_model_config
+from occupant_ros.executor_thread import ExecutorThread
 from occupant_ros.model import Stepper
-from ros_helpers import Spinner, wait_for
+from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -76,7 +77,7 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
     tester.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
     pub = tester.create_publisher(Imu, "imu", RELIABLE)
     client = tester.create_client(SetParameters, "/proc/occupant_node/set_parameters")
-    spinner = Spinner(ex)
+    spinner = ExecutorThread(ex)
     try:
         assert wait_for(lambda: pub.get_subscription_count() >= 1 and tester.count_publishers("/proc/head_displacement") >= 1), \
             f"node did not come up: {p.poll()}"

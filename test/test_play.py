@@ -16,7 +16,7 @@ from occupant_ros import cli
 from occupant_ros.errors import RecordingError
 from occupant_ros.play import PlayError, message_class, parse_remap
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
-from ros_helpers import Spinner
+from occupant_ros.executor_thread import ExecutorThread
 
 N_IMU = 300
 RATE_HZ = 200.0
@@ -106,7 +106,7 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
                                      qos)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(sub_node)
-        spinner = Spinner(executor)
+        spinner = ExecutorThread(executor)
 
         player = RecordingPlayer(player_node, bag, rate=4.0, remaps={"/vehicle/imu": "/imu"},
                                  delay_s=0.2, wait_for_subscribers=["/imu", "/vehicle/err_command"])

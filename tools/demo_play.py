@@ -18,7 +18,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -142,6 +141,7 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     from occupant_ros.errors import OccupantError
+    from occupant_ros.executor_thread import ExecutorThread
     from occupant_ros.play import RecordingPlayer
 
     context = rclpy.Context()
@@ -162,13 +162,7 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
                                  lambda m: got["belt"].append((stamp(m), (m.vector.x,))), qos)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        stop_spin = threading.Event()
-
-        def spin() -> None:  # not executor.spin(): shutdown() racing a spin prints a traceback
-            while not stop_spin.is_set():
-                executor.spin_once(timeout_sec=0.05)
-        spinner = threading.Thread(target=spin, daemon=True)
-        spinner.start()
+        spinner = ExecutorThread(executor)
         # Wait until the node subscribes to the input and we are matched to its output.
         player = RecordingPlayer(node, bag, topics=["/vehicle/imu"], delay_s=0.0)
         imu_pub = player._publishers["/vehicle/imu"]  # noqa: SLF001 - the demo's own player
@@ -186,9 +180,7 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
         while min(len(v) for v in got.values()) < sent and time.monotonic() < deadline:
             time.sleep(0.05)
         time.sleep(0.3)
-        stop_spin.set()
-        spinner.join(timeout=5)
-        executor.shutdown()
+        spinner.stop()
     finally:
         rclpy.shutdown(context=context)
     if not got["head"]:
