@@ -35,7 +35,7 @@ from .node_input import InputThread
 
 NODE_NAME = "occupant_node"
 # Inputs: best effort like any sensor stream, but 1000 deep = 1 s at 1 kHz, so a
-# burst (the input thread waiting for a parameter rebuild) is buffered, not dropped.
+# burst (the input thread held up: a family change, a machine stall) is buffered, not dropped.
 INPUT_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000,
     reliability=qos_profile_sensor_data.reliability, durability=qos_profile_sensor_data.durability,
@@ -230,7 +230,7 @@ class OccupantNode(Node):
         return response
 
     def _between_samples(self) -> None:
-        """Input thread, queue empty: the 1 Hz diagnostics, due on the node clock (sim time with use_sim_time).
+        """Input thread, between samples: the 1 Hz diagnostics, due on the node clock (sim time with use_sim_time).
 
         Here rather than on an executor timer: building the report is ~0.3-1 ms of
         Python, which in another thread would share the GIL with the next sample.
@@ -248,13 +248,6 @@ class OccupantNode(Node):
         self._report()
 
     def _report(self) -> None:
-        now, w, ctx = self._snapshot()
-        arr = DiagnosticArray()
-        arr.header.stamp = now.to_msg()
-        arr.status = [io.diagnostic_status(w, ctx)]
-        self.diag_pub.publish(arr)
-
-    def _snapshot(self) -> tuple[Any, io.Window, io.ReportContext]:
         now = self.get_clock().now()
         period = (now - self._last_report).nanoseconds / io.NS_PER_S
         self._last_report = now
@@ -268,12 +261,15 @@ class OccupantNode(Node):
             diverged=live.diverged_since_report,
             locked=None if last is None else [bool(v) for v in last.locked],
             err_force=None if last is None else [float(v) for v in last.err_force],
-            err_signal=live.err_signal, total_rejected=dict(live.total_rejected),
-            total_restarts=dict(live.total_restarts), validity_acceleration=self.settings.validity_acceleration,
+            err_signal=live.err_signal, total_rejected=live.total_rejected,
+            total_restarts=live.total_restarts, validity_acceleration=self.settings.validity_acceleration,
             input_topic=self._input.topic_name, input_publishers=self._input.publisher_count,
         )
         live.diverged_since_report = False
-        return now, w, ctx
+        arr = DiagnosticArray()
+        arr.header.stamp = now.to_msg()
+        arr.status = [io.diagnostic_status(w, ctx)]
+        self.diag_pub.publish(arr)
 
     # -- parameters -------------------------------------------------------------
     def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
