@@ -192,17 +192,24 @@ finite_or_not = st.one_of(
     finite_or_not, st.booleans(),
 ), min_size=1, max_size=25))
 def test_generated_bad_imu_messages_never_raise_else_and_never_output_nan(default_cfg, msgs):
-    lm = live(default_cfg)
     conv = io.ImuConverter((0.1, -0.05, 0.2))
+    messages = []
     for sec, nsec, fx, fy, fz, wz, no_gyro in msgs:
         m = imu(sec, nsec, fx, fy, fz, wz)
         if no_gyro:
             cov = list(m.angular_velocity_covariance)
             cov[0] = -1.0
             m.angular_velocity_covariance = cov
+        messages.append(m)
+    feed_and_check(live(default_cfg), conv.convert, messages)
+
+
+def feed_and_check(lm: io.LiveModel, convert, messages) -> None:
+    """Each message converted and integrated: a rejection changes no state, an output is never NaN."""
+    for m in messages:
         before = lm.stepper.state
         try:
-            done = lm.process(*conv.convert(m))
+            done = lm.process(*convert(m))
         except io.MessageRejected as exc:
             assert exc.reason in io.REJECT_REASONS
             np.testing.assert_array_equal(lm.stepper.state, before)  # loses nothing, changes nothing
@@ -211,6 +218,20 @@ def test_generated_bad_imu_messages_never_raise_else_and_never_output_nan(defaul
             for arr in (done.out.head, done.out.t1, done.out.belt_force, done.out.q):
                 assert np.isfinite(arr).all()
     assert np.isfinite(lm.stepper.state).all()
+
+
+@given(st.lists(st.tuples(
+    st.integers(-2**31, 2**31 - 1), st.integers(0, 2**32 - 1), finite_or_not, finite_or_not, finite_or_not,
+), min_size=1, max_size=25))
+def test_generated_bad_accel_messages_never_raise_else_and_never_output_nan(default_cfg, msgs):
+    """The `input: accel` path: AccelStamped with any stamp and any (non-finite) values."""
+    messages = []
+    for sec, nsec, ax, ay, yaw_acc in msgs:
+        m = AccelStamped()
+        m.header.stamp = Time(sec=sec, nanosec=nsec)
+        m.accel.linear.x, m.accel.linear.y, m.accel.angular.z = ax, ay, yaw_acc
+        messages.append(m)
+    feed_and_check(live(default_cfg, "accel"), io.accel_fields, messages)
 
 
 # --------------------------------------------------------------------------- builders
