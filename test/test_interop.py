@@ -57,18 +57,17 @@ def same(a: Any, b: Any) -> bool:
     return bool(a == b)
 
 
-def ours(path: Path) -> dict[str, list[tuple[int, Any]]]:
+def ours(path: Path) -> tuple[dict[str, str], dict[str, list[tuple[int, Any]]]]:
+    """Our reader's view of a file: {topic: type} and {topic: [(log time ns, message)]}."""
     out: dict[str, list[tuple[int, Any]]] = {}
     with open_recording(path) as rec:
         for topic, t_ns, msg in rec.messages():
             out.setdefault(topic, []).append((t_ns, msg))
-    return out
+        return rec.topics(), out
 
 
 def assert_rosbags_reads_the_same(path: Path) -> int:
-    mine = ours(path)
-    with open_recording(path) as rec:
-        types = rec.topics()
+    types, mine = ours(path)
     checked = 0
     with AnyReader([path]) as reader:
         assert {c.topic: c.msgtype for c in reader.connections} == types
@@ -98,7 +97,7 @@ def test_rosbags_reads_what_replay_writes(tmp_path: Path) -> None:
     src = ROOT / "bags" / "safer_longitudinal_braking_err.mcap"
     out = tmp_path / "predicted.mcap"
     assert cli_main(["replay", str(src), "--report", str(tmp_path / "report"), "--output-bag", str(out)]) == 0
-    assert any(t.startswith("/occupant/") for t in ours(out))
+    assert any(t.startswith("/occupant/") for t in ours(out)[0])
     assert assert_rosbags_reads_the_same(out) > 1000
 
 
@@ -114,7 +113,7 @@ def test_replay_copies_the_input_topics_verbatim(tmp_path: Path) -> None:
                 msg.linear_acceleration_covariance = [0.01 * (k + 1) for k in range(9)]
             w.write_copy(topic, types[topic], t_ns, msg)
     assert cli_main(["replay", str(src), "--report", str(tmp_path / "report"), "--output-bag", str(out)]) == 0
-    before, after = ours(src), ours(out)
+    before, after = ours(src)[1], ours(out)[1]
     for topic, msgs in before.items():  # same log times, every field equal
         assert [t for t, _ in after[topic]] == [t for t, _ in msgs], topic
         assert all(same(as_tree(x), as_tree(y)) for (_, x), (_, y) in zip(after[topic], msgs)), topic
@@ -143,10 +142,6 @@ def test_rosbags_reads_every_message_kind_the_writer_has(tmp_path: Path) -> None
             w.write_err(t, k % 2 == 0)
             w.write_point(cv.volunteer_topic("v01", "head"), t, 0.01 * k, math.nan, 0.0)
             w.write_vector(cv.BELT_FORCE_TOPICS["mean"], t, 100.0 + k, 0.0, 0.0)
-    assert {"std_msgs/msg/Bool", "geometry_msgs/msg/Vector3Stamped"} <= set(open_types(path).values())
+    assert {"std_msgs/msg/Bool", "geometry_msgs/msg/Vector3Stamped"} <= set(ours(path)[0].values())
     assert assert_rosbags_reads_the_same(path) > 100
 
-
-def open_types(path: Path) -> dict[str, str]:
-    with open_recording(path) as rec:
-        return rec.topics()
