@@ -54,7 +54,8 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))  # occupant_ros.node_input, without an install
+sys.path.insert(0, str(REPO))  # occupant_ros without an install
+sys.path.insert(0, str(REPO / "test"))  # ros_helpers.ExecutorThread
 # DDS stays on loopback in a private domain (set before rclpy is imported).
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 if "--publish" not in sys.argv:  # the publisher process inherits the bench's domain
@@ -238,8 +239,8 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     from geometry_msgs.msg import PointStamped
     from rclpy.executors import SingleThreadedExecutor
 
-    from occupant_ros.executor_thread import ExecutorThread
-    from occupant_ros.node_input import InputThread
+    from ros_helpers import ExecutorThread
+    from occupant_ros.node.input_thread import InputThread
 
     ns = "bench_" + ("family" if family else "single")
     args = ["-r", f"__ns:=/{ns}", "-p", f"marker_rate:={marker_rate!r}"]

@@ -15,7 +15,7 @@ from pathlib import Path
 import yaml
 
 from occupant_ros.paths import config_dir
-from occupant_ros.pso import SwarmSettings
+from occupant_ros.tuning.swarm import SwarmSettings
 from occupant_ros.tuning import load_recording, search_bounds, tune
 
 BAG = Path(__file__).resolve().parents[1] / "bags" / "safer_lateral_combined_standard.mcap"

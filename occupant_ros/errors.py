@@ -15,3 +15,7 @@ class InputError(OccupantError):
 
 class RecordingError(OccupantError):
     """An MCAP recording cannot be read, written or does not follow the convention."""
+
+
+class TuningError(OccupantError):
+    """A tuning run cannot start or finish (bad options, nothing to fit against)."""

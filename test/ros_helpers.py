@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import threading
 import time
 from typing import Callable
+
+from rclpy.executors import Executor
 
 
 def wait_for(cond: Callable[[], bool], timeout: float = 15.0, poll: float = 0.01) -> bool:
@@ -15,3 +18,35 @@ def wait_for(cond: Callable[[], bool], timeout: float = 15.0, poll: float = 0.01
         time.sleep(poll)
     return cond()
 
+
+class ExecutorThread:
+    """Spin `executor` in a daemon thread until stop(); period_s bounds how long stop() waits [s].
+
+    Not `threading.Thread(target=executor.spin)`: rclpy's Executor.shutdown() from
+    another thread races with a spin that is building its wait set, which then
+    uses the handles shutdown() has just released (a traceback from the spin
+    thread). This spins with spin_once in a loop and stops the loop, joining the
+    thread, before it shuts the executor down.
+    """
+
+    def __init__(self, executor: Executor, period_s: float = 0.05) -> None:
+        self.executor = executor
+        self._stop = threading.Event()
+        self._period_s = period_s
+        self._thread = threading.Thread(target=self._spin, name="executor", daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while not self._stop.is_set() and self.executor.context.ok():
+            self.executor.spin_once(timeout_sec=self._period_s)
+
+    @property
+    def alive(self) -> bool:
+        return self._thread.is_alive()
+
+    def stop(self) -> None:
+        """End the loop, join the thread, then shut the executor down. Idempotent."""
+        self._stop.set()
+        if self._thread is not threading.current_thread():
+            self._thread.join(timeout=5.0)
+        self.executor.shutdown()

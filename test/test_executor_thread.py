@@ -8,7 +8,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from occupant_ros.executor_thread import ExecutorThread
+from ros_helpers import ExecutorThread
 from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros

@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from occupant_ros.metrics import (
+from occupant_ros.evaluation.metrics import (
     MetricsError, compare_channel, corridor_share, iso18571, peak, rmse, sample_weights,
 )
 

@@ -27,7 +27,7 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from occupant_ros.config import load_model_config
-from occupant_ros.executor_thread import ExecutorThread
+from ros_helpers import ExecutorThread
 from occupant_ros.model import Stepper
 from occupant_ros.node import OccupantNode
 from ros_helpers import wait_for

@@ -18,8 +18,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Int32
 
-from occupant_ros.executor_thread import ExecutorThread
-from occupant_ros.node_input import InputThread
+from ros_helpers import ExecutorThread
+from occupant_ros.node.input_thread import InputThread
 from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
@@ -168,7 +168,7 @@ def test_idle_runs_under_the_lock_between_samples_and_without_input(ros: Any) ->
 
 def test_idle_still_runs_when_the_queue_never_empties(ros: Any) -> None:
     """A sustained overload: 500 messages already queued are handled with idle() between them."""
-    from occupant_ros.node_input import IDLE_AT_LEAST_EVERY
+    from occupant_ros.node.input_thread import IDLE_AT_LEAST_EVERY
 
     events: list[str] = []
     gate = threading.Event()

@@ -15,8 +15,8 @@ from geometry_msgs.msg import AccelStamped
 from sensor_msgs.msg import Imu
 
 from occupant_ros import config as C
-from occupant_ros import node_io as io
-from occupant_ros import node_params as P
+from occupant_ros.node import conversion, diagnostics, gate, live, messages
+from occupant_ros.node import parameters as P
 from occupant_ros.errors import ConfigError
 from occupant_ros.model import Stepper
 from occupant_ros.paths import config_dir
@@ -39,13 +39,13 @@ def imu(sec: int, nsec: int, fx: float = 0.0, fy: float = 0.0, fz: float = G, wz
 
 # --------------------------------------------------------------------------- conversion
 def test_identity_mounting_passes_xy_specific_force_through_exactly():
-    t_ns, ax, ay, wz = io.ImuConverter().convert(imu(12, 345, fx=-7.3, fy=1.25, wz=0.3))
-    assert (t_ns, ax, ay, wz) == (12 * io.NS_PER_S + 345, -7.3, 1.25, 0.3)
+    t_ns, ax, ay, wz = conversion.ImuConverter().convert(imu(12, 345, fx=-7.3, fy=1.25, wz=0.3))
+    assert (t_ns, ax, ay, wz) == (12 * conversion.NS_PER_S + 345, -7.3, 1.25, 0.3)
 
 
 def test_yawed_mounting_rotates_into_the_vehicle_frame():
     # IMU x axis points along vehicle +y (yaw +90 deg): an IMU-x reading is vehicle lateral
-    _, ax, ay, wz = io.ImuConverter((0.0, 0.0, math.pi / 2)).convert(imu(0, 0, fx=2.0, wz=0.5))
+    _, ax, ay, wz = conversion.ImuConverter((0.0, 0.0, math.pi / 2)).convert(imu(0, 0, fx=2.0, wz=0.5))
     assert ax == pytest.approx(0.0, abs=1e-12) and ay == pytest.approx(2.0) and wz == pytest.approx(0.5)
 
 
@@ -53,12 +53,12 @@ def test_pitched_mounting_at_rest_gives_zero_acceleration():
     # REP 145: an IMU pitched by p on a level vehicle at rest reads gravity's reaction in its own axes
     p = 0.3
     f_imu = (-G * math.sin(p), 0.0, G * math.cos(p))  # R^T (0, 0, G) for a pitch rotation
-    _, ax, ay, _ = io.ImuConverter((0.0, p, 0.0)).convert(imu(0, 0, *f_imu))
+    _, ax, ay, _ = conversion.ImuConverter((0.0, p, 0.0)).convert(imu(0, 0, *f_imu))
     assert ax == pytest.approx(0.0, abs=1e-12) and ay == pytest.approx(0.0, abs=1e-12)
 
 
 def test_rotation_matrix_is_orthonormal():
-    r = io.mounting_rotation((0.4, -0.2, 2.0))
+    r = conversion.mounting_rotation((0.4, -0.2, 2.0))
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
     assert np.linalg.det(r) == pytest.approx(1.0)
 
@@ -69,66 +69,66 @@ def test_field_not_provided_is_rejected(field):
     cov = list(getattr(m, field))
     cov[0] = -1.0
     setattr(m, field, cov)
-    with pytest.raises(io.MessageRejected) as e:
-        io.ImuConverter().convert(m)
-    assert e.value.reason == io.REJECT_NO_DATA
+    with pytest.raises(conversion.MessageRejected) as e:
+        conversion.ImuConverter().convert(m)
+    assert e.value.reason == conversion.REJECT_NO_DATA
 
 
 def test_non_finite_imu_and_accel_are_rejected():
-    with pytest.raises(io.MessageRejected) as e:
-        io.ImuConverter().convert(imu(0, 0, fx=math.nan))
-    assert e.value.reason == io.REJECT_NON_FINITE
+    with pytest.raises(conversion.MessageRejected) as e:
+        conversion.ImuConverter().convert(imu(0, 0, fx=math.nan))
+    assert e.value.reason == conversion.REJECT_NON_FINITE
     a = AccelStamped()
     a.accel.angular.z = math.inf
-    with pytest.raises(io.MessageRejected) as e:
-        io.accel_fields(a)
-    assert e.value.reason == io.REJECT_NON_FINITE
+    with pytest.raises(conversion.MessageRejected) as e:
+        conversion.accel_fields(a)
+    assert e.value.reason == conversion.REJECT_NON_FINITE
 
 
 def test_nanosec_out_of_range_is_a_bad_stamp():
-    with pytest.raises(io.MessageRejected) as e:
-        io.stamp_to_ns(Time(sec=1, nanosec=io.NS_PER_S))
-    assert e.value.reason == io.REJECT_BAD_STAMP
+    with pytest.raises(conversion.MessageRejected) as e:
+        conversion.stamp_to_ns(Time(sec=1, nanosec=conversion.NS_PER_S))
+    assert e.value.reason == conversion.REJECT_BAD_STAMP
 
 
 # --------------------------------------------------------------------------- gate
-def admit(gate: io.InputGate, t_ns: int) -> io.Admission:
+def admit(gate: gate.InputGate, t_ns: int) -> gate.Admission:
     adm = gate.decide(t_ns)
     gate.commit(adm)
     return adm
 
 
 def test_gate_time_axis_starts_at_the_first_stamp_and_is_exact():
-    g = io.InputGate(0.1, 1.0)
-    base = 1_700_000_000 * io.NS_PER_S
+    g = gate.InputGate(0.1, 1.0)
+    base = 1_700_000_000 * conversion.NS_PER_S
     assert admit(g, base).t == 0.0
     assert admit(g, base + 1_000_000).t == 0.001
     assert admit(g, base + 3_000_000).t == 0.003
 
 
 def test_gate_drops_repeats_and_small_steps_back_without_changing_state():
-    g = io.InputGate(0.1, 1.0)
-    admit(g, 5 * io.NS_PER_S)
-    for bad in (5 * io.NS_PER_S, 5 * io.NS_PER_S - 500_000_000):
-        with pytest.raises(io.MessageRejected) as e:
+    g = gate.InputGate(0.1, 1.0)
+    admit(g, 5 * conversion.NS_PER_S)
+    for bad in (5 * conversion.NS_PER_S, 5 * conversion.NS_PER_S - 500_000_000):
+        with pytest.raises(conversion.MessageRejected) as e:
             g.decide(bad)
-        assert e.value.reason == io.REJECT_NOT_INCREASING
-    assert admit(g, 5 * io.NS_PER_S + 1_000_000).t == pytest.approx(0.001)
+        assert e.value.reason == conversion.REJECT_NOT_INCREASING
+    assert admit(g, 5 * conversion.NS_PER_S + 1_000_000).t == pytest.approx(0.001)
 
 
 def test_gate_restarts_after_a_gap_or_a_big_jump_back():
-    g = io.InputGate(0.1, 1.0)
-    admit(g, 10 * io.NS_PER_S)
-    adm = admit(g, 10 * io.NS_PER_S + 100_000_001)
-    assert adm.restart == io.RESTART_GAP and adm.t == 0.0
-    adm = admit(g, 8 * io.NS_PER_S)
-    assert adm.restart == io.RESTART_JUMP_BACK and adm.t == 0.0
-    assert admit(g, 8 * io.NS_PER_S + 2_000_000).t == pytest.approx(0.002)
+    g = gate.InputGate(0.1, 1.0)
+    admit(g, 10 * conversion.NS_PER_S)
+    adm = admit(g, 10 * conversion.NS_PER_S + 100_000_001)
+    assert adm.restart == gate.RESTART_GAP and adm.t == 0.0
+    adm = admit(g, 8 * conversion.NS_PER_S)
+    assert adm.restart == gate.RESTART_JUMP_BACK and adm.t == 0.0
+    assert admit(g, 8 * conversion.NS_PER_S + 2_000_000).t == pytest.approx(0.002)
 
 
 # --------------------------------------------------------------------------- live model
-def live(cfg, kind: str = "imu") -> io.LiveModel:
-    return io.LiveModel(Stepper([cfg]), kind, 0.1, 1.0, 15.0)
+def live_model(cfg, kind: str = "imu") -> live.LiveModel:
+    return live.LiveModel(Stepper([cfg]), kind, 0.1, 1.0, 15.0)
 
 
 def braking(n: int, dt: float = 0.001) -> np.ndarray:
@@ -138,9 +138,9 @@ def braking(n: int, dt: float = 0.001) -> np.ndarray:
 
 
 def test_live_model_equals_offline_run(default_cfg):
-    lm = live(default_cfg)
+    lm = live_model(default_cfg)
     sig = braking(600)
-    base = 1_700_000_123 * io.NS_PER_S
+    base = 1_700_000_123 * conversion.NS_PER_S
     heads = []
     for k, (t, ax, ay, w) in enumerate(sig):
         heads.append(lm.process(base + k * 1_000_000, ax, ay, w).out.head[0].copy())
@@ -151,14 +151,14 @@ def test_live_model_equals_offline_run(default_cfg):
 
 
 def test_accel_input_integrates_the_yaw_rate(default_cfg):
-    lm = live(default_cfg, "accel")
+    lm = live_model(default_cfg, "accel")
     for k in range(11):
         lm.process(k * 10_000_000, 0.0, 0.0, 2.0)  # 2 rad/s^2 for 0.1 s
     assert lm._sample[3] == pytest.approx(0.2) and lm._sample[4] == 2.0
 
 
 def test_err_signal_is_latched_into_the_samples(default_cfg):
-    lm = live(default_cfg)
+    lm = live_model(default_cfg)
     lm.process(0, 0.0, 0.0, 0.0)
     assert math.isnan(lm._sample[5])
     lm.set_err(True)
@@ -167,15 +167,15 @@ def test_err_signal_is_latched_into_the_samples(default_cfg):
 
 
 def test_divergence_resets_and_publishes_nothing(default_cfg):
-    lm = live(default_cfg)
+    lm = live_model(default_cfg)
     lm.process(0, 0.0, 0.0, 0.0)
     assert lm.process(1_000_000, -1e6, 0.0, 0.0) is None
-    assert lm.total_restarts[io.RESTART_DIVERGED] == 1 and lm.diverged_since_report
+    assert lm.total_restarts[gate.RESTART_DIVERGED] == 1 and lm.diverged_since_report
     np.testing.assert_array_equal(lm.stepper.state, Stepper([default_cfg]).state)
 
 
 def test_out_of_validity_is_flagged_but_integrated(default_cfg):
-    lm = live(default_cfg)
+    lm = live_model(default_cfg)
     lm.process(0, 0.0, 0.0, 0.0)
     done = lm.process(1_000_000, -16.0, 0.0, 0.0)
     assert done is not None and done.out_of_validity and lm.window.out_of_validity == 1
@@ -192,7 +192,7 @@ finite_or_not = st.one_of(
     finite_or_not, st.booleans(),
 ), min_size=1, max_size=25))
 def test_generated_bad_imu_messages_never_raise_else_and_never_output_nan(default_cfg, msgs):
-    conv = io.ImuConverter((0.1, -0.05, 0.2))
+    conv = conversion.ImuConverter((0.1, -0.05, 0.2))
     messages = []
     for sec, nsec, fx, fy, fz, wz, no_gyro in msgs:
         m = imu(sec, nsec, fx, fy, fz, wz)
@@ -201,17 +201,17 @@ def test_generated_bad_imu_messages_never_raise_else_and_never_output_nan(defaul
             cov[0] = -1.0
             m.angular_velocity_covariance = cov
         messages.append(m)
-    feed_and_check(live(default_cfg), conv.convert, messages)
+    feed_and_check(live_model(default_cfg), conv.convert, messages)
 
 
-def feed_and_check(lm: io.LiveModel, convert, messages) -> None:
+def feed_and_check(lm: live.LiveModel, convert, messages) -> None:
     """Each message converted and integrated: a rejection changes no state, an output is never NaN."""
     for m in messages:
         before = lm.stepper.state
         try:
             done = lm.process(*convert(m))
-        except io.MessageRejected as exc:
-            assert exc.reason in io.REJECT_REASONS
+        except conversion.MessageRejected as exc:
+            assert exc.reason in conversion.REJECT_REASONS
             np.testing.assert_array_equal(lm.stepper.state, before)  # loses nothing, changes nothing
             continue
         if done is not None:
@@ -231,29 +231,29 @@ def test_generated_bad_accel_messages_never_raise_else_and_never_output_nan(defa
         m.header.stamp = Time(sec=sec, nanosec=nsec)
         m.accel.linear.x, m.accel.linear.y, m.accel.angular.z = ax, ay, yaw_acc
         messages.append(m)
-    feed_and_check(live(default_cfg, "accel"), io.accel_fields, messages)
+    feed_and_check(live_model(default_cfg, "accel"), conversion.accel_fields, messages)
 
 
 # --------------------------------------------------------------------------- builders
 def test_marker_head_moves_by_the_published_displacement(default_cfg):
     st_ = Stepper([default_cfg])
-    geo = [io.LaneGeometry.from_config("DD", default_cfg)]
+    geo = [messages.LaneGeometry.from_config("DD", default_cfg)]
     q0 = st_.initial_q
     res = st_.run(np.column_stack([braking(400), np.full(400, np.nan), np.full(400, np.nan)]))
-    painter = io.MarkerMessage("base_link", geo)
+    painter = messages.MarkerMessage("base_link", geo)
     def head(q):
         arr = painter.fill(Time(), q)
         sphere = [m for m in arr.markers if m.type == m.SPHERE][0].pose.position
         return np.array([sphere.x, sphere.y, sphere.z])
     np.testing.assert_allclose(head(res.q[:, -1]) - head(q0), res.head[0, -1], atol=1e-12)
     # reuse moves the points: back at q0 the marker is where a fresh one puts it
-    fresh = io.MarkerMessage("base_link", geo).fill(Time(), q0)
+    fresh = messages.MarkerMessage("base_link", geo).fill(Time(), q0)
     assert painter.fill(Time(), q0) == fresh
-    assert len(io.MarkerMessage("base_link", geo * 3).fill(Time(), np.repeat(q0, 3, axis=0)).markers) == 9
+    assert len(messages.MarkerMessage("base_link", geo * 3).fill(Time(), np.repeat(q0, 3, axis=0)).markers) == 9
 
 
 def test_envelope_is_componentwise():
-    lo, hi = io.envelope(np.array([[1.0, -2.0, 0.0], [-1.0, 3.0, 0.5]]))
+    lo, hi = messages.envelope(np.array([[1.0, -2.0, 0.0], [-1.0, 3.0, 0.5]]))
     np.testing.assert_array_equal(lo, [-1.0, -2.0, 0.0])
     np.testing.assert_array_equal(hi, [1.0, 3.0, 0.5])
 
@@ -261,31 +261,31 @@ def test_envelope_is_componentwise():
 def _ctx(**kw):
     base = dict(name="n", hardware_id="h", period_s=1.0, set_names=("DD",), belt="standard", diverged=False,
                 locked=[False], err_force=[0.0], err_signal=math.nan,
-                total_rejected=dict.fromkeys(io.REJECT_REASONS, 0),
-                total_restarts=dict.fromkeys(io.RESTART_REASONS, 0), validity_acceleration=15.0)
+                total_rejected=dict.fromkeys(conversion.REJECT_REASONS, 0),
+                total_restarts=dict.fromkeys(gate.RESTART_REASONS, 0), validity_acceleration=15.0)
     base.update(kw)
-    return io.ReportContext(**base)
+    return diagnostics.ReportContext(**base)
 
 
 def test_diagnostic_levels_and_keys():
-    w = io.Window(accepted=1000, first_ns=0, last_ns=999_000_000, latency_s=[1e-4, 3e-4, 2e-4],
+    w = live.Window(accepted=1000, first_ns=0, last_ns=999_000_000, latency_s=[1e-4, 3e-4, 2e-4],
                   processing_s=[5e-5])
-    ok = io.diagnostic_status(w, _ctx())
+    ok = diagnostics.diagnostic_status(w, _ctx())
     vals = {kv.key: kv.value for kv in ok.values}
     assert ok.level == DiagnosticStatus.OK and ok.message == "ok"
     assert float(vals["input.rate_hz"]) == 1000.0 and float(vals["input.stamp_rate_hz"]) == pytest.approx(1000.0)
     assert float(vals["latency.median_s"]) == 2e-4 and float(vals["latency.max_s"]) == 3e-4
     assert vals["belt.locked"] == "false" and vals["err.signal"] == "none"
-    w.rejected[io.REJECT_NON_FINITE] = 3
-    warn = io.diagnostic_status(w, _ctx())
+    w.rejected[conversion.REJECT_NON_FINITE] = 3
+    warn = diagnostics.diagnostic_status(w, _ctx())
     assert warn.level == DiagnosticStatus.WARN and "3 input messages dropped" in warn.message
-    assert io.diagnostic_status(io.Window(), _ctx()).level == DiagnosticStatus.WARN  # no input
-    lonely = io.diagnostic_status(io.Window(), _ctx(input_topic="/car/imu", input_publishers=0))
+    assert diagnostics.diagnostic_status(live.Window(), _ctx()).level == DiagnosticStatus.WARN  # no input
+    lonely = diagnostics.diagnostic_status(live.Window(), _ctx(input_topic="/car/imu", input_publishers=0))
     assert lonely.level == DiagnosticStatus.WARN and "no publisher matched on /car/imu" in lonely.message
     assert {kv.key: kv.value for kv in lonely.values}["input.publishers"] == "0"
-    quiet = io.diagnostic_status(io.Window(), _ctx(input_topic="/car/imu", input_publishers=1))
+    quiet = diagnostics.diagnostic_status(live.Window(), _ctx(input_topic="/car/imu", input_publishers=1))
     assert "no publisher" not in quiet.message and "no input" in quiet.message
-    assert io.diagnostic_status(w, _ctx(diverged=True)).level == DiagnosticStatus.ERROR
+    assert diagnostics.diagnostic_status(w, _ctx(diverged=True)).level == DiagnosticStatus.ERROR
 
 
 # --------------------------------------------------------------------------- parameters

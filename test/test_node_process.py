@@ -22,7 +22,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
 from occupant_ros.config import load_model_config
-from occupant_ros.executor_thread import ExecutorThread
+from ros_helpers import ExecutorThread
 from occupant_ros.model import Stepper
 from ros_helpers import wait_for
 

@@ -14,9 +14,9 @@ import pytest
 
 from occupant_ros import cli
 from occupant_ros.errors import RecordingError
-from occupant_ros.play import PlayError, message_class, parse_remap
+from occupant_ros.cli.play import PlayError, message_class, parse_remap
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
-from occupant_ros.executor_thread import ExecutorThread
+from ros_helpers import ExecutorThread
 
 N_IMU = 300
 RATE_HZ = 200.0
@@ -87,7 +87,7 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
     from sensor_msgs.msg import Imu
     from std_msgs.msg import Bool
 
-    from occupant_ros.play import RecordingPlayer
+    from occupant_ros.cli.play import RecordingPlayer
 
     context = rclpy.Context()
     rclpy.init(context=context)

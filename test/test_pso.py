@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from occupant_ros.errors import OccupantError
-from occupant_ros.pso import PSOError, Swarm, SwarmSettings, constriction_factor, minimise
+from occupant_ros.tuning.swarm import PSOError, Swarm, SwarmSettings, constriction_factor, minimise
 
 
 def booth(x: np.ndarray) -> np.ndarray:

@@ -14,11 +14,11 @@ from hypothesis import given, strategies as st
 from occupant_ros import __version__
 from occupant_ros.cli import main
 from occupant_ros.config import PARAMETER_KEYS, parse_parameter_sets
-from occupant_ros.objective import (
+from occupant_ros.tuning.objective import (
     CHANNELS, SPECTRUM, THESIS_WEIGHTS, TIME, ObjectiveError, evaluate, renormalised_weights, spectrum,
 )
 from occupant_ros.paths import config_dir
-from occupant_ros.pso import SwarmSettings
+from occupant_ros.tuning.swarm import SwarmSettings
 from occupant_ros.recording import RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from occupant_ros.recording import convention as cv
 from occupant_ros import tuning

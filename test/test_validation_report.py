@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from occupant_ros.config import load_parameter_sets
-from occupant_ros.replay import replay_recording
+from occupant_ros.evaluation import replay_recording
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -3,7 +3,7 @@
 
 Starts occupant_node as a subprocess (imu:=/vehicle/imu, err_command:=/vehicle/err_command,
 the recording's occupant/belt/sensor_to_hip as parameters), plays the recording
-in-process with occupant_ros.play.RecordingPlayer, collects what the node publishes,
+in-process with occupant_ros.cli.play.RecordingPlayer, collects what the node publishes,
 runs the offline replay on the same file, and prints both side by side.
 Exit 0 when they agree within the tolerances below, 1 when not, 2 on a setup error.
 
@@ -28,6 +28,7 @@ os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "test"))  # ros_helpers.ExecutorThread
 
 import numpy as np  # noqa: E402
 
@@ -95,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 2
 
-    from occupant_ros.replay import OUTPUT_COLUMNS, replay_recording
+    from occupant_ros.evaluation import OUTPUT_COLUMNS, replay_recording
 
     offline = replay_recording(args.bag, args.model, [args.parameter_set])
     t_off = offline.plot_t
@@ -141,8 +142,8 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     from occupant_ros.errors import OccupantError
-    from occupant_ros.executor_thread import ExecutorThread
-    from occupant_ros.play import RecordingPlayer
+    from ros_helpers import ExecutorThread
+    from occupant_ros.cli.play import RecordingPlayer
 
     context = rclpy.Context()
     rclpy.init(context=context)

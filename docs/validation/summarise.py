@@ -5,7 +5,7 @@ share (from `occupant replay`), and the family's: best and median set rating,
 and the share of reference samples where the family band [min, max over the 7
 sets] overlaps the corridor. Plus the three checks behind the thesis's
 qualitative findings (forward head excursion in braking, family spread, ERR
-reduction of T1). Uses occupant_ros.replay.replay_recording (the same code path
+reduction of T1). Uses occupant_ros.evaluation.replay_recording (the same code path
 as the committed reports). Run: PYTHONPATH=. python docs/validation/summarise.py
 """
 
@@ -20,7 +20,7 @@ from occupant_ros.config import load_model_config, load_parameter_sets
 from occupant_ros.model import Stepper
 from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
 from occupant_ros.recording import convention as cv
-from occupant_ros.replay import recording_overrides, replay_recording
+from occupant_ros.evaluation import recording_overrides, replay_recording
 
 ROOT = Path(__file__).resolve().parents[2]
 BAGS = ROOT / "bags"

@@ -10,9 +10,9 @@ from pathlib import Path
 from typing import Any
 
 
-from occupant_ros import __version__
-from occupant_ros.errors import OccupantError
-from occupant_ros.replay import OUTPUT_COLUMNS, RecordingReplay
+from .. import __version__
+from ..errors import OccupantError
+from ..evaluation import OUTPUT_COLUMNS, RecordingReplay
 
 REFERENCE_BANNER = (
     "**Reference data: reconstructed from published figures — values marked assumed are not measured.**"

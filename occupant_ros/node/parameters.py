@@ -17,12 +17,12 @@ from typing import Any, Mapping, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 
-from .config import (
+from ..config import (
     BELTS, DEFAULT_BELT, DEFAULT_DRIVE, DEFAULT_MODEL, DEFAULT_OCCUPANT, DEFAULT_PARAMETER_SET,
     DRIVES, MODELS, OCCUPANTS, load_model_config,
 )
-from .errors import ConfigError
-from .model import ModelConfig, Stepper
+from ..errors import ConfigError
+from ..model import ModelConfig, Stepper
 
 INPUTS = ("imu", "accel")
 DEFAULT_INPUT = "imu"

@@ -18,9 +18,9 @@ from typing import IO, Iterator
 
 import numpy as np
 
-from .errors import InputError
-from .model.layout import N_SAMPLE, S_AX, S_AY, S_ERR, S_T, S_YAW_ACC, S_YAW_RATE
-from .model.stepper import SimulationResult
+from ..errors import InputError
+from ..model.layout import N_SAMPLE, S_AX, S_AY, S_ERR, S_T, S_YAW_ACC, S_YAW_RATE
+from ..model.stepper import SimulationResult
 
 REQUIRED = {"t": S_T, "ax": S_AX, "ay": S_AY, "yaw_rate": S_YAW_RATE}
 OPTIONAL = {"yaw_acc": S_YAW_ACC, "err": S_ERR}

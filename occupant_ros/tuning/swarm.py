@@ -32,7 +32,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import OccupantError
+from ..errors import OccupantError
 
 C1_CONSTRICTION = 2.05  # [S 2.6.3]: c1 = c2 = 2.05 with Clerc's constriction factor
 C2_CONSTRICTION = 2.05

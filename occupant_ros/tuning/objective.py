@@ -26,7 +26,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import OccupantError
+from ..errors import OccupantError
 
 CHANNELS = ("head_x", "head_y", "t1_x", "t1_y", "belt_force")
 UNITS = {"head_x": "m", "head_y": "m", "t1_x": "m", "t1_y": "m", "belt_force": "N"}

@@ -2,7 +2,7 @@
 
 Each PSO iteration evaluates every particle of every target swarm in ONE
 batched simulation per recording (Stepper over all lanes, the recording's
-vehicle samples shared by the lanes); the objective (occupant_ros.objective)
+vehicle samples shared by the lanes); the objective (occupant_ros.tuning.objective)
 then scores each lane against its target's reference on a common time grid.
 
 Targets (docs/tuning.md):
@@ -13,214 +13,31 @@ Targets (docs/tuning.md):
               head excursion among those fitting better than the median.
 
 The result is merged into the base parameter-set file (--output if it exists,
-else the shipped config/parameter_sets.yaml) by occupant_ros.parameter_sets_file.
+else the shipped config/parameter_sets.yaml) by occupant_ros.tuning.sets_file.
 """
 
 from __future__ import annotations
 
-import argparse
-import hashlib
 import math
-import re
-import sys
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .config import (
-    MODELS, PARAMETER_KEYS, load_model_config, parameter_set_from_values,
-)
-from .errors import ConfigError, OccupantError, RecordingError
-from .model import EquilibriumError, ModelConfig, Stepper
-from .objective import (
-    CHANNELS, THESIS_WEIGHTS, WINDOW_BEFORE_ONSET_S, ObjectiveValue, evaluate, renormalised_weights,
-)
-from .parameter_sets_file import merged_tree, read_base, write_parameter_sets
-from .paths import config_dir
-from .pso import Swarm, SwarmSettings
-from .recording import open_recording, read_reference_channels, read_vehicle_samples
-from .recording import convention as cv
-from .replay import recording_overrides, reference_channels
+from ..config import MODELS, PARAMETER_KEYS, parameter_set_from_values
+from ..errors import ConfigError, OccupantError, TuningError
+from ..model import EquilibriumError, ModelConfig, Stepper
+from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate, renormalised_weights
+from .recordings import TuningRecording
+from .result import TunedSet, TuningResult
+from .swarm import Swarm, SwarmSettings
 
 TARGETS = ("mean", "corridor", "volunteers")
 FAMILY_SIZE = 7
 FAMILY_LETTERS = "ABCDEFG"
 MODEL_PREFIX = {"single": "S", "double": "D"}
-# The objective window starts this long before the manoeuvre onset [S 3.4.1 uses the whole trace;
-# a short pre-onset stretch keeps the static posture in the fit without weighting idle seconds].
-# Sign weight of the corridor spread: tanh(mean / (this x peak |mean|)) -> 0 where the mean is ~0.
-SIGN_SOFTNESS = 0.05
 OUTPUT_ROUND_DIGITS = 6  # significant digits of the tuned values in the YAML
-_VOLUNTEER_TOPIC = re.compile(r"^/volunteer/([A-Za-z0-9_]+)/(head|t1)_displacement$")
-
-
-class TuningError(OccupantError):
-    """A tuning run cannot start or finish (bad options, nothing to fit against)."""
-
-
-# --------------------------------------------------------------------------- CLI
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="tuning recording(s) (dataset No. 2 in the thesis)")
-    p.add_argument("--model", choices=MODELS, required=True, help="pendulum model to tune")
-    p.add_argument("--particles", type=int, default=50, help="swarm size (default %(default)s, S 3.4.1)")
-    p.add_argument("--iterations", type=int, default=40,
-                   help="swarm evaluations incl. the initial one (default %(default)s, S 3.4.1)")
-    p.add_argument("--seed", type=int, default=0, help="random seed; same seed -> same sets (default %(default)s)")
-    p.add_argument("--target", choices=TARGETS, default="corridor",
-                   help="what to fit: corridor mean, 7 traces across the corridor, or volunteer runs "
-                        "(default %(default)s)")
-    p.add_argument("--vmax-fraction", type=float, default=0.2,
-                   help="velocity clamp as a fraction of each bound range (default %(default)s, S 2.6.2)")
-    p.add_argument("--output", type=Path, required=True, metavar="SETS.yaml",
-                   help="parameter-set file to write (merged into if it exists)")
-
-
-def run(args: argparse.Namespace) -> int:
-    settings = _settings(args.particles, args.iterations, args.vmax_fraction)
-    out = Path(args.output)
-    if not out.parent.is_dir():
-        raise TuningError(f"--output {out}: directory {out.parent} does not exist")
-    if out.is_dir():
-        raise TuningError(f"--output {out}: is a directory")
-
-    def log(msg: str) -> None:
-        print(f"occupant tune: {msg}", file=sys.stderr, flush=True)
-
-    base_path = out if out.exists() else config_dir() / "parameter_sets.yaml"
-    base_tree = read_base(base_path)
-    bounds = search_bounds(base_tree, args.model)
-    recordings = [load_recording(p) for p in args.bags]
-    result = tune(recordings, args.model, args.target, settings, args.seed, bounds, log=log)
-    tree = merged_tree(base_tree, result, base_path)
-    write_parameter_sets(out, tree)
-    log(f"wrote {len(result.sets)} {args.model} set(s) ({', '.join(s.name for s in result.sets)}) to {out}")
-    return 0
-
-
-def _settings(particles: Any, iterations: Any, vmax_fraction: Any) -> SwarmSettings:
-    if not isinstance(particles, int) or particles < 2:
-        raise TuningError(f"--particles must be at least 2, got {particles!r}")
-    if not isinstance(iterations, int) or iterations < 1:
-        raise TuningError(f"--iterations must be at least 1, got {iterations!r}")
-    if not (isinstance(vmax_fraction, float) and math.isfinite(vmax_fraction) and 0 < vmax_fraction <= 1):
-        raise TuningError(f"--vmax-fraction must be in (0, 1], got {vmax_fraction!r}")
-    return SwarmSettings(particles=particles, iterations=iterations, vmax_fraction=vmax_fraction)
-
-
-# --------------------------------------------------------------------------- recordings
-@dataclass
-class TuningRecording:
-    """One recording prepared for tuning: inputs, reference traces on the objective grid."""
-
-    path: Path
-    sha256: str
-    configs: dict[str, ModelConfig]  # model -> recording's belt/occupant/sensor position, default set
-    samples: np.ndarray  # (T, 6), t relative to the first IMU stamp
-    grid: np.ndarray  # (n,) uniform objective grid [s], onset - 0.5 s .. end of the references
-    mean: dict[str, np.ndarray]  # channel -> (n,) corridor mean on the grid
-    inner: dict[str, np.ndarray]  # channel -> (n,) corridor bound nearer zero (stiff end)
-    outer: dict[str, np.ndarray]  # channel -> (n,) bound farther from zero (compliant end)
-    volunteers: dict[str, dict[str, np.ndarray]]  # id -> channel -> (n,)
-    missing: dict[str, str] = field(default_factory=dict)  # channel -> why there is no reference
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    try:
-        with open(path, "rb") as fh:
-            for block in iter(lambda: fh.read(1 << 20), b""):
-                h.update(block)
-    except OSError as exc:
-        raise RecordingError(f"{path}: cannot read: {exc.strerror}") from None
-    return h.hexdigest()
-
-
-def _on_grid(t: np.ndarray, v: np.ndarray, grid: np.ndarray) -> np.ndarray | None:
-    """Linear interpolation of the finite samples onto the grid; None unless they cover the whole grid."""
-    ok = np.isfinite(t) & np.isfinite(v)
-    if ok.sum() < 2:
-        return None
-    t, v = t[ok], v[ok]
-    step = grid[1] - grid[0] if grid.size > 1 else 0.0
-    if t[0] > grid[0] + 0.5 * step or t[-1] < grid[-1] - 0.5 * step:
-        return None  # no extrapolation: the reference does not span the window
-    return np.interp(grid, t, v)
-
-
-def load_recording(path: Path) -> TuningRecording:
-    """Read a recording's vehicle samples and reference channels (RecordingError/TuningError if unusable)."""
-    path = Path(path)
-    with open_recording(path) as rec:
-        meta = rec.metadata
-        topics = rec.topics()
-        rec.require(cv.IMU_TOPIC, cv.IMU_TYPE)
-        raw = read_reference_channels(rec)
-        samples = np.array(list(read_vehicle_samples(rec)), dtype=float).reshape(-1, 6)
-    if samples.shape[0] < 2:
-        raise TuningError(f"{path}: {cv.IMU_TOPIC} has fewer than 2 samples")
-    t0 = float(samples[0, 0])
-    samples[:, 0] -= t0
-    channels = {c.name: c for c in reference_channels(raw, t0)}
-    vol_raw: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
-    for topic, (t, xyz) in raw.items():
-        m = _VOLUNTEER_TOPIC.match(topic)
-        if m:
-            order = np.argsort(t, kind="stable")
-            for axis, c in (("x", 0), ("y", 1)):
-                vol_raw.setdefault(m.group(1), {})[f"{m.group(2)}_{axis}"] = (t[order] - t0, xyz[order, c])
-    times = [c.t for c in channels.values()] + [tv[0] for v in vol_raw.values() for tv in v.values()]
-    if not times:
-        raise TuningError(f"{path}: no reference channels (/reference/* or /volunteer/*) to tune against")
-    ref_t = np.concatenate(times)
-    steps = np.diff(np.sort(np.unique(ref_t)))
-    dt = float(np.median(steps)) if steps.size else 0.0
-    start = max(float(meta.onset_s) - WINDOW_BEFORE_ONSET_S, float(samples[0, 0]), float(ref_t.min()))
-    end = min(float(ref_t.max()), float(samples[-1, 0]))
-    if not dt > 0 or end - start < 4 * dt:
-        raise TuningError(f"{path}: reference channels span too little time after the onset to tune against")
-    grid = start + dt * np.arange(int(math.floor((end - start) / dt + 1e-9)) + 1)
-    mean: dict[str, np.ndarray] = {}
-    inner: dict[str, np.ndarray] = {}
-    outer: dict[str, np.ndarray] = {}
-    missing: dict[str, str] = {}
-    for name in CHANNELS:
-        ch = channels.get(name)
-        g = None if ch is None else _on_grid(ch.t, ch.mean, grid)
-        if g is None:
-            missing[name] = "no reference topic" if ch is None else "reference does not cover the window"
-            continue
-        mean[name] = g
-        lo = None if ch.lower is None else _on_grid(ch.t, ch.lower, grid)
-        hi = None if ch.upper is None else _on_grid(ch.t, ch.upper, grid)
-        if lo is None or hi is None:
-            inner[name] = outer[name] = g  # no corridor: every corridor target is the mean
-            continue
-        # Bound nearer zero = smaller excursion. Per sample, by the sign of the mean, smoothed by tanh so
-        # the targets stay continuous where the mean crosses zero (there they collapse onto the mean).
-        peak = max(float(np.max(np.abs(g))), 1e-12)
-        s = np.tanh(g / (SIGN_SOFTNESS * peak))
-        half = 0.5 * (hi - lo)
-        centre = 0.5 * (hi + lo)
-        inner[name] = centre - s * half
-        outer[name] = centre + s * half
-    volunteers: dict[str, dict[str, np.ndarray]] = {}
-    for vid, chans in sorted(vol_raw.items()):
-        on = {n: _on_grid(t, v, grid) for n, (t, v) in chans.items()}
-        on = {n: v for n, v in on.items() if v is not None}
-        if on:
-            volunteers[vid] = on
-    if not mean and not volunteers:
-        raise TuningError(f"{path}: the reference channels hold no finite values over the tuning window")
-    overrides = recording_overrides(meta, has_err_topic=topics.get(cv.ERR_TOPIC) == cv.BOOL_TYPE)
-    model_cfgs = {m: load_model_config(model=m, occupant=meta.occupant, belt=meta.belt, overrides=overrides)
-                  for m in MODELS}
-    return TuningRecording(
-        path=path, sha256=_sha256(path), configs=model_cfgs, samples=samples, grid=grid,
-        mean=mean, inner=inner, outer=outer, volunteers=volunteers, missing=missing,
-    )
 
 
 # --------------------------------------------------------------------------- targets
@@ -323,34 +140,6 @@ def _score(target: Target, sims: Sequence[dict[str, np.ndarray]], lanes: slice,
 
 
 # --------------------------------------------------------------------------- tuning
-@dataclass
-class TunedSet:
-    name: str
-    values: dict[str, float]
-    target: str
-    objective: float
-    initial_best: float
-    rmse: dict[str, float]  # channel -> time-trace RMSE [m or N], mean over recordings
-    spectrum_rmse: dict[str, float]
-    peak_head_x_m: float  # max |head x| of the tuned set on the first recording's grid
-
-
-@dataclass
-class TuningResult:
-    model: str
-    target: str
-    seed: int
-    settings: SwarmSettings
-    bounds: dict[str, tuple[float, float]]
-    recordings: list[TuningRecording]
-    weights: dict[tuple[str, str], float]  # renormalised, as used
-    dropped: dict[str, str]  # channel -> reason
-    sets: list[TunedSet]
-    candidates: int  # sets tuned before selection (volunteers), else len(sets)
-    seconds: float
-    history: list[list[float]]  # per target, best-so-far per iteration
-
-
 def search_bounds(tree: Any, model: str) -> dict[str, tuple[float, float]]:
     """The `bounds` section for the model [S Tables 3.2/3.3], validated."""
     raw = tree.get("bounds", {}).get(model) if isinstance(tree, dict) and isinstance(tree.get("bounds"), dict) else None

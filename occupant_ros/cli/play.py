@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
 
-from occupant_ros.errors import RecordingError
+from ..errors import RecordingError
 
 CLOCK_TOPIC = "/clock"
 DEFAULT_QOS_DEPTH = 1000  # reliable history deep enough that a 1 kHz stream is not dropped

@@ -1,9 +1,11 @@
 """`occupant_node`: the occupant model live on vehicle IMU (or acceleration) messages.
 
-Thin adapter: node_params turns parameters into a Stepper, node_io converts
-messages and decides what is integrated, node_input serves the input topic
-from a thread of its own; this module wires topics, the parameter callbacks,
-the reset service and the 1 Hz diagnostics. See docs/node.md.
+Thin adapter: `parameters` turns parameters into a Stepper, `conversion` and
+`gate` turn messages into samples and decide what is integrated, `live` runs
+the model and counts, `messages` and `diagnostics` build the outputs, and
+`input_thread` serves the input topic from a thread of its own. This module
+wires topics, the parameter callbacks, the reset service and the 1 Hz
+diagnostics. See docs/node.md.
 """
 
 from __future__ import annotations
@@ -27,11 +29,11 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from . import node_io as io
-from . import node_params as P
-from .errors import ConfigError, OccupantError
-from .model import Stepper
-from .node_input import InputThread
+from ..errors import ConfigError, OccupantError
+from ..model import Stepper
+from . import conversion, diagnostics, gate, live, messages
+from . import parameters as P
+from .input_thread import InputThread
 
 NODE_NAME = "occupant_node"
 # Inputs: best effort like any sensor stream, but 1000 deep = 1 s at 1 kHz, so a
@@ -54,9 +56,9 @@ class _LaneOutputs:
         self.head_pub = node.create_publisher(PointStamped, prefix + "head_displacement", OUTPUT_QOS)
         self.t1_pub = node.create_publisher(PointStamped, prefix + "t1_displacement", OUTPUT_QOS)
         self.belt_pub = node.create_publisher(Vector3Stamped, prefix + "belt_force", OUTPUT_QOS) if belt else None
-        self.head = io.PointMessage(frame_id)
-        self.t1 = io.PointMessage(frame_id)
-        self.belt = io.BeltMessage(frame_id)
+        self.head = messages.PointMessage(frame_id)
+        self.t1 = messages.PointMessage(frame_id)
+        self.belt = messages.BeltMessage(frame_id)
 
     def set_frame(self, frame_id: str) -> None:
         for m in (self.head, self.t1, self.belt):
@@ -91,13 +93,13 @@ class OccupantNode(Node):
         # the input thread and the executor's callbacks share the model and the publishers
         self._lock = threading.Lock()
         self.fatal_error: str | None = None
-        self.live = io.LiveModel(stepper, self.settings.input, self.settings.max_input_gap,
+        self.live = live.LiveModel(stepper, self.settings.input, self.settings.max_input_gap,
                                  self.settings.max_time_jump_back, self.settings.validity_acceleration)
-        self._imu = io.ImuConverter(self.settings.mounting_rpy)
+        self._imu = conversion.ImuConverter(self.settings.mounting_rpy)
         self._markers = self._marker_message(stepper)
         self._outputs_for(self.settings)
         self.joint_pub = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
-        self.joint_msg = io.JointMessage(self.settings.frame_id)
+        self.joint_msg = messages.JointMessage(self.settings.frame_id)
         self.marker_pub = self.create_publisher(MarkerArray, "markers", MARKER_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._last_marker_ns: int | None = None
@@ -129,9 +131,9 @@ class OccupantNode(Node):
             else:
                 self.declare_parameter(name, default, desc)
 
-    def _marker_message(self, stepper: Stepper) -> io.MarkerMessage:
+    def _marker_message(self, stepper: Stepper) -> messages.MarkerMessage:
         s = self.settings
-        return io.MarkerMessage(s.frame_id, [io.LaneGeometry.from_config(n, c)
+        return messages.MarkerMessage(s.frame_id, [messages.LaneGeometry.from_config(n, c)
                                              for n, c in zip(s.set_names, stepper.configs)])
 
     def _outputs_for(self, s: P.NodeSettings) -> None:
@@ -140,12 +142,12 @@ class OccupantNode(Node):
             out.destroy(self)
         for pub, _ in getattr(self, "_env", {}).values():
             self.destroy_publisher(pub)
-        self._env: dict[tuple[str, str], tuple[Any, io.PointMessage]] = {}
+        self._env: dict[tuple[str, str], tuple[Any, messages.PointMessage]] = {}
         if s.family:
             self._lanes = [_LaneOutputs(self, f"{name}/", s.frame_id, belt=False) for name in s.family]
             self._env = {
                 (body, bound): (self.create_publisher(PointStamped, f"family/{body}_displacement/{bound}", OUTPUT_QOS),
-                                io.PointMessage(s.frame_id))
+                                messages.PointMessage(s.frame_id))
                 for body in ("head", "t1") for bound in ("min", "max")
             }
         else:
@@ -167,7 +169,7 @@ class OccupantNode(Node):
         t0 = time.perf_counter()
         try:
             t_ns, ax, ay, third = self._imu.convert(msg)
-        except io.MessageRejected as exc:
+        except conversion.MessageRejected as exc:
             self.live.reject(exc.reason)
             return
         self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
@@ -175,8 +177,8 @@ class OccupantNode(Node):
     def _one_accel(self, msg: AccelStamped) -> None:
         t0 = time.perf_counter()
         try:
-            t_ns, ax, ay, third = io.accel_fields(msg)
-        except io.MessageRejected as exc:
+            t_ns, ax, ay, third = conversion.accel_fields(msg)
+        except conversion.MessageRejected as exc:
             self.live.reject(exc.reason)
             return
         self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
@@ -188,7 +190,7 @@ class OccupantNode(Node):
     def _integrate(self, stamp: Any, t_ns: int, ax: float, ay: float, third: float, t0: float) -> None:
         try:
             done = self.live.process(t_ns, ax, ay, third)
-        except io.MessageRejected:
+        except conversion.MessageRejected:
             return  # counted by LiveModel, reported in diagnostics
         if done is None:
             self.get_logger().error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture")
@@ -201,7 +203,7 @@ class OccupantNode(Node):
             for i, lane in enumerate(self._lanes):
                 lane.publish(stamp, heads[i], t1s[i], None)
             for body, values in (("head", out.head), ("t1", out.t1)):
-                lo, hi = io.envelope(values)
+                lo, hi = messages.envelope(values)
                 for bound, v in (("min", lo), ("max", hi)):
                     pub, m = self._env[(body, bound)]
                     pub.publish(m.fill(stamp, v.tolist()))
@@ -211,9 +213,9 @@ class OccupantNode(Node):
         # stamp-to-publish of the displacements on the node clock (sim time when use_sim_time);
         # processing (CPU clock) also covers the markers
         w = self.live.window
-        w.latency_s.append((self.get_clock().now().nanoseconds - t_ns) / io.NS_PER_S)
+        w.latency_s.append((self.get_clock().now().nanoseconds - t_ns) / conversion.NS_PER_S)
         rate = self.settings.marker_rate
-        if rate > 0.0 and (self._last_marker_ns is None or t_ns - self._last_marker_ns >= io.NS_PER_S / rate
+        if rate > 0.0 and (self._last_marker_ns is None or t_ns - self._last_marker_ns >= conversion.NS_PER_S / rate
                            or t_ns < self._last_marker_ns):
             self._last_marker_ns = t_ns
             self.marker_pub.publish(self._markers.fill(stamp, out.q))
@@ -222,7 +224,7 @@ class OccupantNode(Node):
     # -- service and diagnostics ----------------------------------------------
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         with self._lock:
-            self.live.restart(io.RESTART_SERVICE)
+            self.live.restart(gate.RESTART_SERVICE)
             self.live.window.messages.append("reset service: state reset")
         self.get_logger().info("reset service: model back to the initial posture")
         response.success = True
@@ -249,12 +251,12 @@ class OccupantNode(Node):
 
     def _report(self) -> None:
         now = self.get_clock().now()
-        period = (now - self._last_report).nanoseconds / io.NS_PER_S
+        period = (now - self._last_report).nanoseconds / conversion.NS_PER_S
         self._last_report = now
         live = self.live
         w = live.take_window()
         last = live.last
-        ctx = io.ReportContext(
+        ctx = diagnostics.ReportContext(
             name=f"{self.get_fully_qualified_name().lstrip('/')}: occupant model",
             hardware_id=self.get_fully_qualified_name(), period_s=period,
             set_names=self.settings.set_names, belt=self.settings.belt,
@@ -268,7 +270,7 @@ class OccupantNode(Node):
         live.diverged_since_report = False
         arr = DiagnosticArray()
         arr.header.stamp = now.to_msg()
-        arr.status = [io.diagnostic_status(w, ctx)]
+        arr.status = [diagnostics.diagnostic_status(w, ctx)]
         self.diag_pub.publish(arr)
 
     # -- parameters -------------------------------------------------------------
@@ -299,7 +301,7 @@ class OccupantNode(Node):
         old = self.settings
         self.settings = new
         if new.mounting_rpy != old.mounting_rpy:
-            self._imu = io.ImuConverter(new.mounting_rpy)
+            self._imu = conversion.ImuConverter(new.mounting_rpy)
         live = self.live
         live.gate.set_limits(new.max_input_gap, new.max_time_jump_back)
         live.validity_acceleration = new.validity_acceleration
@@ -343,6 +345,3 @@ def main(args: list[str] | None = None) -> None:
         print(f"occupant_node: error: {node.fatal_error}", flush=True, file=sys.stderr)
         raise SystemExit(1)
 
-
-if __name__ == "__main__":
-    main()

@@ -11,14 +11,14 @@ import importlib
 import sys
 from typing import Sequence
 
-from . import __version__
-from .errors import OccupantError
+from .. import __version__
+from ..errors import OccupantError
 
 COMMANDS = {
-    "simulate": ("occupant_ros.simulate", "simulate a CSV manoeuvre"),
-    "replay": ("occupant_ros.replay", "replay MCAP volunteer recordings and score the model"),
-    "play": ("occupant_ros.play", "publish a recording on live ROS topics"),
-    "tune": ("occupant_ros.tuning", "tune parameter sets by particle swarm optimisation"),
+    "simulate": ("occupant_ros.cli.simulate", "simulate a CSV manoeuvre"),
+    "replay": ("occupant_ros.cli.replay", "replay MCAP volunteer recordings and score the model"),
+    "play": ("occupant_ros.cli.play", "publish a recording on live ROS topics"),
+    "tune": ("occupant_ros.cli.tune", "tune parameter sets by particle swarm optimisation"),
 }
 
 
@@ -58,6 +58,3 @@ def _load(module: str):  # noqa: ANN202 - a module object
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,4 @@
-"""`occupant replay`: run recordings through the model and score it against their reference channels.
+"""Run one recording through the model and score it against its reference channels.
 
 The vehicle stream is read and stepped in chunks (CHUNK_SAMPLES at a time
 through Stepper.run, the code path the node uses), and only the model values at
@@ -8,10 +8,7 @@ kept, so memory does not grow with the length of a recording.
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
-import time
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,52 +16,24 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from occupant_ros.config import (
-    DEFAULT_DRIVE, DEFAULT_MODEL, DEFAULT_PARAMETER_SET, DRIVES, MODELS, load_model_config, load_parameter_sets,
-    parse_override,
-)
-from occupant_ros.errors import OccupantError, RecordingError
-from occupant_ros.metrics import ChannelMetrics, MetricsError, compare_channel
-from occupant_ros.model import ModelConfig, Stepper
-
-from occupant_ros.recording import (
-    DatasetMetadata, RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples,
-)
-from occupant_ros.recording import convention as cv
+from ..config import DEFAULT_DRIVE
+from ..errors import OccupantError, RecordingError
+from ..model import Stepper
+from ..recording import DatasetMetadata, RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
+from ..recording import convention as cv
+from .inputs import OUTPUT_COLUMNS, ReferenceChannel, recording_configs, reference_channels
+from .metrics import ChannelMetrics, MetricsError, compare_channel
 
 CHUNK_SAMPLES = 1000
 # Model values on a uniform grid over the reference span, for plots and peaks:
 # at least this fine, and never more than PLOT_MAX_POINTS points.
 PLOT_STEP_S = 0.001
 PLOT_MAX_POINTS = 10001
-# A progress line on stderr at most this often during one recording [s wall time].
-PROGRESS_EVERY_S = 5.0
 
-# Model output columns fed to the resampler: head xyz, T1 xyz, belt tension.
-OUTPUT_COLUMNS = ("head_x", "head_y", "head_z", "t1_x", "t1_y", "t1_z", "belt_force")
-_AXES = "xyz"
-PREDICTED_BELT_TOPIC = "/occupant/belt_force"
 
 
 class ReplayError(OccupantError):
     """A recording cannot be replayed (no reference channels, nothing to compare)."""
-
-
-@dataclass(frozen=True)
-class ReferenceChannel:
-    """One compared channel: the reference mean and corridor on the recording's time base (s after first IMU stamp)."""
-
-    name: str  # e.g. head_x, t1_y, belt_force (an OUTPUT_COLUMNS entry)
-    topic: str  # the mean topic
-    unit: str  # m | N
-    t: np.ndarray
-    mean: np.ndarray
-    lower: np.ndarray | None
-    upper: np.ndarray | None
-
-    @property
-    def column(self) -> int:
-        return OUTPUT_COLUMNS.index(self.name)
 
 
 @dataclass
@@ -90,145 +59,6 @@ class RecordingReplay:
     @property
     def name(self) -> str:
         return self.path.stem
-
-
-# --------------------------------------------------------------------------- CLI
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="recording(s) following docs/recording-convention")
-    p.add_argument("--report", type=Path, required=True, metavar="DIR",
-                   help="directory for metrics.json, report.md and the plots (created)")
-    p.add_argument("--model", choices=MODELS, default=DEFAULT_MODEL, help="pendulum model (default: %(default)s)")
-    which = p.add_mutually_exclusive_group()
-    which.add_argument("--parameter-set", metavar="NAME", default=None,
-                       help="parameter set (default: the middle set of the model's family, SD or DD)")
-    which.add_argument("--family", action="store_true",
-                       help="all parameter sets of the model (SA-SG or DA-DG) in one batched run")
-    p.add_argument("--drive", choices=DRIVES, default=DEFAULT_DRIVE,
-                   help="left- or right-hand drive, decides the seat side (default: %(default)s)")
-    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
-                   help="override a config/model.yaml value (as for simulate); the recording's "
-                        "belt, occupant and sensor_to_hip still apply")
-    p.add_argument("--output-bag", type=Path, metavar="OUT.mcap",
-                   help="write inputs, references and predicted topics to one MCAP (with several "
-                        "recordings: OUT_<recording>.mcap each)")
-
-
-def run(args: argparse.Namespace) -> int:
-    from occupant_ros import report  # matplotlib only when replay runs
-
-    sets = parameter_set_names(args.model, args.parameter_set, args.family)
-    overrides = dict(parse_override(text) for text in args.overrides)
-    # Bad options fail once, before any recording is read.
-    load_model_config(model=args.model, parameter_set=sets[0], drive=args.drive, overrides=overrides)
-    results: list[RecordingReplay] = []
-    failures: list[tuple[Path, str]] = []
-    for i, path in enumerate(args.bags, 1):
-        out_bag = _output_bag_path(args.output_bag, path, len(args.bags))
-        started = time.monotonic()
-        try:
-            result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
-                                      output_bag=out_bag, progress=_progress_printer(path))
-        except OccupantError as exc:
-            text = " ".join(str(exc).split())
-            print(f"occupant replay: error: {text}", file=sys.stderr)
-            failures.append((path, text))
-            continue
-        results.append(result)
-        print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
-              f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
-              file=sys.stderr)
-    if results:
-        report.write_report(args.report, results, failures)
-        print(f"occupant replay: report in {args.report}", file=sys.stderr)
-    return 2 if failures else 0
-
-
-def _progress_printer(path: Path):  # noqa: ANN202 - a callback
-    last = [time.monotonic()]
-
-    def progress(t_rel: float) -> None:
-        now = time.monotonic()
-        if now - last[0] >= PROGRESS_EVERY_S:
-            last[0] = now
-            print(f"occupant replay: {path.name}: {t_rel:.1f} s of recording processed", file=sys.stderr)
-
-    return progress
-
-
-def _output_bag_path(option: Path | None, bag: Path, count: int) -> Path | None:
-    if option is None:
-        return None
-    if count == 1:
-        return option
-    return option.with_name(f"{option.stem}_{bag.stem}{option.suffix or '.mcap'}")
-
-
-def parameter_set_names(model: str, parameter_set: str | None, family: bool) -> list[str]:
-    """Parameter set names to run: the whole family, the named one, or the default."""
-    if family:
-        return list(load_parameter_sets()[model])
-    return [parameter_set or DEFAULT_PARAMETER_SET[model]]
-
-
-# --------------------------------------------------------------------------- configuration
-def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str, Any]:
-    """Config overrides the recording's metadata implies (sensor position, ERR force and timing)."""
-    over: dict[str, Any] = {
-        "vehicle.sensor_to_hip_x": float(meta.sensor_to_hip_m[0]),
-        "vehicle.sensor_to_hip_y": float(meta.sensor_to_hip_m[1]),
-    }
-    if meta.err_settings is not None:
-        over["err.peak_force"] = float(meta.err_settings.force_N)
-        if not has_err_topic:
-            # No trigger signal recorded: fire at the documented time before onset.
-            over["err.activation_time"] = meta.onset_s - meta.err_settings.trigger_before_onset_s
-    return over
-
-
-def recording_configs(meta: DatasetMetadata, model: str, sets: list[str], drive: str,
-                      overrides: dict[str, Any], has_err_topic: bool) -> list[ModelConfig]:
-    """One config per set: belt and occupant from the recording, seat-back angle kept as configured."""
-    over = {**recording_overrides(meta, has_err_topic), **overrides}
-    return [
-        load_model_config(model=model, parameter_set=name, occupant=meta.occupant, belt=meta.belt,
-                          drive=drive, overrides=over)
-        for name in sets
-    ]
-
-
-# --------------------------------------------------------------------------- references
-def reference_channels(raw: dict[str, tuple[np.ndarray, np.ndarray]], t0: float) -> list[ReferenceChannel]:
-    """The comparable channels among /reference/* (components that are not all NaN)."""
-    groups: list[tuple[str, dict[str, str], str, tuple[int, ...]]] = [
-        (body, {b: cv.REFERENCE_DISPLACEMENT_TOPICS[(body, b)] for b in cv.CORRIDOR_BOUNDS}, "m", (0, 1, 2))
-        for body in cv.BODIES
-    ]
-    groups.append(("belt_force", dict(cv.BELT_FORCE_TOPICS), "N", (0,)))
-    channels: list[ReferenceChannel] = []
-    for base, topics, unit, components in groups:
-        if topics["mean"] not in raw:
-            continue
-        t_abs, mean = raw[topics["mean"]]
-        if t_abs.size < 2:
-            continue
-        order = np.argsort(t_abs, kind="stable")
-        t = t_abs[order] - t0
-        for c in components:
-            m = mean[order, c]
-            if not np.any(np.isfinite(m)):
-                continue
-            bounds: dict[str, np.ndarray | None] = {}
-            for b in ("lower", "upper"):
-                bt = raw.get(topics[b])
-                ok = bt is not None and bt[0].shape == t_abs.shape and np.allclose(np.sort(bt[0]), t_abs[order])
-                if ok:
-                    vals = bt[1][np.argsort(bt[0], kind="stable"), c]
-                    bounds[b] = vals if np.any(np.isfinite(vals)) else None
-                else:
-                    bounds[b] = None  # corridor missing or on another time base: not used
-            name = base if base == "belt_force" else f"{base}_{_AXES[c]}"
-            channels.append(ReferenceChannel(name, topics["mean"], unit, t, m, bounds["lower"], bounds["upper"]))
-    return channels
 
 
 # --------------------------------------------------------------------------- streaming

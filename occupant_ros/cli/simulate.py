@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli_options import add_model_options, config_from_args
+from .options import add_model_options, config_from_args
 from .csvio import atomic_output, read_samples, write_rows
-from .errors import InputError
-from .model import Stepper
-from .model.layout import S_ERR
-from .model.manoeuvres import GENERATORS
+from ..errors import InputError
+from ..model import Stepper
+from ..model.layout import S_ERR
+from ..model.manoeuvres import GENERATORS
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

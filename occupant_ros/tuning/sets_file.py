@@ -1,6 +1,6 @@
 """The parameter-set file `occupant tune` writes: merge, provenance, render, atomic write.
 
-A file-format concern apart from the search itself (occupant_ros.tuning): tuned
+A file-format concern apart from the search itself (occupant_ros.tuning.search): tuned
 sets replace same-named sets of the base file, a `provenance` mapping records
 how every set was obtained, and the text is validated with
 parse_parameter_sets before it atomically replaces the output.
@@ -13,17 +13,15 @@ import datetime as _dt
 import os
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import yaml
 
-from . import __version__
-from .config import MODELS, parse_parameter_sets
-from .errors import OccupantError
+from .. import __version__
+from ..config import MODELS, parse_parameter_sets
+from ..errors import OccupantError
 from .objective import WINDOW_BEFORE_ONSET_S
-
-if TYPE_CHECKING:
-    from .tuning import TuningResult
+from .result import TuningResult
 
 
 class ParameterSetsFileError(OccupantError):
@@ -42,7 +40,7 @@ def read_base(path: Path) -> dict[str, Any]:
     return tree
 
 
-def merged_tree(base: dict[str, Any], result: "TuningResult", base_path: Path) -> dict[str, Any]:
+def merged_tree(base: dict[str, Any], result: TuningResult, base_path: Path) -> dict[str, Any]:
     """Base file with the tuned sets replacing same-named sets of the model, plus provenance."""
     tree = copy.deepcopy(base)
     model = result.model

@@ -2,7 +2,7 @@
 
 Pure numpy (plus the `objective-rating-metrics` implementation of ISO/TS 18571).
 Every function takes plain arrays on one time base; resampling the model onto
-the reference time base is the caller's job (occupant_ros.replay).
+the reference time base is the caller's job (occupant_ros.evaluation.replay).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from occupant_ros.errors import OccupantError
+from ..errors import OccupantError
 
 # ISO/TS 18571 compares curves sampled uniformly (the standard asks for 10 kHz).
 # Its magnitude score runs dynamic time warping on an n x n cost matrix, so n is

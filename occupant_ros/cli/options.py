@@ -1,0 +1,65 @@
+"""Command-line options shared by the subcommands that build a model."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..config import (
+    BELTS, DEFAULT_BELT, DEFAULT_DRIVE, DEFAULT_MODEL, DEFAULT_OCCUPANT, DRIVES, MODELS, OCCUPANTS,
+    load_model_config, parse_override,
+)
+from ..model import ModelConfig
+
+
+def add_model_option(parser: argparse.ArgumentParser, required: bool = False) -> None:
+    """--model; required (no default) where the choice must be deliberate, as for tuning."""
+    if required:
+        parser.add_argument("--model", choices=MODELS, required=True, help="pendulum model")
+    else:
+        parser.add_argument("--model", choices=MODELS, default=DEFAULT_MODEL,
+                            help="pendulum model (default: %(default)s)")
+
+
+def add_set_options(parser: argparse.ArgumentParser, family: bool = False) -> None:
+    """--parameter-set NAME, and with `family` the exclusive --family (all sets of the model)."""
+    group = parser.add_mutually_exclusive_group() if family else parser
+    group.add_argument("--parameter-set", metavar="NAME", default=None,
+                       help="parameter set, e.g. DD or SD (default: the middle set of the model's family)")
+    if family:
+        group.add_argument("--family", action="store_true",
+                           help="all parameter sets of the model (SA-SG or DA-DG) in one batched run")
+
+
+def add_drive_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--drive", choices=DRIVES, default=DEFAULT_DRIVE,
+                        help="left- or right-hand drive; with the occupant it decides the seat side "
+                             "(default: %(default)s)")
+
+
+def add_override_option(parser: argparse.ArgumentParser, note: str = "") -> None:
+    parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
+                        help="override a config/model.yaml value in its file unit (e.g. seat.stiffness=20000) "
+                             "or a parameter (parameters.k_theta1=500); repeatable" + note)
+
+
+def add_model_options(parser: argparse.ArgumentParser) -> None:
+    """Everything `simulate` needs: model, set, occupant, drive, belt, overrides."""
+    g = parser.add_argument_group("model")
+    add_model_option(g)
+    add_set_options(g)
+    g.add_argument("--occupant", choices=OCCUPANTS, default=DEFAULT_OCCUPANT, help="(default: %(default)s)")
+    add_drive_option(g)
+    g.add_argument("--belt", choices=BELTS, default=DEFAULT_BELT, help="(default: %(default)s)")
+    add_override_option(g)
+
+
+def overrides_from_args(args: argparse.Namespace) -> dict:
+    return dict(parse_override(text) for text in args.overrides)
+
+
+def config_from_args(args: argparse.Namespace) -> ModelConfig:
+    """The ModelConfig that add_model_options' options describe."""
+    return load_model_config(
+        model=args.model, parameter_set=args.parameter_set, occupant=args.occupant,
+        belt=args.belt, drive=args.drive, overrides=overrides_from_args(args),
+    )

@@ -1,0 +1,79 @@
+"""`occupant replay`: run recordings through the model, score it, and write a report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from ..config import load_model_config
+from ..errors import OccupantError
+from ..evaluation import RecordingReplay, parameter_set_names, replay_recording
+from .options import add_drive_option, add_model_option, add_override_option, add_set_options, overrides_from_args
+
+# A progress line on stderr at most this often during one recording [s wall time].
+PROGRESS_EVERY_S = 5.0
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="recording(s) following docs/recording-convention")
+    p.add_argument("--report", type=Path, required=True, metavar="DIR",
+                   help="directory for metrics.json, report.md and the plots (created)")
+    add_model_option(p)
+    add_set_options(p, family=True)
+    add_drive_option(p)
+    add_override_option(p, note="; the recording's belt, occupant and sensor_to_hip still apply")
+    p.add_argument("--output-bag", type=Path, metavar="OUT.mcap",
+                   help="write inputs, references and predicted topics to one MCAP (with several "
+                        "recordings: OUT_<recording>.mcap each)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from . import report  # matplotlib only when replay runs
+
+    sets = parameter_set_names(args.model, args.parameter_set, args.family)
+    overrides = overrides_from_args(args)
+    # Bad options fail once, before any recording is read.
+    load_model_config(model=args.model, parameter_set=sets[0], drive=args.drive, overrides=overrides)
+    results: list[RecordingReplay] = []
+    failures: list[tuple[Path, str]] = []
+    for i, path in enumerate(args.bags, 1):
+        out_bag = _output_bag_path(args.output_bag, path, len(args.bags))
+        started = time.monotonic()
+        try:
+            result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
+                                      output_bag=out_bag, progress=_progress_printer(path))
+        except OccupantError as exc:
+            text = " ".join(str(exc).split())
+            print(f"occupant replay: error: {text}", file=sys.stderr)
+            failures.append((path, text))
+            continue
+        results.append(result)
+        print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
+              f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
+              file=sys.stderr)
+    if results:
+        report.write_report(args.report, results, failures)
+        print(f"occupant replay: report in {args.report}", file=sys.stderr)
+    return 2 if failures else 0
+
+
+def _progress_printer(path: Path):  # noqa: ANN202 - a callback
+    last = [time.monotonic()]
+
+    def progress(t_rel: float) -> None:
+        now = time.monotonic()
+        if now - last[0] >= PROGRESS_EVERY_S:
+            last[0] = now
+            print(f"occupant replay: {path.name}: {t_rel:.1f} s of recording processed", file=sys.stderr)
+
+    return progress
+
+
+def _output_bag_path(option: Path | None, bag: Path, count: int) -> Path | None:
+    if option is None:
+        return None
+    if count == 1:
+        return option
+    return option.with_name(f"{option.stem}_{bag.stem}{option.suffix or '.mcap'}")

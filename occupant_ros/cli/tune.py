@@ -1,0 +1,64 @@
+"""`occupant tune`: fit parameter sets to recordings by particle swarm optimisation [S 3.4]."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import TuningError
+from ..paths import config_dir
+from ..tuning import (
+    TARGETS, SwarmSettings, load_recording, merged_tree, read_base, search_bounds, tune, write_parameter_sets,
+)
+from .options import add_model_option
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="tuning recording(s) (dataset No. 2 in the thesis)")
+    add_model_option(p, required=True)
+    p.add_argument("--particles", type=int, default=50, help="swarm size (default %(default)s, S 3.4.1)")
+    p.add_argument("--iterations", type=int, default=40,
+                   help="swarm evaluations incl. the initial one (default %(default)s, S 3.4.1)")
+    p.add_argument("--seed", type=int, default=0, help="random seed; same seed -> same sets (default %(default)s)")
+    p.add_argument("--target", choices=TARGETS, default="corridor",
+                   help="what to fit: corridor mean, 7 traces across the corridor, or volunteer runs "
+                        "(default %(default)s)")
+    p.add_argument("--vmax-fraction", type=float, default=0.2,
+                   help="velocity clamp as a fraction of each bound range (default %(default)s, S 2.6.2)")
+    p.add_argument("--output", type=Path, required=True, metavar="SETS.yaml",
+                   help="parameter-set file to write (merged into if it exists)")
+
+
+def run(args: argparse.Namespace) -> int:
+    settings = _settings(args.particles, args.iterations, args.vmax_fraction)
+    out = Path(args.output)
+    if not out.parent.is_dir():
+        raise TuningError(f"--output {out}: directory {out.parent} does not exist")
+    if out.is_dir():
+        raise TuningError(f"--output {out}: is a directory")
+
+    def log(msg: str) -> None:
+        print(f"occupant tune: {msg}", file=sys.stderr, flush=True)
+
+    base_path = out if out.exists() else config_dir() / "parameter_sets.yaml"
+    base_tree = read_base(base_path)
+    bounds = search_bounds(base_tree, args.model)
+    recordings = [load_recording(p) for p in args.bags]
+    result = tune(recordings, args.model, args.target, settings, args.seed, bounds, log=log)
+    tree = merged_tree(base_tree, result, base_path)
+    write_parameter_sets(out, tree)
+    log(f"wrote {len(result.sets)} {args.model} set(s) ({', '.join(s.name for s in result.sets)}) to {out}")
+    return 0
+
+
+def _settings(particles: Any, iterations: Any, vmax_fraction: Any) -> SwarmSettings:
+    if not isinstance(particles, int) or particles < 2:
+        raise TuningError(f"--particles must be at least 2, got {particles!r}")
+    if not isinstance(iterations, int) or iterations < 1:
+        raise TuningError(f"--iterations must be at least 1, got {iterations!r}")
+    if not (isinstance(vmax_fraction, float) and math.isfinite(vmax_fraction) and 0 < vmax_fraction <= 1):
+        raise TuningError(f"--vmax-fraction must be in (0, 1], got {vmax_fraction!r}")
+    return SwarmSettings(particles=particles, iterations=iterations, vmax_fraction=vmax_fraction)

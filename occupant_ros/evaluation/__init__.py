@@ -1,0 +1,14 @@
+"""Offline evaluation: a recording as model inputs, the model run over it, and its scores (ISO/TS 18571)."""
+
+from .inputs import (
+    OUTPUT_COLUMNS, ReferenceChannel, parameter_set_names, recording_configs, recording_overrides,
+    reference_channels,
+)
+from .metrics import ChannelMetrics, IsoRating, MetricsError, compare_channel, corridor_share, iso18571
+from .replay import RecordingReplay, ReplayError, StreamingResampler, replay_recording
+
+__all__ = [
+    "OUTPUT_COLUMNS", "ChannelMetrics", "IsoRating", "MetricsError", "RecordingReplay", "ReferenceChannel",
+    "ReplayError", "StreamingResampler", "compare_channel", "corridor_share", "iso18571", "parameter_set_names",
+    "recording_configs", "recording_overrides", "reference_channels", "replay_recording",
+]

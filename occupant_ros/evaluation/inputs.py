@@ -1,0 +1,103 @@
+"""A recording as model inputs: the configs its metadata implies, and its reference channels."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..config import DEFAULT_PARAMETER_SET, load_model_config, load_parameter_sets
+from ..model import ModelConfig
+from ..recording import DatasetMetadata
+from ..recording import convention as cv
+
+# Model output columns compared and resampled: head xyz, T1 xyz, belt tension.
+OUTPUT_COLUMNS = ("head_x", "head_y", "head_z", "t1_x", "t1_y", "t1_z", "belt_force")
+_AXES = "xyz"
+
+
+@dataclass(frozen=True)
+class ReferenceChannel:
+    """One compared channel: the reference mean and corridor on the recording's time base (s after first IMU stamp)."""
+
+    name: str  # e.g. head_x, t1_y, belt_force (an OUTPUT_COLUMNS entry)
+    topic: str  # the mean topic
+    unit: str  # m | N
+    t: np.ndarray
+    mean: np.ndarray
+    lower: np.ndarray | None
+    upper: np.ndarray | None
+
+    @property
+    def column(self) -> int:
+        return OUTPUT_COLUMNS.index(self.name)
+
+
+
+def parameter_set_names(model: str, parameter_set: str | None, family: bool) -> list[str]:
+    """Parameter set names to run: the whole family, the named one, or the default."""
+    if family:
+        return list(load_parameter_sets()[model])
+    return [parameter_set or DEFAULT_PARAMETER_SET[model]]
+
+
+def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str, Any]:
+    """Config overrides the recording's metadata implies (sensor position, ERR force and timing)."""
+    over: dict[str, Any] = {
+        "vehicle.sensor_to_hip_x": float(meta.sensor_to_hip_m[0]),
+        "vehicle.sensor_to_hip_y": float(meta.sensor_to_hip_m[1]),
+    }
+    if meta.err_settings is not None:
+        over["err.peak_force"] = float(meta.err_settings.force_N)
+        if not has_err_topic:
+            # No trigger signal recorded: fire at the documented time before onset.
+            over["err.activation_time"] = meta.onset_s - meta.err_settings.trigger_before_onset_s
+    return over
+
+
+def recording_configs(meta: DatasetMetadata, model: str, sets: list[str], drive: str,
+                      overrides: dict[str, Any], has_err_topic: bool) -> list[ModelConfig]:
+    """One config per set: belt and occupant from the recording, seat-back angle kept as configured."""
+    over = {**recording_overrides(meta, has_err_topic), **overrides}
+    return [
+        load_model_config(model=model, parameter_set=name, occupant=meta.occupant, belt=meta.belt,
+                          drive=drive, overrides=over)
+        for name in sets
+    ]
+
+
+def reference_channels(raw: dict[str, tuple[np.ndarray, np.ndarray]], t0: float) -> list[ReferenceChannel]:
+    """The comparable channels among /reference/* (components that are not all NaN)."""
+    groups: list[tuple[str, dict[str, str], str, tuple[int, ...]]] = [
+        (body, {b: cv.REFERENCE_DISPLACEMENT_TOPICS[(body, b)] for b in cv.CORRIDOR_BOUNDS}, "m", (0, 1, 2))
+        for body in cv.BODIES
+    ]
+    groups.append(("belt_force", dict(cv.BELT_FORCE_TOPICS), "N", (0,)))
+    channels: list[ReferenceChannel] = []
+    for base, topics, unit, components in groups:
+        if topics["mean"] not in raw:
+            continue
+        t_abs, mean = raw[topics["mean"]]
+        if t_abs.size < 2:
+            continue
+        order = np.argsort(t_abs, kind="stable")
+        t = t_abs[order] - t0
+        for c in components:
+            m = mean[order, c]
+            if not np.any(np.isfinite(m)):
+                continue
+            bounds: dict[str, np.ndarray | None] = {}
+            for b in ("lower", "upper"):
+                bt = raw.get(topics[b])
+                ok = bt is not None and bt[0].shape == t_abs.shape and np.allclose(np.sort(bt[0]), t_abs[order])
+                if ok:
+                    vals = bt[1][np.argsort(bt[0], kind="stable"), c]
+                    bounds[b] = vals if np.any(np.isfinite(vals)) else None
+                else:
+                    bounds[b] = None  # corridor missing or on another time base: not used
+            name = base if base == "belt_force" else f"{base}_{_AXES[c]}"
+            channels.append(ReferenceChannel(name, topics["mean"], unit, t, m, bounds["lower"], bounds["upper"]))
+    return channels
+
+

@@ -1,0 +1,92 @@
+"""Vehicle messages -> model input: sensor_msgs/Imu (REP 145) and geometry_msgs/AccelStamped.
+
+Also the reasons a message is dropped and the exception that carries them.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..errors import InputError
+
+NS_PER_S = 1_000_000_000
+
+# reasons a message is dropped (diagnostics keys "rejected.<reason>")
+REJECT_NON_FINITE = "non_finite"
+REJECT_NO_DATA = "no_data"  # REP 145: covariance[0] == -1 means the field is not provided
+REJECT_BAD_STAMP = "bad_stamp"
+REJECT_NOT_INCREASING = "stamp_not_increasing"
+REJECT_MODEL = "model_refused"  # Stepper raised SampleError (should not happen after the gate)
+REJECT_REASONS = (REJECT_NON_FINITE, REJECT_NO_DATA, REJECT_BAD_STAMP, REJECT_NOT_INCREASING, REJECT_MODEL)
+
+class MessageRejected(InputError):
+    """An input message is not integrated; the model state is unchanged."""
+
+    def __init__(self, reason: str, detail: str) -> None:
+        super().__init__(f"{reason}: {detail}")
+        self.reason = reason
+
+
+def stamp_to_ns(stamp: Any) -> int:
+    """builtin_interfaces/Time -> integer nanoseconds (exact)."""
+    if not 0 <= stamp.nanosec < NS_PER_S:
+        raise MessageRejected(REJECT_BAD_STAMP, f"nanosec {stamp.nanosec} is not below 1e9")
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def mounting_rotation(rpy: Sequence[float]) -> np.ndarray:
+    """R (3, 3) taking IMU-frame vectors to the vehicle frame; rpy = fixed-axis X-Y-Z [rad]."""
+    r, p, y = (float(v) for v in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+class ImuConverter:
+    """sensor_msgs/Imu -> (stamp ns, ax, ay, yaw_rate) in the vehicle frame.
+
+    REP 145: linear_acceleration is specific force f = a - g. Rotated into the
+    (level) vehicle frame, g = (0, 0, -G) has no x/y part, so a_x, a_y are the
+    rotated f_x, f_y; the z component (carrying +G) is not used by the model.
+    """
+
+    def __init__(self, rpy: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+        self.rotation = mounting_rotation(rpy)
+        self.identity = all(float(v) == 0.0 for v in rpy)
+        # only the rows the model needs: a_x, a_y from f; yaw rate from omega
+        self._rx, self._ry, self._rz = (tuple(float(v) for v in row) for row in self.rotation)
+
+    def convert(self, msg: Any) -> tuple[int, float, float, float]:
+        t_ns = stamp_to_ns(msg.header.stamp)
+        if msg.linear_acceleration_covariance[0] == -1.0:
+            raise MessageRejected(REJECT_NO_DATA, "linear_acceleration not provided (covariance[0] = -1)")
+        if msg.angular_velocity_covariance[0] == -1.0:
+            raise MessageRejected(REJECT_NO_DATA, "angular_velocity not provided (covariance[0] = -1)")
+        f, w = msg.linear_acceleration, msg.angular_velocity
+        if self.identity:
+            ax, ay, wz = f.x, f.y, w.z
+        else:
+            rx, ry, rz = self._rx, self._ry, self._rz
+            fx, fy, fz = f.x, f.y, f.z
+            ax = rx[0] * fx + rx[1] * fy + rx[2] * fz
+            ay = ry[0] * fx + ry[1] * fy + ry[2] * fz
+            wz = rz[0] * w.x + rz[1] * w.y + rz[2] * w.z
+        if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(wz)):
+            raise MessageRejected(REJECT_NON_FINITE, "acceleration or yaw rate is not a finite number")
+        return t_ns, ax, ay, wz
+
+
+def accel_fields(msg: Any) -> tuple[int, float, float, float]:
+    """geometry_msgs/AccelStamped -> (stamp ns, ax, ay, yaw_acc); accelerations as given."""
+    t_ns = stamp_to_ns(msg.header.stamp)
+    lin, ang = msg.accel.linear, msg.accel.angular
+    ax, ay, wd = lin.x, lin.y, ang.z
+    if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(wd)):
+        raise MessageRejected(REJECT_NON_FINITE, "acceleration or yaw acceleration is not a finite number")
+    return t_ns, ax, ay, wd

@@ -1,0 +1,144 @@
+"""The live model: input gate + Stepper + the counters the diagnostics report.
+
+Nothing here reads a clock: the node passes times in.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model import SampleError, Stepper, StepOutput
+from ..model import layout as L
+from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
+from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
+
+@dataclass
+class Window:
+    """What happened since the last diagnostics report."""
+
+    accepted: int = 0
+    first_ns: int | None = None
+    last_ns: int | None = None
+    rejected: dict[str, int] = field(default_factory=lambda: dict.fromkeys(REJECT_REASONS, 0))
+    restarts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(RESTART_REASONS, 0))
+    out_of_validity: int = 0
+    max_acceleration: float = 0.0
+    latency_s: list[float] = field(default_factory=list)
+    processing_s: list[float] = field(default_factory=list)
+    messages: list[str] = field(default_factory=list)  # one-line events (restart reasons)
+
+
+@dataclass(frozen=True)
+class Processed:
+    out: StepOutput
+    stamp_ns: int
+    t: float
+    restart: str | None
+    out_of_validity: bool
+
+
+class LiveModel:
+    """Input gate + Stepper + counters: one accepted message in, one StepOutput out.
+
+    input_kind "imu": samples carry the yaw rate, yaw_acc = NaN (stepper derives it).
+    input_kind "accel": samples carry the yaw acceleration; the yaw rate is its
+    trapezoidal integral from 0 at each (re)start (AccelStamped has no rate).
+    """
+
+    def __init__(self, stepper: Stepper, input_kind: str, max_gap_s: float, max_jump_back_s: float,
+                 validity_acceleration: float) -> None:
+        self.stepper = stepper
+        self.input_kind = input_kind
+        self.gate = InputGate(max_gap_s, max_jump_back_s)
+        self.validity_acceleration = validity_acceleration
+        self.err_signal = math.nan  # latched err_command (0/1); NaN until one arrives
+        self.window = Window()
+        self.total_rejected = dict.fromkeys(REJECT_REASONS, 0)
+        self.total_restarts = dict.fromkeys(RESTART_REASONS, 0)
+        self.last: StepOutput | None = None
+        self.diverged_since_report = False
+        self._yaw_rate = 0.0
+        self._yaw_acc_prev = 0.0
+        self._t_prev = 0.0
+        self._sample = np.empty(L.N_SAMPLE)
+
+    # -- state changes ---------------------------------------------------
+    def restart(self, reason: str) -> None:
+        """Back to the initial posture; the next sample starts a new time axis."""
+        self.stepper.reset()
+        self.gate.restart()
+        self._yaw_rate = 0.0
+        self.last = None
+        self.total_restarts[reason] += 1
+        self.window.restarts[reason] += 1
+
+    def replace_stepper(self, stepper: Stepper, what: str) -> None:
+        self.stepper = stepper
+        self.restart(RESTART_PARAMETERS)
+        self.window.messages.append(f"parameter change ({what}): state reset")
+
+    def set_err(self, on: bool) -> None:
+        self.err_signal = 1.0 if on else 0.0
+
+    def reject(self, reason: str) -> None:
+        self.total_rejected[reason] += 1
+        self.window.rejected[reason] += 1
+
+    # -- per message -----------------------------------------------------
+    def process(self, t_ns: int, ax: float, ay: float, third: float) -> Processed | None:
+        """Integrate one converted message; third = yaw rate (imu) or yaw acceleration (accel).
+
+        Returns None when the state diverged (the model is reset, nothing to
+        publish). Raises MessageRejected (counted) when the message is dropped.
+        """
+        try:
+            adm = self.gate.decide(t_ns)
+        except MessageRejected as exc:
+            self.reject(exc.reason)
+            raise
+        if adm.restart is not None:
+            self.restart(adm.restart)
+            self.window.messages.append(f"{adm.restart}: state reset at stamp {t_ns} ns")
+        s = self._sample
+        s[0], s[1], s[2] = adm.t, ax, ay
+        if self.input_kind == "accel":
+            first = self.gate.last_ns is None or adm.restart is not None
+            yaw_rate = 0.0 if first else self._yaw_rate + 0.5 * (self._yaw_acc_prev + third) * (adm.t - self._t_prev)
+            s[3], s[4] = yaw_rate, third
+        else:
+            s[3], s[4] = third, math.nan
+        s[5] = self.err_signal
+        try:
+            out = self.stepper.step(s)
+        except SampleError as exc:
+            self.reject(REJECT_MODEL)
+            raise MessageRejected(REJECT_MODEL, str(exc)) from None
+        self.gate.commit(adm)
+        if self.input_kind == "accel":
+            self._yaw_rate, self._yaw_acc_prev, self._t_prev = s[3], third, adm.t
+        if out.diverged.any() or not (np.isfinite(out.head).all() and np.isfinite(out.t1).all()
+                                      and np.isfinite(out.belt_force).all() and np.isfinite(out.q).all()):
+            self.diverged_since_report = True
+            self.restart(RESTART_DIVERGED)
+            self.window.messages.append(f"state diverged at stamp {t_ns} ns: reset, outputs not published")
+            return None
+        w = self.window
+        w.accepted += 1
+        if w.first_ns is None:
+            w.first_ns = t_ns
+        w.last_ns = t_ns
+        a = math.hypot(ax, ay)
+        outside = a > self.validity_acceleration
+        if outside:
+            w.out_of_validity += 1
+        if a > w.max_acceleration:
+            w.max_acceleration = a
+        self.last = out
+        return Processed(out, t_ns, adm.t, adm.restart, outside)
+
+    def take_window(self) -> Window:
+        w, self.window = self.window, Window()
+        return w
