@@ -10,7 +10,7 @@ PYTEST_ARGS ?= -q
 # their own ROS_DOMAIN_ID (test/conftest.py); DDS never leaves loopback.
 ROS_ENV := AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 
-.PHONY: venv test demo bench clean
+.PHONY: venv lint test demo bench clean
 
 venv: $(STAMP)
 
@@ -25,10 +25,13 @@ $(STAMP): requirements.txt requirements-dev.txt setup.py setup.cfg package.xml |
 	touch $@
 
 # pytest exits 5 when it collected nothing: that is a failure here, not a pass.
-test: venv
+test: venv lint
 	@rc=0; $(ROS_ENV) $(VPY) -m pytest test $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests (exit 5) - treating as failure" >&2; fi; \
 	exit $$rc
+
+lint: venv
+	$(VENV)/bin/ruff check .
 
 demo: venv
 	$(ROS_ENV) VENV=$(CURDIR)/$(VENV) bash tools/demo.sh

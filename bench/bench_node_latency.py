@@ -212,7 +212,7 @@ def publish_only(ns: str, warm_up: int, n_msgs: int, rate_hz: float, burst: bool
     print(wall, rephased, t_measured)
 
 
-def reliable_qos():  # type: ignore[no-untyped-def]
+def reliable_qos():
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20000, reliability=ReliabilityPolicy.RELIABLE)
@@ -238,8 +238,8 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped
     from rclpy.executors import SingleThreadedExecutor
-
     from ros_helpers import ExecutorThread
+
     from occupant_ros.node.input_thread import InputThread
 
     ns = "bench_" + ("family" if family else "single")

@@ -8,15 +8,23 @@ missing keys, wrong units and out-of-range values, naming the key.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 
 from .errors import ConfigError
 from .model.params import (
-    Arms, Belt, Body, Err, ModelConfig, ParameterSet, Posture, Seat,
+    Arms,
+    Belt,
+    Body,
+    Err,
+    ModelConfig,
+    ParameterSet,
+    Posture,
+    Seat,
 )
 from .paths import config_dir
 
@@ -279,7 +287,7 @@ def build_config(
         head_distance=v["body.head_distance_single"] if model == "single" else v["body.t1_head_distance"],
     )
     return ModelConfig(
-        model=model, occupant=occupant, drive=drive, belt_kind=belt,  # type: ignore[arg-type]
+        model=model, occupant=occupant, drive=drive, belt_kind=belt,
         body=body,
         posture=Posture(rad(v["posture.theta1"]), rad(v["posture.phi"]), rad(v["posture.theta2"])),
         parameters=parameters,

@@ -12,7 +12,7 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 # The ROS wheels install their ament index under the interpreter prefix.
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 
-from hypothesis import HealthCheck, settings  # noqa: E402  (env must be set first)
+from hypothesis import HealthCheck, settings
 
 # deadline=None: the first call of a numba kernel compiles for seconds.
 settings.register_profile(

@@ -7,9 +7,7 @@ import threading
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-
-from ros_helpers import ExecutorThread
-from ros_helpers import wait_for
+from ros_helpers import ExecutorThread, wait_for
 
 pytestmark = pytest.mark.ros
 

@@ -12,9 +12,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from occupant_ros.cli import main
-from occupant_ros.config import SCHEMA, load_model_config, parse_model_yaml, parse_parameter_sets
-from occupant_ros.config import _read_yaml  # noqa: PLC2701 - the file the loader reads
 from occupant_ros.cli.csvio import read_samples
+from occupant_ros.config import (
+    SCHEMA,
+    _read_yaml,
+    load_model_config,
+    parse_model_yaml,
+    parse_parameter_sets,
+)
 from occupant_ros.errors import ConfigError, InputError
 from occupant_ros.model import SampleError, Stepper
 from occupant_ros.model.manoeuvres import braking

@@ -11,8 +11,9 @@ docs/recording-convention.md (Foxglove's own decoder: tools/foxglove_decode_chec
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 import pytest

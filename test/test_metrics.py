@@ -13,7 +13,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from occupant_ros.evaluation.metrics import (
-    MetricsError, compare_channel, corridor_share, iso18571, peak, rmse, sample_weights,
+    MetricsError,
+    compare_channel,
+    corridor_share,
+    iso18571,
+    peak,
+    rmse,
+    sample_weights,
 )
 
 T = np.linspace(0.0, 4.0, 401)  # 100 Hz, like the bundled recordings

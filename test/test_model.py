@@ -9,8 +9,7 @@ import pytest
 from scipy.optimize import brentq, fsolve
 
 from occupant_ros.config import load_model_config, load_parameter_sets
-from occupant_ros.model import Stepper
-from occupant_ros.model import kernel
+from occupant_ros.model import Stepper, kernel
 from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import braking, combined, lane_change
 from occupant_ros.model.params import pack
@@ -167,7 +166,7 @@ def test_belt_locks_on_pay_out_rate() -> None:
 def test_film_spool_delays_the_belt_force() -> None:
     tight = Stepper(load_model_config(overrides={"belt.film_spool_slack": 0.0})).run(braking())
     slack = Stepper(load_model_config(overrides={"belt.film_spool_slack": 0.04})).run(braking())
-    first = lambda r: r.t[np.argmax(r.belt_force[0] > 20.0)]  # noqa: E731
+    first = lambda r: r.t[np.argmax(r.belt_force[0] > 20.0)]
     assert first(slack) > first(tight)
     assert np.max(slack.head[0, :, 0]) > np.max(tight.head[0, :, 0])
 

@@ -22,15 +22,14 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from ros_helpers import ExecutorThread, wait_for
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from occupant_ros.config import load_model_config
-from ros_helpers import ExecutorThread
 from occupant_ros.model import Stepper
 from occupant_ros.node import OccupantNode
-from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -87,7 +86,7 @@ class Harness:
     def wait_connected(self, box_topics: list[str]) -> None:
         assert wait_for(lambda: self.imu_pub.get_subscription_count() >= 1)
         for topic in box_topics:
-            assert wait_for(lambda: self.tester.count_publishers(f"/{self.ns}/{topic}") >= 1)
+            assert wait_for(lambda topic=topic: self.tester.count_publishers(f"/{self.ns}/{topic}") >= 1)
         time.sleep(0.3)  # let the reliable output readers match before the first sample
 
     def publish(self, stamps_ns: list[int] | None, signal: np.ndarray, fz: float = 9.81) -> None:

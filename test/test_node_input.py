@@ -16,11 +16,10 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from ros_helpers import ExecutorThread, wait_for
 from std_msgs.msg import Int32
 
-from ros_helpers import ExecutorThread
 from occupant_ros.node.input_thread import InputThread
-from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -128,7 +127,7 @@ def test_a_bug_in_the_node_input_handling_stops_the_node_loudly() -> None:
     try:
         def broken(*args: Any) -> None:
             raise ZeroDivisionError("injected")
-        node.live.process = broken  # type: ignore[method-assign]
+        node.live.process = broken
         pub = tester.create_publisher(Imu, "imu", RELIABLE)
         assert wait_for(lambda: pub.get_subscription_count() == 1)
         msg = Imu()

@@ -7,18 +7,18 @@ import math
 import numpy as np
 import pytest
 import yaml
-from hypothesis import given
-from hypothesis import strategies as st
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import AccelStamped
+from hypothesis import given
+from hypothesis import strategies as st
 from sensor_msgs.msg import Imu
 
 from occupant_ros import config as C
-from occupant_ros.node import conversion, diagnostics, gate, live, messages
-from occupant_ros.node import parameters as P
 from occupant_ros.errors import ConfigError
 from occupant_ros.model import Stepper
+from occupant_ros.node import conversion, diagnostics, gate, live, messages
+from occupant_ros.node import parameters as P
 from occupant_ros.paths import config_dir
 
 G = 9.81
@@ -142,7 +142,7 @@ def test_live_model_equals_offline_run(default_cfg):
     sig = braking(600)
     base = 1_700_000_123 * conversion.NS_PER_S
     heads = []
-    for k, (t, ax, ay, w) in enumerate(sig):
+    for k, (_t, ax, ay, w) in enumerate(sig):
         heads.append(lm.process(base + k * 1_000_000, ax, ay, w).out.head[0].copy())
     samples = np.column_stack([sig, np.full(len(sig), np.nan), np.full(len(sig), np.nan)])
     ref = Stepper([default_cfg]).run(samples)

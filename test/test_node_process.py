@@ -19,12 +19,11 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from ros_helpers import ExecutorThread, wait_for
 from sensor_msgs.msg import Imu
 
 from occupant_ros.config import load_model_config
-from ros_helpers import ExecutorThread
 from occupant_ros.model import Stepper
-from ros_helpers import wait_for
 
 pytestmark = pytest.mark.ros
 

@@ -11,12 +11,12 @@ import time
 from pathlib import Path
 
 import pytest
+from ros_helpers import ExecutorThread
 
 from occupant_ros import cli
-from occupant_ros.errors import RecordingError
 from occupant_ros.cli.play import PlayError, message_class, parse_remap
+from occupant_ros.errors import RecordingError
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
-from ros_helpers import ExecutorThread
 
 N_IMU = 300
 RATE_HZ = 200.0

@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from occupant_ros.errors import OccupantError
 from occupant_ros.tuning.swarm import PSOError, Swarm, SwarmSettings, constriction_factor, minimise

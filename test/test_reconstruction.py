@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 import yaml
 
-from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
 from occupant_ros.recording import convention as cv
+from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE_PATH = ROOT / "tools" / "reconstruction.yaml"
@@ -309,7 +309,8 @@ def test_generator_bad_input_exits_2_with_one_line_and_writes_nothing(
     assert generator.main(["--output-dir", str(tmp_path), "--dataset", "nope"]) == 2
     assert "unknown dataset nope" in capsys.readouterr().err
     broken = TABLE_PATH.read_text().replace(
-        'ramp_s: {value: 0.35, unit: s, status: assumed, source: assumed, note: "autonomous brake systems build full deceleration in ~0.3-0.4 s"}',
+        'ramp_s: {value: 0.35, unit: s, status: assumed, source: assumed, '
+        'note: "autonomous brake systems build full deceleration in ~0.3-0.4 s"}',
         "ramp_s: {value: 0.35, unit: s, status: assumed, source: assumed}",
         1,
     )

@@ -61,7 +61,7 @@ def _metadata(**changes: object) -> DatasetMetadata:
         generator="test",
     )
     fields.update(changes)
-    return DatasetMetadata(**fields)  # type: ignore[arg-type]
+    return DatasetMetadata(**fields)
 
 
 def _write_sample_file(path: Path, n: int = 50, with_err: bool = True, with_accel: bool = True) -> dict[str, np.ndarray]:
@@ -316,14 +316,14 @@ def test_writer_refuses_bad_values_and_keeps_existing_file(tmp_path: Path) -> No
         with pytest.raises(RecordingError, match="must be a number or NaN"):
             writer.write_point(HEAD_MEAN, 0.0, math.inf, 0.0, 0.0)
         with pytest.raises(RecordingError, match="must be a bool"):
-            writer.write_err(0.0, 1)  # type: ignore[arg-type]
+            writer.write_err(0.0, 1)
         writer.write_point("/occupant/x", 0.0, 0.0, 0.0, 0.0)
         with pytest.raises(RecordingError, match="already carries"):
             writer.write_vector("/occupant/x", 0.0, 0.0, 0.0, 0.0)
         with pytest.raises(RecordingError, match="starting with '/'"):
             writer.write_point("occupant", 0.0, 0.0, 0.0, 0.0)
     with pytest.raises(RecordingError, match="DatasetMetadata"):
-        RecordingWriter(tmp_path / "y.mcap", {"study": "x"})  # type: ignore[arg-type]
+        RecordingWriter(tmp_path / "y.mcap", {"study": "x"})
 
 
 def test_recording_error_is_an_occupant_error() -> None:
@@ -394,7 +394,7 @@ def test_write_copy_refuses_with_one_line_and_writes_nothing(tmp_path: Path, top
     path = tmp_path / "copy.mcap"
     with RecordingWriter(path, _metadata()) as w:
         with pytest.raises(RecordingError, match=fragment) as exc:
-            w.write_copy(topic, type_name, log_time, {"data": True})  # type: ignore[arg-type]
+            w.write_copy(topic, type_name, log_time, {"data": True})
         assert "\n" not in str(exc.value)
     with open_recording(path) as rec:
         assert list(rec.messages()) == []

@@ -24,10 +24,10 @@ from mcap_ros2.writer import Writer as Ros2McapWriter
 
 from occupant_ros import cli
 from occupant_ros.config import load_model_config
+from occupant_ros.evaluation import replay_recording
 from occupant_ros.model import Stepper
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects, open_recording
 from occupant_ros.recording import convention as cv
-from occupant_ros.evaluation import replay_recording
 
 G = 9.81
 ONSET = 1.0

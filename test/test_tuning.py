@@ -9,19 +9,26 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
-from occupant_ros import __version__
+from occupant_ros import __version__, tuning
 from occupant_ros.cli import main
 from occupant_ros.config import PARAMETER_KEYS, parse_parameter_sets
-from occupant_ros.tuning.objective import (
-    CHANNELS, SPECTRUM, THESIS_WEIGHTS, TIME, ObjectiveError, evaluate, renormalised_weights, spectrum,
-)
 from occupant_ros.paths import config_dir
-from occupant_ros.tuning.swarm import SwarmSettings
 from occupant_ros.recording import RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from occupant_ros.recording import convention as cv
-from occupant_ros import tuning
+from occupant_ros.tuning.objective import (
+    CHANNELS,
+    SPECTRUM,
+    THESIS_WEIGHTS,
+    TIME,
+    ObjectiveError,
+    evaluate,
+    renormalised_weights,
+    spectrum,
+)
+from occupant_ros.tuning.swarm import SwarmSettings
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 TUNING_BAG = BAGS / "safer_lateral_combined_standard.mcap"
@@ -163,7 +170,7 @@ def test_volunteer_runs_give_seven_sets_ordered_stiff_to_compliant(tmp_path: Pat
 
 
 def test_select_family_prefers_good_fits_and_spreads_the_excursion() -> None:
-    mk = lambda i, obj, peak: tuning.TunedSet(f"c{i}", {}, f"t{i}", obj, obj, {}, {}, peak)  # noqa: E731
+    mk = lambda i, obj, peak: tuning.TunedSet(f"c{i}", {}, f"t{i}", obj, obj, {}, {}, peak)
     # 14 candidates; the odd ones fit badly (objective 9) and must not be picked
     cands = [mk(i, 9.0 if i % 2 else 0.1 * i, 0.01 * i) for i in range(14)]
     fam = tuning.select_family(cands)

@@ -140,16 +140,16 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
     from geometry_msgs.msg import PointStamped, Vector3Stamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-
-    from occupant_ros.errors import OccupantError
     from ros_helpers import ExecutorThread
+
     from occupant_ros.cli.play import RecordingPlayer
+    from occupant_ros.errors import OccupantError
 
     context = rclpy.Context()
     rclpy.init(context=context)
     got: dict[str, list[tuple[float, tuple[float, ...]]]] = {"head": [], "t1": [], "belt": []}
 
-    def stamp(m) -> float:  # noqa: ANN001
+    def stamp(m) -> float:
         return m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
 
     try:
@@ -166,7 +166,7 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
         spinner = ExecutorThread(executor)
         # Wait until the node subscribes to the input and we are matched to its output.
         player = RecordingPlayer(node, bag, topics=["/vehicle/imu"], delay_s=0.0)
-        imu_pub = player._publishers["/vehicle/imu"]  # noqa: SLF001 - the demo's own player
+        imu_pub = player._publishers["/vehicle/imu"]
         deadline = time.monotonic() + NODE_START_TIMEOUT_S
         while imu_pub.get_subscription_count() == 0 or node.count_publishers("/head_displacement") == 0:
             if node_proc.poll() is not None:

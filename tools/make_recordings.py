@@ -289,7 +289,7 @@ def build_dataset(table: Mapping[str, Any], key: str) -> ReconstructedDataset:
         belt=entry["belt"],
         err_settings=err_settings,
         seat_back_angle_deg=_num(entry["seat_back_angle_deg"], f"{key}.seat_back_angle_deg"),
-        sensor_to_hip_m=tuple(float(v) for v in entry["sensor_to_hip_m"]["value"]),  # type: ignore[arg-type]
+        sensor_to_hip_m=tuple(float(v) for v in entry["sensor_to_hip_m"]["value"]),
         subjects=cv.Subjects(male=subjects["male"], female=subjects["female"], tests=subjects.get("tests")),
         corridor_definition=entry["corridor_definition"],
         onset_s=onset,

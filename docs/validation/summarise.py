@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from occupant_ros.config import load_model_config, load_parameter_sets
-from occupant_ros.model import Stepper
-from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
-from occupant_ros.recording import convention as cv
 from occupant_ros.evaluation import recording_overrides, replay_recording
+from occupant_ros.model import Stepper
+from occupant_ros.recording import convention as cv
+from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
 
 ROOT = Path(__file__).resolve().parents[2]
 BAGS = ROOT / "bags"

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import OccupantError
@@ -24,7 +24,7 @@ COMMANDS = {
 
 class _Parser(argparse.ArgumentParser):
     # argparse exits with 2 and one usage line: keep that, drop the usage dump
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> None:
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
@@ -51,7 +51,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
 
 
-def _load(module: str):  # noqa: ANN202 - a module object
+def _load(module: str):
     return importlib.import_module(module)
 
 

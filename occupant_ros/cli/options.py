@@ -5,8 +5,16 @@ from __future__ import annotations
 import argparse
 
 from ..config import (
-    BELTS, DEFAULT_BELT, DEFAULT_DRIVE, DEFAULT_MODEL, DEFAULT_OCCUPANT, DRIVES, MODELS, OCCUPANTS,
-    load_model_config, parse_override,
+    BELTS,
+    DEFAULT_BELT,
+    DEFAULT_DRIVE,
+    DEFAULT_MODEL,
+    DEFAULT_OCCUPANT,
+    DRIVES,
+    MODELS,
+    OCCUPANTS,
+    load_model_config,
+    parse_override,
 )
 from ..model import ModelConfig
 

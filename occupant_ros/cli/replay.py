@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     return 2 if failures else 0
 
 
-def _progress_printer(path: Path):  # noqa: ANN202 - a callback
+def _progress_printer(path: Path):
     last = [time.monotonic()]
 
     def progress(t_rel: float) -> None:

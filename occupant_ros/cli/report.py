@@ -9,7 +9,6 @@ from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
 
-
 from .. import __version__
 from ..errors import OccupantError
 from ..evaluation import OUTPUT_COLUMNS, RecordingReplay

@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .options import add_model_options, config_from_args
-from .csvio import atomic_output, read_samples, write_rows
 from ..errors import InputError
 from ..model import Stepper
 from ..model.layout import S_ERR
 from ..model.manoeuvres import GENERATORS
+from .csvio import atomic_output, read_samples, write_rows
+from .options import add_model_options, config_from_args
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_config(cfg) -> None:  # noqa: ANN001
+def _print_config(cfg) -> None:
     import yaml
 
     d = asdict(cfg)

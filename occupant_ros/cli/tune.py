@@ -11,7 +11,14 @@ from typing import Any
 from ..errors import TuningError
 from ..paths import config_dir
 from ..tuning import (
-    TARGETS, SwarmSettings, load_recording, merged_tree, read_base, search_bounds, tune, write_parameter_sets,
+    TARGETS,
+    SwarmSettings,
+    load_recording,
+    merged_tree,
+    read_base,
+    search_bounds,
+    tune,
+    write_parameter_sets,
 )
 from .options import add_model_option
 

@@ -1,7 +1,11 @@
 """Offline evaluation: a recording as model inputs, the model run over it, and its scores (ISO/TS 18571)."""
 
 from .inputs import (
-    OUTPUT_COLUMNS, ReferenceChannel, parameter_set_names, recording_configs, recording_overrides,
+    OUTPUT_COLUMNS,
+    ReferenceChannel,
+    parameter_set_names,
+    recording_configs,
+    recording_overrides,
     reference_channels,
 )
 from .metrics import ChannelMetrics, IsoRating, MetricsError, compare_channel, corridor_share, iso18571

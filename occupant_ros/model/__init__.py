@@ -2,7 +2,7 @@
 
 from .layout import SAMPLE_FIELDS
 from .params import ModelConfig, ParameterSet
-from .stepper import EquilibriumError, SampleError, SimulationResult, Stepper, StepOutput
+from .stepper import EquilibriumError, SampleError, SimulationResult, StepOutput, Stepper
 
 __all__ = [
     "SAMPLE_FIELDS", "ModelConfig", "ParameterSet", "Stepper", "StepOutput",

@@ -119,7 +119,7 @@ class ModelConfig:
         right_seat = (self.occupant == "passenger") == (self.drive == "lhd")
         return -1.0 if right_seat else 1.0
 
-    def with_parameters(self, parameters: ParameterSet) -> "ModelConfig":
+    def with_parameters(self, parameters: ParameterSet) -> ModelConfig:
         return replace(self, parameters=parameters)
 
 

@@ -9,8 +9,8 @@ sample loop (:func:`kernel.run_lanes_serial` / ``_parallel``, which share
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
@@ -69,7 +69,7 @@ class StepOutput(_Outputs):
     t: float = 0.0
 
     @classmethod
-    def from_row(cls, t: float, out: np.ndarray) -> "StepOutput":
+    def from_row(cls, t: float, out: np.ndarray) -> StepOutput:
         """From output rows (N, N_OUT) of one sample."""
         return cls(t=t, **cls._fields(out))
 
@@ -81,7 +81,7 @@ class SimulationResult(_Outputs):
     t: np.ndarray = field(default_factory=lambda: np.empty(0))
 
     @classmethod
-    def from_rows(cls, t: np.ndarray, out: np.ndarray) -> "SimulationResult":
+    def from_rows(cls, t: np.ndarray, out: np.ndarray) -> SimulationResult:
         """From output rows (N, T, N_OUT)."""
         return cls(t=t, **cls._fields(out))
 

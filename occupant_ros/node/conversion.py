@@ -6,7 +6,8 @@ Also the reasons a message is dropped and the exception that carries them.
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import math
 import statistics
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
 from .conversion import NS_PER_S, REJECT_REASONS
 from .gate import RESTART_DIVERGED, RESTART_REASONS
 from .live import Window
+
 
 @dataclass(frozen=True)
 class ReportContext:

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import sys
 import threading
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from rclpy.guard_condition import GuardCondition
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -113,7 +114,7 @@ class InputThread:
                 if idle is not None and not self._stop:
                     with lock:
                         idle()
-        except Exception as exc:  # noqa: BLE001 - reported, then the thread ends
+        except Exception as exc:
             if not self._stop and self._context.ok():
                 self._on_error(exc)
 
@@ -124,7 +125,7 @@ class InputThread:
         self._stop = True
         try:
             self._wake.trigger()
-        except Exception:  # noqa: BLE001 - the context is already shut down: the thread exits on its timeout
+        except Exception:
             pass
         if self._thread is not threading.current_thread():
             self._thread.join(timeout=2 * WAKE_TIMEOUT_NS / 1e9 + 1.0)

@@ -10,10 +10,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import SampleError, Stepper, StepOutput
+from ..model import SampleError, StepOutput, Stepper
 from ..model import layout as L
 from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
 from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
+
 
 @dataclass
 class Window:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -78,7 +78,7 @@ class LaneGeometry:
     buckle: np.ndarray
 
     @classmethod
-    def from_config(cls, name: str, cfg: ModelConfig) -> "LaneGeometry":
+    def from_config(cls, name: str, cfg: ModelConfig) -> LaneGeometry:
         p = pack(cfg)
         hip = np.array([cfg.sensor_to_hip[0], cfg.sensor_to_hip[1], 0.0])
         return cls(name, hip, p[L.P_A_S], p[L.P_A_T1], p[L.P_A_H], p[L.P_B_H],

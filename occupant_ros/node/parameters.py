@@ -11,15 +11,24 @@ from __future__ import annotations
 
 import collections.abc
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from functools import lru_cache
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 
 from ..config import (
-    BELTS, DEFAULT_BELT, DEFAULT_DRIVE, DEFAULT_MODEL, DEFAULT_OCCUPANT, DEFAULT_PARAMETER_SET,
-    DRIVES, MODELS, OCCUPANTS, load_model_config,
+    BELTS,
+    DEFAULT_BELT,
+    DEFAULT_DRIVE,
+    DEFAULT_MODEL,
+    DEFAULT_OCCUPANT,
+    DEFAULT_PARAMETER_SET,
+    DRIVES,
+    MODELS,
+    OCCUPANTS,
+    load_model_config,
 )
 from ..errors import ConfigError
 from ..model import ModelConfig, Stepper

@@ -9,8 +9,9 @@ from __future__ import annotations
 import json
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from occupant_ros.errors import RecordingError
 
@@ -324,7 +325,7 @@ class DatasetMetadata:
                 belt=record["belt"],
                 err_settings=err,
                 seat_back_angle_deg=_number(record["seat_back_angle_deg"], "seat_back_angle_deg"),
-                sensor_to_hip_m=tuple(_number(v, "sensor_to_hip_m") for v in hip),  # type: ignore[arg-type]
+                sensor_to_hip_m=tuple(_number(v, "sensor_to_hip_m") for v in hip),
                 subjects=subjects,
                 corridor_definition=record["corridor_definition"],
                 onset_s=_number(record["onset_s"], "onset_s"),

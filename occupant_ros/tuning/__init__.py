@@ -4,15 +4,23 @@ from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveError, ObjectiveValue,
 from .recordings import TuningRecording, load_recording
 from .result import TunedSet, TuningResult
 from .search import (
-    FAMILY_SIZE, TARGETS, Target, build_targets, corridor_fraction_traces, search_bounds, select_family,
-    simulate_on_grid, tune,
+    FAMILY_SIZE,
+    TARGETS,
+    Target,
+    build_targets,
+    corridor_fraction_traces,
+    search_bounds,
+    select_family,
+    simulate_on_grid,
+    tune,
 )
 from .sets_file import ParameterSetsFileError, merged_tree, read_base, render_parameter_sets, write_parameter_sets
 from .swarm import Swarm, SwarmSettings
 
 __all__ = [
-    "CHANNELS", "FAMILY_SIZE", "TARGETS", "THESIS_WEIGHTS", "ObjectiveError", "ObjectiveValue", "ParameterSetsFileError",
-    "Swarm", "SwarmSettings", "Target", "TunedSet", "TuningRecording", "TuningResult", "build_targets", "corridor_fraction_traces", "evaluate",
-    "load_recording", "merged_tree", "read_base", "render_parameter_sets", "search_bounds", "select_family", "simulate_on_grid", "tune",
+    "CHANNELS", "FAMILY_SIZE", "TARGETS", "THESIS_WEIGHTS", "ObjectiveError", "ObjectiveValue",
+    "ParameterSetsFileError", "Swarm", "SwarmSettings", "Target", "TunedSet", "TuningRecording",
+    "TuningResult", "build_targets", "corridor_fraction_traces", "evaluate", "load_recording", "merged_tree",
+    "read_base", "render_parameter_sets", "search_bounds", "select_family", "simulate_on_grid", "tune",
     "write_parameter_sets",
 ]

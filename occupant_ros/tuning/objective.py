@@ -21,8 +21,8 @@ sum 1. A model trace that is not finite (a diverged lane) scores +inf.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
 

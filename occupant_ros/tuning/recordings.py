@@ -14,8 +14,8 @@ from ..config import MODELS, load_model_config
 from ..errors import RecordingError, TuningError
 from ..evaluation import recording_overrides, reference_channels
 from ..model import ModelConfig
-from ..recording import open_recording, read_reference_channels, read_vehicle_samples
 from ..recording import convention as cv
+from ..recording import open_recording, read_reference_channels, read_vehicle_samples
 from .objective import CHANNELS, WINDOW_BEFORE_ONSET_S
 
 # Sign weight of the corridor spread: tanh(mean / (this x peak |mean|)) -> 0 where the mean is ~0.

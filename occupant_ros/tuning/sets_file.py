@@ -50,7 +50,7 @@ def merged_tree(base: dict[str, Any], result: TuningResult, base_path: Path) -> 
     tree[model] = sets
     prov = tree.get("provenance") if isinstance(tree.get("provenance"), dict) else {}
     prov = copy.deepcopy(prov)
-    date = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+    date = _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
     run_id = f"{model}-{result.target}-seed{result.seed}-{date}"
     s = result.settings
     run_info = {

@@ -1,0 +1,141 @@
+"""The package layout as a rule: which subpackage may import which, and no import circle.
+
+Read from the source with `ast`, so a new import that breaks a direction fails
+here before it becomes a habit.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "occupant_ros"
+
+# subpackage (or top-level module) -> what it may import of occupant_ros
+ALLOWED = {
+    "errors": set(),
+    "paths": {"errors"},
+    "model": {"errors"},
+    "config": {"errors", "model", "paths"},
+    "recording": {"errors"},
+    "evaluation": {"errors", "config", "model", "recording"},
+    "tuning": {"errors", "config", "model", "recording", "evaluation", "paths", "__init__"},
+    "node": {"errors", "config", "model", "paths"},
+    "cli": {"errors", "config", "model", "recording", "evaluation", "tuning", "paths", "__init__"},
+}
+# the only places that may import rclpy or ROS message packages
+ROS_USERS = ("node", "cli/play.py")
+ROS_ROOTS = {"rclpy", "rcl_interfaces", "builtin_interfaces", "std_msgs", "sensor_msgs", "geometry_msgs",
+             "visualization_msgs", "diagnostic_msgs", "std_srvs", "lifecycle_msgs", "launch", "launch_ros"}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE.parent).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+def _imports(name: str, path: Path) -> list[str]:
+    """Absolute names of every module `path` imports (relative imports resolved)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.extend(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            found.append(mod)
+            found.extend(f"{mod}.{a.name}" for a in node.names)  # `from . import x` names a module
+    return found
+
+
+def _area(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+MODULES = _modules()
+
+
+def test_the_layout_is_what_the_rules_describe():
+    areas = {_area(m) for m in MODULES if m != "occupant_ros"}
+    assert areas <= set(ALLOWED) | {"__init__"}, f"a new area needs a rule: {areas - set(ALLOWED)}"
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_imports_follow_the_allowed_directions(module: str):
+    own = _area(module)
+    allowed = ALLOWED.get(own, set()) | {own}
+    bad = []
+    for imp in _imports(module, MODULES[module]):
+        if imp == "occupant_ros":
+            target = "__init__"
+        elif imp.startswith("occupant_ros."):
+            target = _area(imp)
+        else:
+            continue
+        if target not in allowed and f"occupant_ros.{target}" in MODULES | {"occupant_ros.__init__": None}:
+            bad.append(imp)
+    assert not bad, f"{module} imports {bad}; {own} may import only {sorted(allowed)}"
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_only_the_ros_adapters_import_ros(module: str):
+    rel = MODULES[module].relative_to(PACKAGE).as_posix()
+    if rel.startswith(ROS_USERS):
+        return
+    ros = sorted({i for i in _imports(module, MODULES[module]) if i.split(".")[0] in ROS_ROOTS})
+    assert not ros, f"{rel} imports {ros}: only {', '.join(ROS_USERS)} may"
+
+
+def test_no_import_circle_between_modules():
+    graph = {m: {i for i in _imports(m, p) if i in MODULES and i != m} for m, p in MODULES.items()}
+    # a package's __init__ re-exports its modules: an edge into it is an edge into those
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m: str) -> None:
+        state[m] = 1
+        stack.append(m)
+        for n in sorted(graph[m]):
+            if state.get(n) == 1:
+                cycle = stack[stack.index(n):] + [n]
+                if not _through_own_init(cycle):
+                    raise AssertionError("import circle: " + " -> ".join(cycle))
+            elif n not in state:
+                visit(n)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
+
+
+def _through_own_init(cycle: list[str]) -> bool:
+    """A module importing a sibling through its package's __init__ that re-exports it is not a circle."""
+    return any(b == a.rpartition(".")[0] for a, b in zip(cycle, cycle[1:]))
+
+
+def test_the_rules_catch_a_wrong_import(tmp_path: Path):
+    # the checker itself: a model module importing the node must be reported
+    fake = tmp_path / "occupant_ros" / "model"
+    fake.mkdir(parents=True)
+    bad = fake / "bad.py"
+    bad.write_text("from ..node import OccupantNode\nimport rclpy\n")
+    imports = _imports("occupant_ros.model.bad", bad)
+    assert "occupant_ros.node" in imports and "rclpy" in imports
+    assert _area("occupant_ros.node") not in ALLOWED["model"]
