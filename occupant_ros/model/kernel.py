@@ -606,3 +606,120 @@ def static_equilibrium(p, q_start, tol, max_iter):
         norm = nt
     return q, norm < tol
 
+
+
+# --- summaries: whole runs reduced inside the sample loop ----------------------
+# Screening many cases needs a few numbers per run, not its trajectory: these
+# loops call the same advance_lane per sample as run_lanes_* (so a summary
+# equals the reduction of Stepper.run's outputs exactly) and keep one output
+# row per case instead of one per sample.
+from .layout import (  # noqa: E402  (kept beside the code that uses it)
+    N_OUT,
+    R_BELT_PEAK,
+    R_BELT_PEAK_TIME,
+    R_DIVERGED,
+    R_DIVERGED_TIME,
+    R_END_TIME,
+    R_HEAD,
+    R_HEAD_X_CRASH,
+    R_HEAD_XY_CRASH,
+    R_HEAD_Y_CRASH,
+    R_LOCK_TIME,
+    R_T1,
+)
+
+
+@njit(**_JIT)
+def _track_peaks(summary, base, x, y, t):
+    """Running peaks of one point: signed x and y of largest magnitude, resultant, times."""
+    if abs(x) > abs(summary[base]):
+        summary[base] = x
+        summary[base + 1] = t
+    if abs(y) > abs(summary[base + 2]):
+        summary[base + 2] = y
+        summary[base + 3] = t
+    r = math.sqrt(x * x + y * y)
+    if r > summary[base + 4]:
+        summary[base + 4] = r
+        summary[base + 5] = t
+
+
+@njit(**_JIT)
+def summarize_lane(x, aux, p, samples, crash_time, row, summary):
+    """Advance one lane through samples (T, 6) and reduce its outputs into summary (N_SUMMARY,).
+
+    x, aux: the lane's start state (changed in place); row: scratch (N_OUT,).
+    Peaks start at zero with NaN times (the first sample only sets the time
+    origin, displacement 0). The run stops at the first diverged sample, which
+    is not taken into the peaks. crash_time [s]: NaN for none.
+    """
+    summary[:] = 0.0
+    for base in (R_HEAD, R_T1):
+        summary[base + 1] = math.nan
+        summary[base + 3] = math.nan
+        summary[base + 5] = math.nan
+    summary[R_HEAD_X_CRASH] = math.nan
+    summary[R_HEAD_Y_CRASH] = math.nan
+    summary[R_HEAD_XY_CRASH] = math.nan
+    summary[R_BELT_PEAK_TIME] = math.nan
+    summary[R_LOCK_TIME] = math.nan
+    summary[R_DIVERGED_TIME] = math.nan
+    summary[R_END_TIME] = math.nan
+    t_prev = math.nan
+    hx_prev = 0.0
+    hy_prev = 0.0
+    for k in range(samples.shape[0]):
+        advance_lane(x, aux, p, samples[k], row)
+        t = samples[k, S_T]
+        if row[O_DIVERGED] != 0.0:
+            summary[R_DIVERGED] = 1.0
+            summary[R_DIVERGED_TIME] = t
+            break
+        hx, hy = row[O_HEAD_X], row[O_HEAD_Y]
+        _track_peaks(summary, R_HEAD, hx, hy, t)
+        _track_peaks(summary, R_T1, row[O_T1_X], row[O_T1_Y], t)
+        if row[O_BELT] > summary[R_BELT_PEAK]:
+            summary[R_BELT_PEAK] = row[O_BELT]
+            summary[R_BELT_PEAK_TIME] = t
+        if row[O_LOCKED] != 0.0 and math.isnan(summary[R_LOCK_TIME]):
+            summary[R_LOCK_TIME] = t
+        if not math.isnan(crash_time) and math.isnan(summary[R_HEAD_X_CRASH]) and t >= crash_time:
+            if k == 0 or t == crash_time:
+                cx, cy = hx, hy
+            else:
+                w = (crash_time - t_prev) / (t - t_prev)
+                cx = hx_prev + w * (hx - hx_prev)
+                cy = hy_prev + w * (hy - hy_prev)
+            summary[R_HEAD_X_CRASH] = cx
+            summary[R_HEAD_Y_CRASH] = cy
+            summary[R_HEAD_XY_CRASH] = math.sqrt(cx * cx + cy * cy)
+        t_prev, hx_prev, hy_prev = t, hx, hy
+        summary[R_END_TIME] = t
+
+
+@njit(**_JIT)
+def run_summaries_serial(x0, aux0, p, lane, samples, offsets, crash_time, summary):
+    """Summaries of independent runs, one core.
+
+    Run i takes samples[offsets[i]:offsets[i + 1]] (flat (S, 6), runs end to
+    end), starts from the state x0[lane[i]], aux0[lane[i]] with parameters
+    p[lane[i]], and writes summary[i] (N_SUMMARY,). x0, aux0 are not changed.
+    """
+    row = np.empty(N_OUT)
+    for i in range(lane.shape[0]):
+        j = lane[i]
+        x = x0[j].copy()
+        aux = aux0[j].copy()
+        summarize_lane(x, aux, p[j], samples[offsets[i]:offsets[i + 1]], crash_time[i], row, summary[i])
+
+
+@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
+def run_summaries_parallel(x0, aux0, p, lane, samples, offsets, crash_time, summary):
+    """Same as run_summaries_serial, runs spread over the cores."""
+    for m in prange(lane.shape[0]):
+        i = np.int64(m)
+        j = lane[i]
+        x = x0[j].copy()
+        aux = aux0[j].copy()
+        row = np.empty(N_OUT)
+        summarize_lane(x, aux, p[j], samples[offsets[i]:offsets[i + 1]], crash_time[i], row, summary[i])

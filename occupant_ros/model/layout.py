@@ -76,3 +76,28 @@ del _i, _n, _names
     O_LOCKED, O_ERR, O_DIVERGED,
 ) = range(13)
 N_OUT = 13
+
+# --- per-run summary row (kernel.run_summaries), reduced inside the sample loop --
+# Per tracked point (head, T1): peak x, y (the signed value of largest
+# magnitude) and horizontal resultant sqrt(x^2 + y^2) of the displacement [m],
+# each followed by the sample time of that peak [s].
+SUMMARY_POINTS = ("head", "t1")
+SUMMARY_PEAK_FIELDS = ("x_peak", "x_peak_time", "y_peak", "y_peak_time", "xy_peak", "xy_peak_time")
+R_HEAD = 0
+R_T1 = R_HEAD + len(SUMMARY_PEAK_FIELDS)
+(
+    R_HEAD_X_CRASH,  # head displacement at the crash time, linear between samples [m] (NaN: none)
+    R_HEAD_Y_CRASH,
+    R_HEAD_XY_CRASH,
+    R_BELT_PEAK,  # peak shoulder-belt tension [N]
+    R_BELT_PEAK_TIME,  # [s]
+    R_LOCK_TIME,  # first sample time with the retractor locked [s] (NaN: never)
+    R_DIVERGED,  # 0/1; peaks cover the samples before divergence
+    R_DIVERGED_TIME,  # [s] (NaN: did not diverge)
+    R_END_TIME,  # time of the last sample taken into the summary [s]
+) = range(R_T1 + len(SUMMARY_PEAK_FIELDS), R_T1 + len(SUMMARY_PEAK_FIELDS) + 9)
+N_SUMMARY = R_END_TIME + 1
+SUMMARY_FIELDS = tuple(f"{pt}_{f}" for pt in SUMMARY_POINTS for f in SUMMARY_PEAK_FIELDS) + (
+    "head_x_crash", "head_y_crash", "head_xy_crash", "belt_force_peak", "belt_force_peak_time",
+    "lock_time", "diverged", "diverged_time", "end_time",
+)
