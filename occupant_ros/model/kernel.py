@@ -698,23 +698,24 @@ def summarize_lane(x, aux, p, samples, crash_time, row, summary):
 
 
 @njit(**_JIT)
-def run_summaries_serial(x0, aux0, p, lane, samples, offsets, crash_time, summary):
+def run_summaries_serial(x0, aux0, p, lane, samples, bounds, crash_time, summary):
     """Summaries of independent runs, one core.
 
-    Run i takes samples[offsets[i]:offsets[i + 1]] (flat (S, 6), runs end to
-    end), starts from the state x0[lane[i]], aux0[lane[i]] with parameters
-    p[lane[i]], and writes summary[i] (N_SUMMARY,). x0, aux0 are not changed.
+    Run i takes samples[bounds[i, 0]:bounds[i, 1]] (samples (S, 6); runs may
+    share rows, e.g. one case under several configurations), starts from the
+    state x0[lane[i]], aux0[lane[i]] with parameters p[lane[i]], and writes
+    summary[i] (N_SUMMARY,). x0, aux0 are not changed.
     """
     row = np.empty(N_OUT)
     for i in range(lane.shape[0]):
         j = lane[i]
         x = x0[j].copy()
         aux = aux0[j].copy()
-        summarize_lane(x, aux, p[j], samples[offsets[i]:offsets[i + 1]], crash_time[i], row, summary[i])
+        summarize_lane(x, aux, p[j], samples[bounds[i, 0]:bounds[i, 1]], crash_time[i], row, summary[i])
 
 
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def run_summaries_parallel(x0, aux0, p, lane, samples, offsets, crash_time, summary):
+def run_summaries_parallel(x0, aux0, p, lane, samples, bounds, crash_time, summary):
     """Same as run_summaries_serial, runs spread over the cores."""
     for m in prange(lane.shape[0]):
         i = np.int64(m)
@@ -722,4 +723,4 @@ def run_summaries_parallel(x0, aux0, p, lane, samples, offsets, crash_time, summ
         x = x0[j].copy()
         aux = aux0[j].copy()
         row = np.empty(N_OUT)
-        summarize_lane(x, aux, p[j], samples[offsets[i]:offsets[i + 1]], crash_time[i], row, summary[i])
+        summarize_lane(x, aux, p[j], samples[bounds[i, 0]:bounds[i, 1]], crash_time[i], row, summary[i])

@@ -212,7 +212,7 @@ class Stepper:
         run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
         run(self._x, self._aux, self._p, s, out)
 
-    def _check(self, s: np.ndarray) -> None:
+    def _check(self, s: np.ndarray, continuing: bool = True) -> None:
         core = s[:, :, :L.S_YAW_ACC]
         if not np.all(np.isfinite(core)):
             lane, row, col = np.argwhere(~np.isfinite(core))[0]
@@ -229,7 +229,7 @@ class Stepper:
             if np.any(dt > self.max_sample_gap):
                 row = int(np.argwhere(dt > self.max_sample_gap)[0][1]) + 1
                 raise SampleError(f"sample {row}: {self._gap_message(float(dt.max()))}")
-        if self._aux[0, L.A_STARTED]:
+        if continuing and self._aux[0, L.A_STARTED]:
             if np.any(t[:, 0] <= self._aux[:, L.A_T]):
                 raise SampleError(
                     f"sample time {t[0, 0]!r} s is not after the previous sample ({self._aux[0, L.A_T]!r} s)"
@@ -242,64 +242,48 @@ class Stepper:
                 f"({self.max_sample_gap:g} s): split the input or reset")
 
 
-    def summarize(self, samples: np.ndarray, offsets: np.ndarray, lane: np.ndarray,
+    def summarize(self, samples: np.ndarray, bounds: np.ndarray, lane: np.ndarray,
                   crash_time: np.ndarray | None = None, parallel: bool = True) -> np.ndarray:
         """Summaries of independent runs, each from a lane's initial posture.
 
-        samples (S, 6): the runs' samples end to end; run i is
-        samples[offsets[i]:offsets[i + 1]] (offsets (R + 1,), increasing) and
-        starts from lane[i]'s static equilibrium with its configuration, as
-        after reset(). crash_time (R,) [s], NaN for none. Returns (R,
-        N_SUMMARY) float rows, fields layout.SUMMARY_FIELDS. Each summary is
-        the reduction of what run() gives for the same samples (same compiled
-        sample step); the stepper's own state is not used or changed.
-        parallel: spread the runs over the cores (numba threads).
+        samples (S, 6); run i is samples[bounds[i, 0]:bounds[i, 1]] (bounds
+        (R, 2); runs may share rows) and starts from lane[i]'s static
+        equilibrium with its configuration, as after reset(). crash_time (R,)
+        [s], NaN for none. Returns (R, N_SUMMARY) rows, fields
+        layout.SUMMARY_FIELDS. Each summary is the reduction of what run()
+        gives for the same samples (same compiled sample step); the stepper's
+        own state is neither used nor changed. parallel: runs spread over the
+        cores (numba threads).
         """
         s = np.ascontiguousarray(samples, dtype=float)
-        off = np.ascontiguousarray(offsets, dtype=np.int64)
+        b = np.ascontiguousarray(bounds, dtype=np.int64).reshape(-1, 2)
         ln = np.ascontiguousarray(lane, dtype=np.int64)
         runs = len(ln)
         crash = np.full(runs, math.nan) if crash_time is None else np.ascontiguousarray(crash_time, dtype=float)
         if s.ndim != 2 or s.shape[1] != L.N_SAMPLE:
             raise SampleError(f"samples must have shape (S, 6), got {s.shape}")
-        if off.shape != (runs + 1,) or crash.shape != (runs,):
-            raise SampleError("offsets must have one entry more than lane, crash_time as many")
-        if runs and (off[0] != 0 or off[-1] != len(s) or np.any(np.diff(off) < 1)):
-            raise SampleError("offsets must start at 0, end at len(samples) and give every run a sample")
+        if b.shape != (runs, 2) or crash.shape != (runs,):
+            raise SampleError("bounds (R, 2), lane (R,) and crash_time (R,) must agree")
+        if runs and (b.min() < 0 or b.max() > len(s) or np.any(b[:, 1] <= b[:, 0])):
+            raise SampleError("every run needs bounds 0 <= start < stop <= len(samples)")
         if runs and (ln.min() < 0 or ln.max() >= self.n):
             raise SampleError(f"lane index out of range 0..{self.n - 1}")
-        self._check_runs(s, off)
+        for i in range(runs):
+            self._check_run(s[b[i, 0]:b[i, 1]], i)
         x0 = np.ascontiguousarray(self._x0)
         p = np.ascontiguousarray(np.broadcast_to(self._p, (self.n, L.N_PARAM)))
         aux0 = np.ascontiguousarray(_initial_aux(p))
         out = np.empty((runs, L.N_SUMMARY))
         run = kernel.run_summaries_parallel if parallel else kernel.run_summaries_serial
-        run(x0, aux0, p, ln, s, off, crash, out)
+        run(x0, aux0, p, ln, s, b, crash, out)
         return out
 
-    def _check_runs(self, s: np.ndarray, off: np.ndarray) -> None:
-        """The checks of _check for runs end to end in s (S, 6), each starting afresh."""
-        def run_of(row: int) -> int:
-            return int(np.searchsorted(off, row, side="right")) - 1
-
-        bad = ~np.isfinite(s[:, :L.S_YAW_ACC])
-        if bad.any():
-            row, col = np.argwhere(bad)[0]
-            raise SampleError(f"run {run_of(row)}, sample {row - off[run_of(row)]}: {_FIELD[col]} is not a finite number")
-        for col in (L.S_YAW_ACC, L.S_ERR):
-            bad = np.isinf(s[:, col])
-            if bad.any():
-                row = int(np.argmax(bad))
-                raise SampleError(f"run {run_of(row)}, sample {row - off[run_of(row)]}: {_FIELD[col]} is infinite")
-        dt = np.diff(s[:, L.S_T])
-        within = np.ones(len(dt), dtype=bool)
-        within[off[1:-1] - 1] = False  # from one run's last sample to the next run's first
-        for bad, what in ((within & (dt <= 0.0), "time does not increase"),
-                          (within & (dt > self.max_sample_gap), None)):
-            if bad.any():
-                row = int(np.argmax(bad)) + 1
-                msg = what or self._gap_message(float(dt[row - 1]))
-                raise SampleError(f"run {run_of(row)}, sample {row - off[run_of(row)]}: {msg}")
+    def _check_run(self, s: np.ndarray, run: int) -> None:
+        """The checks of _check for one run (T, 6) that starts afresh."""
+        try:
+            self._check(s[None], continuing=False)
+        except SampleError as exc:
+            raise SampleError(f"run {run}: {exc}") from None
 
 
 def _initial_aux(p: np.ndarray) -> np.ndarray:
