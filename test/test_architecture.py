@@ -23,7 +23,8 @@ ALLOWED = {
     "evaluation": {"errors", "config", "model", "recording"},
     "tuning": {"errors", "config", "model", "recording", "evaluation", "paths", "__init__"},
     "node": {"errors", "config", "model", "paths"},
-    "cli": {"errors", "config", "model", "recording", "evaluation", "tuning", "paths", "__init__"},
+    "sweep": {"errors", "config", "model", "paths", "__init__"},
+    "cli": {"errors", "config", "model", "recording", "evaluation", "tuning", "sweep", "paths", "__init__"},
 }
 # the only places that may import rclpy or ROS message packages
 ROS_USERS = ("node", "cli/play.py")

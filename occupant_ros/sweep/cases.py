@@ -1,0 +1,370 @@
+"""Where a sweep's cases come from: a directory of CSVs, a long table, or a design.
+
+A *case* is one manoeuvre input (T, 6) (columns as ``model.SAMPLE_FIELDS``)
+with its id, an optional crash time, optional fields that fix a variant
+(``parameter_set``, ``occupant``, ``belt``, ``drive``) and metadata columns
+carried into the results. A *source* knows its sorted case ids and hands out
+small picklable *batches* (a slice of them) that load their cases where they
+run, so a worker of a cluster reads or generates only its own cases.
+
+A case that cannot be used (unreadable file, NaN, time not increasing) is not
+an exception here: it comes back with its one-line reason and no samples.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..errors import InputError, OccupantError
+from ..model.layout import N_SAMPLE, S_ERR, S_T, S_YAW_ACC, SAMPLE_FIELDS
+
+# per-case fields that fix one dimension of the variants for that case
+FIXED_FIELDS = ("parameter_set", "occupant", "belt", "drive")
+LONG_REQUIRED = ("case_id", "t", "ax", "ay", "yaw_rate")
+LONG_OPTIONAL = ("yaw_acc", "err")
+
+CsvReader = Callable[[Path], Iterator[np.ndarray]]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case. samples (T, 6) or None with error (one line) when unusable."""
+
+    case_id: str
+    samples: np.ndarray | None
+    error: str | None = None
+    crash_time: float = math.nan  # [s] on the case's time axis; NaN = not given
+    fixed: Mapping[str, str] = field(default_factory=dict)
+    meta: Mapping[str, Any] = field(default_factory=dict)
+
+
+class CaseBatch(Protocol):
+    def load(self) -> list[Case]: ...
+
+
+class CaseSource(Protocol):
+    """Sorted, unique case ids and batches of them."""
+
+    description: str
+    meta_columns: Mapping[str, str]  # name -> "float" | "str"
+
+    def __len__(self) -> int: ...
+    def case_id(self, index: int) -> str: ...
+    def batch(self, start: int, stop: int) -> CaseBatch: ...
+    def fingerprint(self) -> str: ...
+
+
+def sample_problem(s: np.ndarray) -> str | None:
+    """Why samples (T, 6) cannot be run from rest, or None."""
+    if s.ndim != 2 or s.shape[1] != N_SAMPLE:
+        return f"samples must have shape (T, 6), got {s.shape}"
+    if len(s) < 2:
+        return "fewer than two samples"
+    core = s[:, :S_YAW_ACC]
+    if not np.all(np.isfinite(core)):
+        row, col = np.argwhere(~np.isfinite(core))[0]
+        return f"sample {row}: {SAMPLE_FIELDS[col]} is not a finite number"
+    for col in (S_YAW_ACC, S_ERR):
+        if np.isinf(s[:, col]).any():
+            return f"sample {int(np.argmax(np.isinf(s[:, col])))}: {SAMPLE_FIELDS[col]} is infinite"
+    err = s[:, S_ERR]
+    bad = ~np.isnan(err) & (err != 0.0) & (err != 1.0)
+    if bad.any():
+        return f"sample {int(np.argmax(bad))}: err must be 0 or 1"
+    dt = np.diff(s[:, S_T])
+    if np.any(dt <= 0.0):
+        return f"sample {int(np.argmax(dt <= 0.0)) + 1}: time does not increase"
+    return None
+
+
+def _digest(*parts: Any) -> str:
+    h = hashlib.sha256()
+    for p in parts:
+        h.update(repr(p).encode())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+# --- per-case table ---------------------------------------------------------------
+@dataclass(frozen=True)
+class CaseTable:
+    """Per-case values: crash_time, fixed fields, metadata, by case id."""
+
+    crash_time: Mapping[str, float]
+    fixed: Mapping[str, Mapping[str, str]]
+    meta: Mapping[str, Mapping[str, Any]]
+    meta_columns: Mapping[str, str]
+    fingerprint: str
+
+    def apply(self, case_id: str) -> dict[str, Any]:
+        return dict(crash_time=self.crash_time.get(case_id, math.nan), fixed=self.fixed.get(case_id, {}),
+                    meta=self.meta.get(case_id, {}))
+
+
+EMPTY_TABLE = CaseTable({}, {}, {}, {}, "none")
+
+
+def _read_table(path: Path):
+    """A Parquet or CSV file as a pyarrow Table (InputError on any problem)."""
+    import pyarrow as pa
+    import pyarrow.csv as pacsv
+    import pyarrow.parquet as pq
+
+    if not path.is_file():
+        raise InputError(f"{path}: no such file")
+    try:
+        if path.suffix.lower() == ".parquet":
+            return pq.read_table(path)
+        return pacsv.read_csv(path)
+    except (pa.ArrowException, OSError) as exc:
+        raise InputError(f"{path}: cannot read as {'Parquet' if path.suffix == '.parquet' else 'CSV'} "
+                         f"({' '.join(str(exc).split())[:200]})") from None
+
+
+def read_case_table(path: Path) -> CaseTable:
+    """The optional per-case table: case_id, then crash_time, parameter_set, occupant, belt, drive, any other."""
+    import pyarrow as pa
+
+    table = _read_table(path)
+    if "case_id" not in table.column_names:
+        raise InputError(f"{path}: missing column 'case_id' (have: {', '.join(table.column_names)})")
+    ids = [str(v) for v in table.column("case_id").to_pylist()]
+    if any(v in ("None", "") for v in ids):
+        raise InputError(f"{path}: empty case_id")
+    if len(set(ids)) != len(ids):
+        dup = next(v for v in ids if ids.count(v) > 1)
+        raise InputError(f"{path}: case_id {dup!r} appears twice")
+    crash: dict[str, float] = {}
+    fixed: dict[str, dict[str, str]] = {i: {} for i in ids}
+    meta: dict[str, dict[str, Any]] = {i: {} for i in ids}
+    meta_columns: dict[str, str] = {}
+    for name in table.column_names:
+        if name == "case_id":
+            continue
+        col = table.column(name)
+        if name == "crash_time":
+            if not (pa.types.is_integer(col.type) or pa.types.is_floating(col.type) or pa.types.is_null(col.type)):
+                raise InputError(f"{path}: column 'crash_time' must be numbers [s]")
+            for i, v in zip(ids, col.to_pylist()):
+                v = math.nan if v is None else float(v)
+                if math.isinf(v):
+                    raise InputError(f"{path}: case {i}: crash_time {v!r} is not finite")
+                crash[i] = v
+        elif name in FIXED_FIELDS:
+            for i, v in zip(ids, col.to_pylist()):
+                if v is not None and str(v) != "":
+                    fixed[i][name] = str(v)
+        else:
+            numeric = pa.types.is_integer(col.type) or pa.types.is_floating(col.type) or pa.types.is_boolean(col.type)
+            meta_columns[name] = "float" if numeric else "str"
+            for i, v in zip(ids, col.to_pylist()):
+                meta[i][name] = (math.nan if v is None else float(v)) if numeric else (None if v is None else str(v))
+    st = path.stat()
+    return CaseTable(crash, fixed, meta, meta_columns, _digest(str(path.resolve()), st.st_size, st.st_mtime_ns))
+
+
+# --- a directory of per-case CSVs -----------------------------------------------------
+@dataclass(frozen=True)
+class _FileBatch:
+    files: tuple[tuple[str, str], ...]  # (case id, path)
+    table: CaseTable
+    read_csv: CsvReader
+
+    def load(self) -> list[Case]:
+        out = []
+        for case_id, path in self.files:
+            extra = self.table.apply(case_id)
+            try:
+                blocks = list(self.read_csv(Path(path)))
+            except OccupantError as exc:
+                out.append(Case(case_id, None, " ".join(str(exc).split()), **extra))
+                continue
+            s = np.concatenate(blocks) if len(blocks) != 1 else blocks[0]
+            problem = sample_problem(s)
+            out.append(Case(case_id, None if problem else s, problem, **extra))
+        return out
+
+
+class DirectorySource:
+    """Every ``*.csv`` in a directory, one case each (id: the file name without .csv).
+
+    read_csv: the reader of `occupant simulate`'s input format (a callable
+    yielding validated sample blocks), so both read the same format the same way.
+    """
+
+    def __init__(self, path: Path, read_csv: CsvReader, table: CaseTable = EMPTY_TABLE) -> None:
+        path = Path(path)
+        if not path.is_dir():
+            raise InputError(f"{path}: no such directory")
+        self.files = sorted((p for p in path.iterdir() if p.suffix.lower() == ".csv" and p.is_file()),
+                            key=lambda p: p.stem)
+        if not self.files:
+            raise InputError(f"{path}: no *.csv case files in the directory")
+        self.ids = [p.stem for p in self.files]
+        dup = next((a for a, b in zip(self.ids, self.ids[1:]) if a == b), None)
+        if dup is not None:
+            raise InputError(f"{path}: two case files named {dup!r} (case ids come from the file names)")
+        self.read_csv = read_csv
+        self.table = table
+        self.description = f"directory {path} ({len(self.files)} CSV files)"
+        self.meta_columns = dict(table.meta_columns)
+        self._path = path
+
+    def __len__(self) -> int:
+        return len(self.files)
+
+    def case_id(self, index: int) -> str:
+        return self.ids[index]
+
+    def batch(self, start: int, stop: int) -> _FileBatch:
+        return _FileBatch(tuple((self.ids[i], str(self.files[i])) for i in range(start, stop)), self.table,
+                          self.read_csv)
+
+    def fingerprint(self) -> str:
+        stats = [(p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in self.files]
+        return _digest("dir", str(self._path.resolve()), stats, self.table.fingerprint)
+
+
+# --- one long table (Parquet or CSV) ----------------------------------------------------
+def _cases_from_columns(ids: Sequence[str], cols: Mapping[str, np.ndarray], table: CaseTable) -> list[Case]:
+    """Cases from long-form columns; rows of a case stay in file order."""
+    order = np.argsort(np.asarray(ids, dtype=object), kind="stable")
+    sorted_ids = np.asarray(ids, dtype=object)[order]
+    out = []
+    start = 0
+    n = len(sorted_ids)
+    while start < n:
+        stop = start + 1
+        while stop < n and sorted_ids[stop] == sorted_ids[start]:
+            stop += 1
+        rows = order[start:stop]
+        s = np.full((len(rows), N_SAMPLE), math.nan)
+        for k, name in enumerate(SAMPLE_FIELDS):
+            if name in cols:
+                s[:, k] = cols[name][rows]
+        case_id = str(sorted_ids[start])
+        problem = sample_problem(s)
+        out.append(Case(case_id, None if problem else s, problem, **table.apply(case_id)))
+        start = stop
+    return out
+
+
+def _float_column(table, name: str, path: Path) -> np.ndarray:
+    import pyarrow as pa
+
+    col = table.column(name)
+    if not (pa.types.is_integer(col.type) or pa.types.is_floating(col.type) or pa.types.is_null(col.type)):
+        raise InputError(f"{path}: column {name!r} must be numbers, is {col.type}")
+    return col.to_numpy(zero_copy_only=False).astype(float)
+
+
+def _id_strings(table) -> list[str]:
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    return pc.cast(table.column("case_id"), pa.string()).to_pylist()
+
+
+@dataclass(frozen=True)
+class _ParquetBatch:
+    path: str
+    ids: tuple[Any, ...]  # case_id values as stored (for the filter)
+    table: CaseTable
+
+    def load(self) -> list[Case]:
+        import pyarrow.parquet as pq
+
+        cols = [c for c in LONG_REQUIRED + LONG_OPTIONAL if c in pq.read_schema(self.path).names]
+        t = pq.read_table(self.path, columns=cols, filters=[("case_id", "in", list(self.ids))])
+        path = Path(self.path)
+        data = {n: _float_column(t, n, path) for n in cols if n != "case_id"}
+        return _cases_from_columns(_id_strings(t), data, self.table)
+
+
+@dataclass(frozen=True)
+class _ArrayBatch:
+    cases: tuple[Case, ...]
+
+    def load(self) -> list[Case]:
+        return list(self.cases)
+
+
+class LongTableSource:
+    """One table in long form: case_id, t, ax, ay, yaw_rate, optional yaw_acc, err.
+
+    Parquet is read per batch (a filter on case_id), so memory follows the
+    batch; a CSV table is read whole once.
+    """
+
+    def __init__(self, path: Path, table: CaseTable = EMPTY_TABLE) -> None:
+        import pyarrow.parquet as pq
+
+        path = Path(path)
+        if not path.is_file():
+            raise InputError(f"{path}: no such file")
+        self.table = table
+        self.meta_columns = dict(table.meta_columns)
+        self._path = path
+        if path.suffix.lower() == ".parquet":
+            try:
+                names = pq.read_schema(path).names
+            except Exception as exc:  # pyarrow raises several types for a bad footer
+                raise InputError(f"{path}: not a Parquet file ({' '.join(str(exc).split())[:160]})") from None
+            self._check_columns(names)
+            ids = pq.read_table(path, columns=["case_id"])
+            uniq = {}
+            for v, s in zip(ids.column("case_id").to_pylist(), _id_strings(ids)):
+                uniq.setdefault(s, v)
+            self.ids = sorted(uniq)
+            self._raw = [uniq[i] for i in self.ids]
+            self._cases = None
+        else:
+            t = _read_table(path)
+            self._check_columns(t.column_names)
+            cols = {n: _float_column(t, n, path) for n in t.column_names if n in SAMPLE_FIELDS}
+            self._cases = _cases_from_columns(_id_strings(t), cols, table)
+            self.ids = [c.case_id for c in self._cases]
+        if not self.ids:
+            raise InputError(f"{path}: no rows")
+        self.description = f"table {path} ({len(self.ids)} cases)"
+
+    def _check_columns(self, names: Sequence[str]) -> None:
+        missing = [c for c in LONG_REQUIRED if c not in names]
+        if missing:
+            raise InputError(f"{self._path}: missing column {missing[0]!r} (have: {', '.join(names)})")
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def case_id(self, index: int) -> str:
+        return self.ids[index]
+
+    def batch(self, start: int, stop: int) -> CaseBatch:
+        if self._cases is not None:
+            return _ArrayBatch(tuple(self._cases[start:stop]))
+        return _ParquetBatch(str(self._path), tuple(self._raw[start:stop]), self.table)
+
+    def fingerprint(self) -> str:
+        st = self._path.stat()
+        return _digest("table", str(self._path.resolve()), st.st_size, st.st_mtime_ns, self.table.fingerprint)
+
+
+def open_cases(path: Path, read_csv: CsvReader, case_table: Path | None = None) -> CaseSource:
+    """The source a --cases path names: a directory of CSVs, or a .parquet/.csv long table."""
+    path = Path(path)
+    table = read_case_table(Path(case_table)) if case_table is not None else EMPTY_TABLE
+    if path.is_dir():
+        return DirectorySource(path, read_csv, table)
+    if not os.path.exists(path):
+        raise InputError(f"{path}: no such file or directory")
+    if path.suffix.lower() not in (".parquet", ".csv"):
+        raise InputError(f"{path}: expected a directory of CSVs, a .parquet or a .csv table")
+    return LongTableSource(path, table)

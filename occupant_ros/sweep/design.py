@@ -1,0 +1,302 @@
+"""A design of experiments over the built-in manoeuvres, read from YAML.
+
+```yaml
+seed: 7              # random draws (required with `random`)
+length: 4.0          # manoeuvre length [s] (default 4.0)
+rate: 1000           # sample rate [Hz] (default 1000)
+fixed:               # one value for every case
+  manoeuvre: combined
+grid:                # every combination of these lists
+  severity_g: [0.4, 0.7, 1.0]
+  occupant: [driver, passenger]
+random:              # `draws` cases per grid point
+  draws: 100
+  onset: {uniform: [0.5, 1.5]}
+  parameter_set: {choice: [DA, DD, DG]}
+```
+
+Case i is grid point i // draws with draw i % draws. Draw d uses the
+generator seeded with (seed, d) at every grid point (common random numbers:
+grid points compare on the same draws), factors drawn in name order, so a case
+depends only on the design and its index, never on how the cases are split.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ..config import BELTS, DRIVES, OCCUPANTS
+from ..errors import ConfigError
+from ..model.layout import S_ERR, S_T
+from ..model.manoeuvres import GENERATORS
+from .cases import FIXED_FIELDS, Case
+
+# factor -> (unit, kind): "float" factors need finite numbers; "choice" factors strings
+FACTORS: dict[str, tuple[str, str]] = {
+    "manoeuvre": ("-", "choice"),  # braking | lane-change | combined
+    "severity_g": ("g", "float"),  # peak acceleration; combined: total, split by lateral_share
+    "onset": ("s", "float"),
+    "duration": ("s", "float"),
+    "rise": ("s", "float"),  # braking ramp time
+    "lateral_share": ("-", "float"),  # combined: lateral part of severity (rest: braking); omitted = both full
+    "left_first": ("-", "float"),  # lane change direction (1 left first, 0 right first)
+    "speed": ("m/s", "float"),  # sets the yaw rate a_y / v
+    "err_time": ("s", "float"),  # the ERR trigger signal rises at the first sample at or after it
+    "crash_time": ("s", "float"),  # impact time for the excursion at impact
+    "occupant": ("-", "choice"),
+    "drive": ("-", "choice"),
+    "belt": ("-", "choice"),
+    "parameter_set": ("-", "choice"),
+}
+CHOICES = {"manoeuvre": tuple(sorted(GENERATORS)), "occupant": OCCUPANTS, "drive": DRIVES, "belt": BELTS}
+# valid ranges of the float factors (inclusive)
+RANGES = {"severity_g": (0.0, 5.0), "onset": (0.0, math.inf), "duration": (1e-3, math.inf), "rise": (0.0, math.inf),
+          "lateral_share": (0.0, 1.0), "left_first": (0.0, 1.0), "speed": (0.1, math.inf),
+          "err_time": (0.0, math.inf), "crash_time": (0.0, math.inf)}
+TOP_KEYS = ("seed", "length", "rate", "fixed", "grid", "random")
+MAX_CASES = 10**9
+
+
+@dataclass(frozen=True)
+class Design:
+    """A validated design: fixed values, grid lists, random draws."""
+
+    fixed: Mapping[str, Any]
+    grid: tuple[tuple[str, tuple[Any, ...]], ...]
+    random: tuple[tuple[str, str, tuple[Any, ...]], ...]  # (factor, "uniform" | "choice", args)
+    draws: int
+    seed: int
+    length: float
+    rate: float
+    text: str  # canonical JSON of the above, for fingerprints
+
+    @property
+    def n_grid(self) -> int:
+        return math.prod(len(v) for _, v in self.grid)
+
+    def __len__(self) -> int:
+        return self.n_grid * self.draws
+
+    def factors(self, index: int) -> dict[str, Any]:
+        """Every factor value of case `index` (0 <= index < len(self))."""
+        g, d = divmod(index, self.draws)
+        values = dict(self.fixed)
+        for name, options in reversed(self.grid):  # the last grid factor varies fastest
+            g, k = divmod(g, len(options))
+            values[name] = options[k]
+        if self.random:
+            rng = np.random.default_rng([self.seed, d])
+            for name, kind, args in self.random:
+                if kind == "uniform":
+                    values[name] = float(rng.uniform(args[0], args[1]))
+                else:
+                    values[name] = args[int(rng.integers(len(args)))]
+        return values
+
+    def samples(self, f: Mapping[str, Any]) -> np.ndarray:
+        """The manoeuvre (T, 6) of factor values f."""
+        kind = f.get("manoeuvre", "combined")
+        kw: dict[str, Any] = dict(length=self.length, rate=self.rate)
+        for name in ("onset", "duration"):
+            if name in f:
+                kw[name] = float(f[name])
+        sev = f.get("severity_g")
+        if kind == "braking":
+            if sev is not None:
+                kw["severity_g"] = float(sev)
+            if "rise" in f:
+                kw["rise"] = float(f["rise"])
+        else:
+            for name in ("speed",):
+                if name in f:
+                    kw[name] = float(f[name])
+            if "left_first" in f:
+                kw["left_first"] = bool(f["left_first"] >= 0.5)
+            if kind == "combined":
+                if "rise" in f:
+                    kw["rise"] = float(f["rise"])
+                if sev is not None:
+                    kw["severity_g"] = float(sev)
+                if "lateral_share" in f:
+                    total = float(sev) if sev is not None else 0.5
+                    kw["severity_g"] = total * float(f["lateral_share"])
+                    kw["braking_severity_g"] = total * (1.0 - float(f["lateral_share"]))
+            elif sev is not None:
+                kw["severity_g"] = float(sev)
+        s = GENERATORS[kind](**kw)
+        if "err_time" in f:
+            s[:, S_ERR] = (s[:, S_T] >= float(f["err_time"])).astype(float)
+        return s
+
+    def case(self, index: int, width: int) -> Case:
+        f = self.factors(index)
+        fixed = {k: str(f[k]) for k in FIXED_FIELDS if k in f}
+        meta = {k: (float(v) if FACTORS[k][1] == "float" else str(v)) for k, v in f.items() if k not in FIXED_FIELDS
+                and k != "crash_time"}
+        return Case(case_id(index, width), self.samples(f), None, float(f.get("crash_time", math.nan)), fixed, meta)
+
+
+def case_id(index: int, width: int) -> str:
+    return f"case{index:0{width}d}"
+
+
+def _num(where: str, v: Any) -> float:
+    if isinstance(v, bool) and where.split(".")[-1].split("[")[0] != "left_first":
+        raise ConfigError(f"{where}: expected a number, got {v!r}")
+    if not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+        raise ConfigError(f"{where}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _value(where: str, name: str, v: Any) -> Any:
+    if name not in FACTORS:
+        raise ConfigError(f"{where}: unknown factor {name!r} (known: {', '.join(FACTORS)})")
+    if FACTORS[name][1] == "float":
+        x = _num(where, v)
+        lo, hi = RANGES[name]
+        if not lo <= x <= hi:
+            raise ConfigError(f"{where}: {x!r} is outside [{lo:g}, {hi:g}] {FACTORS[name][0]}")
+        return x
+    if not isinstance(v, str) or not v:
+        raise ConfigError(f"{where}: expected a name, got {v!r}")
+    if name in CHOICES and v not in CHOICES[name]:
+        raise ConfigError(f"{where}: {v!r} is not one of {', '.join(CHOICES[name])}")
+    return v
+
+
+def parse_design(tree: Any, where: str = "design") -> Design:
+    """Validate a design mapping (ConfigError naming the key)."""
+    if not isinstance(tree, dict):
+        raise ConfigError(f"{where}: expected a mapping with keys {', '.join(TOP_KEYS)}")
+    for key in tree:
+        if key not in TOP_KEYS:
+            raise ConfigError(f"{where}: unknown key {key!r} (known: {', '.join(TOP_KEYS)})")
+    length = _num(f"{where}.length", tree.get("length", 4.0))
+    rate = _num(f"{where}.rate", tree.get("rate", 1000.0))
+    if not 0.0 < length <= 3600.0 or not 1.0 <= rate <= 1e5 or length * rate > 1e7:
+        raise ConfigError(f"{where}: length must be in (0, 3600] s and rate in [1, 1e5] Hz, "
+                          f"with at most 1e7 samples a case")
+    seen: set[str] = set()
+
+    def section(name: str) -> dict:
+        sec = tree.get(name) or {}
+        if not isinstance(sec, dict):
+            raise ConfigError(f"{where}.{name}: expected a mapping of factors")
+        return sec
+
+    def claim(key: str, name: str) -> None:
+        if name in seen:
+            raise ConfigError(f"{where}.{key}.{name}: factor given twice")
+        seen.add(name)
+
+    fixed = {}
+    for name, v in section("fixed").items():
+        claim("fixed", name)
+        fixed[name] = _value(f"{where}.fixed.{name}", name, v)
+    grid = []
+    for name, v in section("grid").items():
+        claim("grid", name)
+        if not isinstance(v, list) or not v:
+            raise ConfigError(f"{where}.grid.{name}: expected a non-empty list")
+        grid.append((name, tuple(_value(f"{where}.grid.{name}[{i}]", name, x) for i, x in enumerate(v))))
+    rnd = section("random")
+    draws = 1
+    random = []
+    if rnd:
+        d = rnd.get("draws")
+        if isinstance(d, bool) or not isinstance(d, int) or d < 1:
+            raise ConfigError(f"{where}.random.draws: expected a positive integer, got {d!r}")
+        draws = d
+        seed = tree.get("seed")
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ConfigError(f"{where}.seed: random draws need a non-negative integer seed, got {seed!r}")
+        for name in sorted(k for k in rnd if k != "draws"):
+            claim("random", name)
+            spec = rnd[name]
+            w = f"{where}.random.{name}"
+            if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in ("uniform", "choice"):
+                raise ConfigError(f"{w}: expected {{uniform: [low, high]}} or {{choice: [a, b, ...]}}")
+            kind, args = next(iter(spec.items()))
+            if not isinstance(args, list) or not args:
+                raise ConfigError(f"{w}.{kind}: expected a non-empty list")
+            if kind == "uniform":
+                if FACTORS.get(name, ("", ""))[1] != "float":
+                    raise ConfigError(f"{w}: uniform draws need a numeric factor")
+                if len(args) != 2:
+                    raise ConfigError(f"{w}.uniform: expected [low, high]")
+                lo, hi = (_value(f"{w}.uniform[{i}]", name, x) for i, x in enumerate(args))
+                if not lo <= hi:
+                    raise ConfigError(f"{w}.uniform: low {lo!r} is above high {hi!r}")
+                random.append((name, kind, (lo, hi)))
+            else:
+                random.append((name, kind, tuple(_value(f"{w}.choice[{i}]", name, x) for i, x in enumerate(args))))
+    else:
+        seed = tree.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ConfigError(f"{where}.seed: expected a non-negative integer, got {seed!r}")
+    text = json.dumps(dict(fixed=fixed, grid=grid, random=random, draws=draws, seed=seed, length=length, rate=rate),
+                      sort_keys=True)
+    design = Design(fixed, tuple(grid), tuple(random), draws, seed, length, rate, text)
+    if len(design) > MAX_CASES:
+        raise ConfigError(f"{where}: {len(design)} cases, more than {MAX_CASES}")
+    return design
+
+
+def load_design(path: Path) -> Design:
+    path = Path(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            tree = yaml.safe_load(fh)
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise ConfigError(f"{path}:{f' line {mark.line + 1}' if mark else ''} not valid YAML") from None
+    return parse_design(tree, where=str(path))
+
+
+@dataclass(frozen=True)
+class _DesignBatch:
+    design: Design
+    start: int
+    stop: int
+    width: int
+
+    def load(self) -> list[Case]:
+        return [self.design.case(i, self.width) for i in range(self.start, self.stop)]
+
+
+class DesignSource:
+    """The cases of a design, generated where a batch is loaded."""
+
+    def __init__(self, design: Design, name: str = "design") -> None:
+        self.design = design
+        self._width = len(str(max(len(design) - 1, 0)))
+        self.description = f"{name} ({len(design)} cases)"
+        names = {n for n in design.fixed} | {n for n, _ in design.grid} | {n for n, _, _ in design.random}
+        self.meta_columns = {n: ("float" if FACTORS[n][1] == "float" else "str")
+                             for n in FACTORS if n in names and n not in FIXED_FIELDS and n != "crash_time"}
+
+    def __len__(self) -> int:
+        return len(self.design)
+
+    def case_id(self, index: int) -> str:
+        return case_id(index, self._width)
+
+    def batch(self, start: int, stop: int) -> _DesignBatch:
+        return _DesignBatch(self.design, start, stop, self._width)
+
+    def fingerprint(self) -> str:
+        return hashlib.sha256(("design" + self.design.text).encode()).hexdigest()[:16]
+
+
+__all__ = ["Design", "DesignSource", "load_design", "parse_design", "FACTORS"]

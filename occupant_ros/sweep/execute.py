@@ -1,0 +1,205 @@
+"""Running a plan: embedded (in this process), on a local Dask cluster, or on an existing one.
+
+The client writes every partition file (atomically) as its result arrives;
+workers only compute. A rerun with the same output directory skips the
+partitions whose files are complete (resume). A worker lost mid-sweep costs
+only the partitions it had not returned: the scheduler runs them again, and a
+partition is written once, under its own name, whoever computed it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO
+
+from ..errors import InputError
+from .plan import Plan, run_partition
+from .results import Totals, merge, partition_done, schema, write_partition, write_summary
+
+MANIFEST = "sweep.json"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    totals: Totals
+    computed: int  # partitions computed by this run
+    skipped: int  # partitions found finished (resume)
+    summary: str
+    elapsed: float
+
+    @property
+    def failed(self) -> int:
+        return len(self.totals.failed_cases)
+
+
+class Progress:
+    """A bar with rate and ETA on a terminal; plain lines every `interval` seconds otherwise."""
+
+    def __init__(self, total: int, stream: IO[str] | None = None, interval: float = 10.0,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.total = total
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.interval = interval
+        self.clock = clock
+        self.start = clock()
+        self.done = 0
+        self.base = 0  # cases already done before this run (resume): not in the rate
+        self._last = -math.inf
+
+    def skip(self, n: int) -> None:
+        self.done += n
+        self.base += n
+
+    def update(self, n: int) -> None:
+        self.done += n
+        now = self.clock()
+        if self.tty or now - self._last >= self.interval or self.done == self.total:
+            self._last = now
+            self._show(now)
+
+    def _show(self, now: float) -> None:
+        elapsed = max(now - self.start, 1e-9)
+        rate = (self.done - self.base) / elapsed
+        left = (self.total - self.done) / rate if rate > 0 else math.inf
+        eta = "?" if not math.isfinite(left) else time.strftime("%H:%M:%S", time.gmtime(left))
+        if self.tty:
+            width = 30
+            fill = int(width * self.done / max(self.total, 1))
+            self.stream.write(f"\r[{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} cases "
+                              f"{rate:.0f}/s ETA {eta} ")
+            if self.done == self.total:
+                self.stream.write("\n")
+        else:
+            self.stream.write(f"occupant sweep: {self.done}/{self.total} cases "
+                              f"({100.0 * self.done / max(self.total, 1):.0f} %), {rate:.1f} cases/s, ETA {eta}\n")
+        self.stream.flush()
+
+
+def _check_manifest(out_dir: Path, plan: Plan) -> None:
+    """Write the plan's manifest, or refuse an output directory that holds another sweep."""
+    path = out_dir / MANIFEST
+    describe = plan.describe()
+    if path.exists():
+        try:
+            old = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            raise InputError(f"{path}: unreadable sweep manifest; choose another --output") from None
+        if old.get("fingerprint") != describe["fingerprint"]:
+            raise InputError(f"{out_dir}: holds a different sweep (other cases, options or model code); "
+                             f"choose another --output")
+        return
+    if (out_dir / "partitions").exists() and any((out_dir / "partitions").iterdir()):
+        raise InputError(f"{out_dir}: has partition files but no {MANIFEST}; choose another --output")
+    from .results import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(describe, indent=2) + "\n", encoding="utf-8")
+
+
+def prepare(out_dir: Path, plan: Plan) -> None:
+    """Create the output directory and claim it for this plan (before any work)."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError(f"{out_dir}: exists and is not a directory")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out_dir}: cannot create ({exc.strerror})") from None
+    _check_manifest(out_dir, plan)
+
+
+def execute(plan: Plan, out_dir: Path, threshold: float = 0.15, workers: int | None = None,
+            scheduler: str | None = None, client=None, progress: Progress | None = None) -> Outcome:
+    """Run every unfinished partition, then merge. workers/scheduler/client choose Dask; none: embedded."""
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    prepare(out_dir, plan)
+    sch = schema(tuple(sorted(plan.source.meta_columns.items())))
+    todo = [k for k in range(plan.n_partitions) if not partition_done(out_dir, k, sch)]
+    progress = progress or Progress(plan.n_cases)
+    pending = set(todo)
+    progress.skip(sum(plan.partition_cases(k) for k in range(plan.n_partitions) if k not in pending))
+
+    def finished(k: int, table) -> None:
+        write_partition(out_dir, k, table)
+        progress.update(plan.partition_cases(k))
+
+    if client is not None:
+        _run_dask(plan, todo, client, finished)
+    elif workers is not None or scheduler is not None:
+        _run_with_cluster(plan, todo, workers, scheduler, finished)
+    else:
+        for k in todo:
+            finished(k, run_partition(plan.partition(k), parallel=True))
+    totals = merge(out_dir, plan.n_partitions, sch, threshold)
+    elapsed = time.perf_counter() - t0
+    summary = write_summary(out_dir, totals, plan.describe(), elapsed)
+    return Outcome(totals, len(todo), plan.n_partitions - len(todo), summary, elapsed)
+
+
+def _run_with_cluster(plan: Plan, todo: list[int], workers: int | None, scheduler: str | None, finished) -> None:
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"--scheduler {scheduler}: cannot connect ({' '.join(str(exc).split())[:160]})") from None
+        with client:
+            _run_dask(plan, todo, client, finished)
+        return
+    # one single-threaded worker process per core asked for: the kernel runs serially inside each
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        _run_dask(plan, todo, client, finished)
+
+
+def _run_dask(plan: Plan, todo: list[int], client, finished) -> None:
+    from distributed import as_completed
+
+    if not todo:
+        return
+    nworkers = max(1, len(client.scheduler_info().get("workers", {})))
+    window = max(4, 4 * nworkers)  # futures in flight: bounded memory on the client for any number of partitions
+    fp = plan.fingerprint()
+    pending = iter(todo)
+
+    def submit(k: int):
+        # pure key: a partition resubmitted (same plan) is the same task, computed once
+        return client.submit(run_partition, plan.partition(k), False, key=f"occupant-sweep-{fp}-{k:05d}",
+                             retries=2)
+
+    first = [submit(k) for _, k in zip(range(window), pending)]
+    index = {f.key: int(f.key.rsplit("-", 1)[1]) for f in first}
+    seq = as_completed(first)
+    for fut in seq:
+        k = index.pop(fut.key)
+        table = fut.result()
+        fut.release()
+        finished(k, table)
+        nxt = next(pending, None)
+        if nxt is not None:
+            f = submit(nxt)
+            index[f.key] = nxt
+            seq.add(f)
+
+
+def trajectories(plan: Plan, rows: list[dict]):
+    """(row, SimulationResult) of chosen result rows, re-run with Stepper.run (the same sample step)."""
+    from ..model import Stepper
+    from .plan import Variant
+
+    for row in rows:
+        k = int(row["case_index"])
+        (case,) = plan.source.batch(k, k + 1).load()
+        if case.samples is None:
+            continue
+        v = Variant(row["parameter_set"], row["occupant"], row["belt"], row["drive"])
+        yield row, Stepper(plan.settings.config(v)).run(case.samples)

@@ -1,0 +1,231 @@
+"""Result tables: one row per case x parameter set x variant; partition files, the merge, flags, summary.
+
+Every file is written to a temporary name beside its target and renamed into
+place, so a file that exists is complete.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..model.layout import R_DIVERGED, R_HEAD, R_HEAD_XY_CRASH, SUMMARY_FIELDS
+
+HEAD_XY_PEAK = R_HEAD + 4
+ID_COLUMNS = ("case_index", "case_id", "parameter_set", "occupant", "belt", "drive", "variant", "model")
+
+
+def schema(meta_columns: tuple[tuple[str, str], ...]):
+    import pyarrow as pa
+
+    fields = [pa.field("case_index", pa.int64())] + [pa.field(n, pa.string()) for n in ID_COLUMNS[1:]]
+    fields += [pa.field("crash_time", pa.float64()), pa.field("n_samples", pa.int64())]
+    for name in SUMMARY_FIELDS:
+        fields.append(pa.field(name, pa.bool_() if name == "diverged" else pa.float64()))
+    fields += [pa.field("head_excursion", pa.float64()), pa.field("excursion_basis", pa.string()),
+               pa.field("error", pa.string())]
+    taken = {f.name for f in fields}
+    for name, kind in meta_columns:
+        if name not in taken:
+            fields.append(pa.field(name, pa.float64() if kind == "float" else pa.string()))
+    return pa.schema(fields)
+
+
+def results_table(part, rows, summaries: np.ndarray):
+    """The partition's rows (case position, case, variant, error) and summaries as a Table."""
+    import pyarrow as pa
+
+    sch = schema(part.meta_columns)
+    n = len(rows)
+    cols: dict[str, Any] = {
+        "case_index": [part.start + r[0] for r in rows],
+        "case_id": [r[1].case_id for r in rows],
+        "parameter_set": [r[2].parameter_set for r in rows],
+        "occupant": [r[2].occupant for r in rows],
+        "belt": [r[2].belt for r in rows],
+        "drive": [r[2].drive for r in rows],
+        "variant": [r[2].label for r in rows],
+        "model": [part.settings.model] * n,
+        "crash_time": [float(r[1].crash_time) for r in rows],
+        "n_samples": [0 if r[1].samples is None else len(r[1].samples) for r in rows],
+    }
+    failed = np.array([r[3] is not None for r in rows], dtype=bool)
+    for k, name in enumerate(SUMMARY_FIELDS):
+        if k == R_DIVERGED:
+            cols[name] = pa.array(summaries[:, k] == 1.0, mask=failed)
+        else:
+            cols[name] = summaries[:, k]
+    at_impact = summaries[:, R_HEAD_XY_CRASH]
+    known = np.isfinite(at_impact)
+    cols["head_excursion"] = np.where(known, at_impact, summaries[:, HEAD_XY_PEAK])
+    cols["excursion_basis"] = [None if f else ("impact" if k else "peak") for f, k in zip(failed, known)]
+    cols["error"] = [r[3] for r in rows]
+    for name, kind in part.meta_columns:
+        if name in cols:
+            continue
+        default = math.nan if kind == "float" else None
+        cols[name] = [r[1].meta.get(name, default) for r in rows]
+    return pa.table({f.name: pa.array(cols[f.name], type=f.type) for f in sch}, schema=sch)
+
+
+@contextmanager
+def atomic_path(path: Path) -> Iterator[Path]:
+    """A temporary path beside `path`, renamed to it when the block succeeds."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def partition_path(out_dir: Path, k: int) -> Path:
+    return Path(out_dir) / "partitions" / f"part-{k:05d}.parquet"
+
+
+def write_partition(out_dir: Path, k: int, table) -> Path:
+    import pyarrow.parquet as pq
+
+    path = partition_path(out_dir, k)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+    return path
+
+
+def partition_done(out_dir: Path, k: int, expected_schema) -> bool:
+    """A finished partition: the file exists and its footer reads with the expected schema."""
+    import pyarrow.parquet as pq
+
+    path = partition_path(out_dir, k)
+    if not path.is_file():
+        return False
+    try:
+        return pq.read_schema(path).equals(expected_schema)
+    except Exception:  # a foreign or damaged file is redone, not trusted
+        return False
+
+
+class Totals:
+    """Running counts and the excursions for the summary, fed partition by partition."""
+
+    def __init__(self, threshold: float) -> None:
+        self.threshold = threshold
+        self.rows = 0
+        self.failed_cases: set[str] = set()
+        self.diverged = 0
+        self.flagged = 0
+        self.excursions: list[np.ndarray] = []
+        self.basis = {"impact": 0, "peak": 0}
+
+    def add(self, table) -> None:
+        self.rows += table.num_rows
+        err = table.column("error").to_pylist()
+        ids = table.column("case_id").to_pylist()
+        self.failed_cases.update(i for i, e in zip(ids, err) if e is not None)
+        div = table.column("diverged").to_numpy(zero_copy_only=False)
+        self.diverged += int(np.sum(div == True))  # noqa: E712 (nullable column: None is neither)
+        exc = table.column("head_excursion").to_numpy(zero_copy_only=False)
+        exc = exc[np.isfinite(exc)]
+        self.excursions.append(exc)
+        self.flagged += int(np.sum(exc > self.threshold))
+        for b in table.column("excursion_basis").to_pylist():
+            if b in self.basis:
+                self.basis[b] += 1
+
+
+def flagged_mask(table, threshold: float) -> np.ndarray:
+    exc = table.column("head_excursion").to_numpy(zero_copy_only=False)
+    return np.isfinite(exc) & (exc > threshold)
+
+
+FLAGGED_COLUMNS = ("case_index", "case_id", "parameter_set", "variant", "head_excursion", "excursion_basis",
+                   "head_xy_peak", "head_xy_peak_time", "head_xy_crash", "crash_time", "diverged")
+
+
+def merge(out_dir: Path, n_partitions: int, sch, threshold: float) -> Totals:
+    """results.parquet and flagged.csv from the partition files, in partition order (streamed)."""
+    import pyarrow.csv as pacsv
+    import pyarrow.parquet as pq
+
+    out_dir = Path(out_dir)
+    totals = Totals(threshold)
+    with atomic_path(out_dir / "results.parquet") as tmp_res, atomic_path(out_dir / "flagged.csv") as tmp_flag:
+        writer = pq.ParquetWriter(tmp_res, sch)
+        flag_writer = None
+        try:
+            for k in range(n_partitions):
+                table = pq.read_table(partition_path(out_dir, k), schema=sch)
+                writer.write_table(table)
+                totals.add(table)
+                flagged = table.filter(flagged_mask(table, threshold)).select(list(FLAGGED_COLUMNS))
+                if flag_writer is None:
+                    flag_writer = pacsv.CSVWriter(str(tmp_flag), flagged.schema)
+                flag_writer.write_table(flagged)
+        finally:
+            writer.close()
+            if flag_writer is not None:
+                flag_writer.close()
+    return totals
+
+
+def write_summary(out_dir: Path, totals: Totals, describe: dict[str, Any], elapsed: float) -> str:
+    """summary.txt and the excursion histogram excursions.png; returns the summary text."""
+    out_dir = Path(out_dir)
+    exc = np.concatenate(totals.excursions) if totals.excursions else np.empty(0)
+    lines = [
+        "occupant sweep summary",
+        f"cases: {describe['cases']}",
+        f"model: {describe['model']}, parameter sets: {', '.join(describe['parameter_sets'])}, "
+        f"occupants: {', '.join(describe['occupants'])}, belts: {', '.join(describe['belts'])}, "
+        f"drives: {', '.join(describe['drives'])}",
+        f"rows (case x set x variant): {totals.rows}",
+        f"failed cases: {len(totals.failed_cases)}",
+        f"diverged runs: {totals.diverged}",
+        f"head excursion (horizontal; at impact where a crash time is given, else peak): "
+        f"{totals.basis['impact']} at impact, {totals.basis['peak']} peak",
+    ]
+    if len(exc):
+        q = np.quantile(exc, [0.0, 0.5, 0.9, 0.99, 1.0])
+        lines.append("  min / median / p90 / p99 / max [m]: " + " / ".join(f"{v:.4f}" for v in q))
+    lines.append(f"flagged (> {totals.threshold:g} m): {totals.flagged} rows (flagged.csv)")
+    lines.append(f"wall time of this run: {elapsed:.1f} s")
+    text = "\n".join(lines) + "\n"
+    with atomic_path(out_dir / "summary.txt") as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    _histogram(out_dir / "excursions.png", exc, totals.threshold)
+    return text
+
+
+def _histogram(path: Path, exc: np.ndarray, threshold: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=100)
+    if len(exc):
+        top = max(float(exc.max()), threshold) * 1.05
+        ax.hist(exc * 1e3, bins=np.linspace(0.0, top * 1e3, 61), color="#4c72b0")
+    ax.axvline(threshold * 1e3, color="#c44e52", linestyle="--", label=f"threshold {threshold * 1e3:g} mm")
+    ax.set_xlabel("head excursion [mm] (at impact where known, else peak)")
+    ax.set_ylabel("runs")
+    ax.set_title(f"{len(exc)} runs, {int(np.sum(exc > threshold))} above the threshold")
+    ax.legend()
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
