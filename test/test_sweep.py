@@ -1,0 +1,392 @@
+"""occupant sweep: summaries, cases, designs, partitions, resume, faults, results."""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.csv as pacsv
+import pyarrow.parquet as pq
+import pytest
+import yaml
+from hypothesis import given
+from hypothesis import strategies as st
+
+from occupant_ros.cli import main
+from occupant_ros.cli.csvio import read_samples
+from occupant_ros.config import load_model_config
+from occupant_ros.errors import ConfigError
+from occupant_ros.model import SampleError, Stepper
+from occupant_ros.model import layout as L
+from occupant_ros.model.manoeuvres import braking, combined, lane_change
+from occupant_ros.sweep import (
+    DesignSource,
+    Plan,
+    Progress,
+    execute,
+    make_settings,
+    open_cases,
+    parse_design,
+)
+
+SMALL = {"seed": 5, "length": 1.5, "rate": 500.0,
+         "fixed": {"manoeuvre": "combined", "onset": 0.2, "duration": 1.0},
+         "grid": {"severity_g": [0.5, 1.1]},
+         "random": {"draws": 4, "lateral_share": {"uniform": [0.0, 1.0]},
+                    "crash_time": {"uniform": [0.6, 1.2]}, "occupant": {"choice": ["driver", "passenger"]}}}
+
+
+def same_bits(a: pa.Table, b: pa.Table) -> None:
+    """Equal tables, float columns bit for bit (NaN included)."""
+    assert a.schema.equals(b.schema)
+    assert a.num_rows == b.num_rows
+    for name in a.column_names:
+        x, y = a.column(name), b.column(name)
+        if pa.types.is_floating(x.type):
+            xb = x.to_numpy(zero_copy_only=False).view(np.int64)
+            yb = y.to_numpy(zero_copy_only=False).view(np.int64)
+            assert np.array_equal(xb, yb), name
+        else:
+            assert x.to_pylist() == y.to_pylist(), name
+
+
+def small_plan(partition: int = 3, tree: dict | None = None, **kw) -> Plan:
+    settings = make_settings("double", kw.get("sets"), False, kw.get("occupants", ["passenger"]),
+                             kw.get("belts", ["standard"]), ["lhd"], {})
+    return Plan(DesignSource(parse_design(tree or SMALL)), settings, partition)
+
+
+def quiet(n: int) -> Progress:
+    return Progress(n, io.StringIO())
+
+
+# --- summaries inside the compiled loop -------------------------------------------------
+def test_summaries_are_the_reduction_of_run_bit_for_bit():
+    cfgs = [load_model_config(belt="err", overrides={"err.activation_time": 0.8}),
+            load_model_config(parameter_set="DA", occupant="driver")]
+    st_ = Stepper(cfgs)
+    runs = [combined(length=3.0, rate=500.0), braking(severity_g=0.9, length=2.5, rate=1000.0),
+            lane_change(severity_g=0.7, length=3.0, rate=200.0)]
+    flat = np.concatenate(runs)
+    ends = np.cumsum([len(r) for r in runs])
+    bounds = np.column_stack([ends - [len(r) for r in runs], ends])
+    # runs may share samples: the first run again under the other configuration
+    bounds = np.vstack([bounds, bounds[:1]])
+    lane = np.array([0, 1, 1, 1])
+    crash = np.array([1.2345, math.nan, 1.5, 0.0])
+    got = st_.summarize(flat, bounds, lane, crash)
+    assert np.array_equal(got, st_.summarize(flat, bounds, lane, crash, parallel=False), equal_nan=True)
+    for i, (b, ln) in enumerate(zip(bounds, lane)):
+        s = flat[b[0]:b[1]]
+        res = Stepper(cfgs[ln]).run(s)
+        row = dict(zip(L.SUMMARY_FIELDS, got[i]))
+        for name, series in (("head", res.head[0]), ("t1", res.t1[0])):
+            x, y = series[:, 0], series[:, 1]
+            r = np.sqrt(x * x + y * y)  # the summary's definition of the resultant
+            kx, ky, kr = np.argmax(np.abs(x)), np.argmax(np.abs(y)), np.argmax(r)
+            assert row[f"{name}_x_peak"] == x[kx] and row[f"{name}_x_peak_time"] == res.t[kx]
+            assert row[f"{name}_y_peak"] == y[ky] and row[f"{name}_y_peak_time"] == res.t[ky]
+            assert row[f"{name}_xy_peak"] == r[kr] and row[f"{name}_xy_peak_time"] == res.t[kr]
+        assert row["belt_force_peak"] == res.belt_force[0].max()
+        locked = res.locked[0]
+        assert (row["lock_time"] == res.t[np.argmax(locked)]) if locked.any() else math.isnan(row["lock_time"])
+        assert row["diverged"] == 0.0 and row["end_time"] == res.t[-1]
+        if math.isnan(crash[i]):
+            assert math.isnan(row["head_xy_crash"])
+        else:
+            hx = np.interp(crash[i], res.t, res.head[0, :, 0])
+            hy = np.interp(crash[i], res.t, res.head[0, :, 1])
+            assert row["head_x_crash"] == pytest.approx(hx, abs=1e-15)
+            assert row["head_xy_crash"] == pytest.approx(math.hypot(hx, hy), abs=1e-15)
+    assert got[0, L.R_BELT_PEAK] > 100.0  # the ERR run pulled the belt: the check above is not vacuous
+
+
+def test_summarize_refuses_a_bad_run_by_its_index():
+    st_ = Stepper(load_model_config())
+    s = braking(length=1.0, rate=100.0)
+    flat = np.concatenate([s, s])
+    flat[len(s) + 3, L.S_AX] = math.nan
+    n = len(s)
+    with pytest.raises(SampleError, match="run 1: sample 3: ax"):
+        st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
+    flat[len(s) + 3, L.S_AX] = 0.0
+    flat[5, L.S_T] = flat[4, L.S_T]
+    with pytest.raises(SampleError, match="run 0: sample 5: time does not increase"):
+        st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
+
+
+# --- designs ---------------------------------------------------------------------------
+def test_design_cases_depend_only_on_the_design_and_their_index():
+    d = parse_design(SMALL)
+    assert len(d) == 8
+    a = DesignSource(d).batch(0, 8).load()
+    b = DesignSource(parse_design(SMALL)).batch(5, 8).load()
+    for x, y in zip(a[5:], b):
+        assert x.case_id == y.case_id and np.array_equal(x.samples, y.samples, equal_nan=True)
+        assert x.meta == y.meta and x.fixed == y.fixed and x.crash_time == y.crash_time
+    # common random numbers: draw d is the same at every grid point
+    assert a[1].meta["lateral_share"] == a[5].meta["lateral_share"]
+    assert a[1].meta["severity_g"] != a[5].meta["severity_g"]
+    # the lateral share splits the severity between steering and braking
+    c = a[1]
+    share, sev = c.meta["lateral_share"], c.meta["severity_g"]
+    assert np.max(np.abs(c.samples[:, L.S_AY])) == pytest.approx(share * sev * 9.81, rel=1e-3)
+    assert np.max(np.abs(c.samples[:, L.S_AX])) == pytest.approx((1 - share) * sev * 9.81, rel=1e-3)
+
+
+def test_design_err_time_drives_the_trigger_signal():
+    d = parse_design({"fixed": {"manoeuvre": "braking", "err_time": 0.25}, "length": 1.0, "rate": 100.0})
+    (c,) = DesignSource(d).batch(0, 1).load()
+    t, err = c.samples[:, L.S_T], c.samples[:, L.S_ERR]
+    assert np.all(err[t >= 0.25] == 1.0) and np.all(err[t < 0.25] == 0.0)
+
+
+@pytest.mark.parametrize("tree, match", [
+    ({"grid": {"speed": [1.0]}, "bogus": 1}, "unknown key 'bogus'"),
+    ({"fixed": {"severity": 1.0}}, "unknown factor 'severity'"),
+    ({"fixed": {"severity_g": "high"}}, "severity_g: expected a finite number"),
+    ({"grid": {"onset": []}}, "grid.onset: expected a non-empty list"),
+    ({"random": {"draws": 3, "onset": {"uniform": [0, 1]}}}, "seed"),
+    ({"seed": 1, "random": {"draws": 0}}, "draws"),
+    ({"fixed": {"occupant": "pilot"}}, "'pilot' is not one of"),
+    ({"fixed": {"lateral_share": 1.5}}, "outside"),
+    ({"fixed": {"onset": 1.0}, "grid": {"onset": [1.0]}}, "given twice"),
+    ({"seed": 1, "random": {"draws": 2, "occupant": {"uniform": [0, 1]}}}, "numeric factor"),
+])
+def test_bad_designs_are_refused_naming_the_key(tree, match):
+    with pytest.raises(ConfigError, match=match):
+        parse_design(tree)
+
+
+_scalars = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_nan=True),
+                     st.text(max_size=5))
+_trees = st.recursive(_scalars, lambda c: st.one_of(st.lists(c, max_size=3),
+                                                     st.dictionaries(st.sampled_from(
+                                                         ["seed", "grid", "fixed", "random", "draws", "onset",
+                                                          "severity_g", "uniform", "choice", "occupant", "x"]),
+                                                         c, max_size=4)), max_leaves=12)
+
+
+@given(_trees)
+def test_any_design_tree_is_a_design_or_a_config_error(tree):
+    try:
+        d = parse_design(tree)
+    except ConfigError as exc:
+        assert "\n" not in str(exc)
+        return
+    assert len(d) >= 1
+
+
+_bad_mutations = st.sampled_from([
+    ("bogus", 1), ("fixed", {"severity_g": -1.0}), ("fixed", {"manoeuvre": "drift"}),
+    ("grid", {"onset": "soon"}), ("random", {"draws": -2}), ("length", 0), ("rate", "fast"),
+    ("fixed", {"parameter_set": "ZZ"}),
+])
+
+
+@given(_bad_mutations, st.sampled_from(["", "\t", ": : :", "[unclosed"]))
+def test_cli_refuses_a_bad_design_before_any_work(tmp_path_factory, mutation, junk):
+    d = tmp_path_factory.mktemp("design")
+    tree = yaml.safe_load(yaml.safe_dump(SMALL))
+    key, value = mutation
+    if isinstance(value, dict):
+        tree.setdefault(key, {}).update(value)
+    else:
+        tree[key] = value
+    path = d / "design.yaml"
+    path.write_text(yaml.safe_dump(tree) if not junk else junk + yaml.safe_dump(tree), encoding="utf-8")
+    out = d / "out"
+    err = io.StringIO()
+    import contextlib
+
+    with contextlib.redirect_stderr(err):
+        rc = main(["sweep", "--design", str(path), "--output", str(out)])
+    assert rc == 2
+    lines = err.getvalue().strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("occupant sweep: error:")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda d: d / "missing", "no such file or directory"),
+    (lambda d: d, "no \\*.csv case files"),
+    (lambda d: _write(d / "x.txt", "t,ax\n"), "expected a directory of CSVs"),
+    (lambda d: _write(d / "long.csv", "case,t,ax,ay,yaw_rate\n1,0,0,0,0\n"), "missing column 'case_id'"),
+    (lambda d: _write(d / "long.parquet", "not parquet"), "not a Parquet file"),
+])
+def test_cli_refuses_a_bad_cases_path_before_any_work(tmp_path, capsys, make, match):
+    cases = make(tmp_path)
+    out = tmp_path / "out"
+    assert main(["sweep", "--cases", str(cases), "--output", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("occupant sweep: error:")
+    import re
+
+    assert re.search(match, err[0])
+    assert not out.exists()
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _csv(path: Path, s: np.ndarray) -> None:
+    lines = ["t,ax,ay,yaw_rate,yaw_acc,err"]
+    for row in s:
+        lines.append(",".join("" if (k >= 4 and math.isnan(v)) else repr(float(v)) for k, v in enumerate(row)))
+    # an empty optional field is not a number for the CSV reader: write those columns only when given
+    path.write_text("\n".join(_drop_empty(lines)) + "\n", encoding="utf-8")
+
+
+def _drop_empty(lines: list[str]) -> list[str]:
+    rows = [ln.split(",") for ln in lines]
+    keep = [k for k in range(len(rows[0])) if all(r[k] != "" for r in rows[1:])]
+    return [",".join(r[k] for k in keep) for r in rows]
+
+
+# --- cases from files --------------------------------------------------------------------
+def _cases():
+    return {"a": braking(severity_g=0.8, length=1.2, rate=200.0),
+            "b": combined(severity_g=0.7, length=1.2, rate=250.0),
+            "c": lane_change(severity_g=0.6, length=1.2, rate=200.0)}
+
+
+def test_directory_and_long_tables_give_the_same_results(tmp_path):
+    cases = _cases()
+    d = tmp_path / "dir"
+    d.mkdir()
+    for name, s in cases.items():
+        _csv(d / f"{name}.csv", s)
+    long = {"case_id": [], **{n: [] for n in L.SAMPLE_FIELDS[:4]}}
+    for name, s in cases.items():
+        long["case_id"] += [name] * len(s)
+        for k, n in enumerate(L.SAMPLE_FIELDS[:4]):
+            long[n] += list(s[:, k])
+    table = pa.table(long)
+    pq.write_table(table, tmp_path / "long.parquet", row_group_size=100)
+    pacsv.write_csv(table, tmp_path / "long.csv")
+    per_case = pa.table({"case_id": ["a", "c"], "crash_time": [0.7, 0.9], "test_speed": [50.0, 60.0]})
+    pacsv.write_csv(per_case, tmp_path / "per_case.csv")
+    settings = make_settings("double", None, False, ["passenger"], ["standard"], ["lhd"], {})
+    tables = []
+    for src in ("dir", "long.parquet", "long.csv"):
+        source = open_cases(tmp_path / src, read_samples, tmp_path / "per_case.csv")
+        out = tmp_path / f"out-{src}"
+        execute(Plan(source, settings, 2), out, progress=quiet(3))
+        tables.append(pq.read_table(out / "results.parquet"))
+    same_bits(tables[0], tables[1])
+    same_bits(tables[0], tables[2])
+    r = tables[0].to_pylist()
+    assert [x["case_id"] for x in r] == ["a", "b", "c"]
+    assert r[0]["excursion_basis"] == "impact" and r[1]["excursion_basis"] == "peak"
+    assert r[2]["test_speed"] == 60.0 and math.isnan(r[1]["test_speed"])
+    assert r[1]["n_samples"] == len(cases["b"])
+
+
+def test_bad_cases_are_recorded_and_the_sweep_goes_on(tmp_path, capsys):
+    d = tmp_path / "cases"
+    d.mkdir()
+    good = braking(severity_g=0.8, onset=0.2, duration=0.5, length=1.0, rate=200.0)
+    _csv(d / "good.csv", good)
+    _csv(d / "other.csv", good)
+    text = (d / "good.csv").read_text().splitlines()
+    (d / "nan.csv").write_text("\n".join(text[:5] + [text[5].replace(text[5].split(",")[1], "nan", 1)]
+                                         + text[6:]) + "\n")
+    (d / "backwards.csv").write_text("\n".join(text[:6] + [text[4]] + text[7:]) + "\n")
+    _write(tmp_path / "per_case.csv", "case_id,parameter_set\nother,XX\n")
+    out = tmp_path / "out"
+    rc = main(["sweep", "--cases", str(d), "--case-table", str(tmp_path / "per_case.csv"), "--output", str(out),
+               "--progress-interval", "0"])
+    assert rc == 3
+    err = capsys.readouterr().err
+    assert "3 case(s) failed" in err
+    rows = {r["case_id"]: r for r in pq.read_table(out / "results.parquet").to_pylist()}
+    assert rows["good"]["error"] is None and rows["good"]["head_xy_peak"] > 0.01
+    assert "not a finite number" in rows["nan"]["error"]
+    assert "does not increase" in rows["backwards"]["error"]
+    assert "unknown parameter set 'XX'" in rows["other"]["error"] and rows["other"]["parameter_set"] == "XX"
+    assert rows["nan"]["diverged"] is None and math.isnan(rows["nan"]["head_xy_peak"])
+
+
+# --- partitions, workers, resume ---------------------------------------------------------
+def test_results_do_not_depend_on_partitioning(tmp_path):
+    tables = []
+    for size in (1, 3, 8):
+        out = tmp_path / f"p{size}"
+        execute(small_plan(size, belts=["standard", "err"]), out, progress=quiet(8))
+        tables.append(pq.read_table(out / "results.parquet"))
+        assert len(list((out / "partitions").glob("part-*.parquet"))) == math.ceil(8 / size)
+    for t in tables[1:]:
+        same_bits(tables[0], t)
+    rows = tables[0].to_pylist()
+    keys = [(r["case_id"], r["parameter_set"], r["variant"]) for r in rows]
+    assert keys == sorted(keys) and len(set(keys)) == len(keys) == 16
+
+
+def test_resume_skips_finished_partitions_and_redoes_broken_ones(tmp_path):
+    out = tmp_path / "out"
+    first = execute(small_plan(2), out, progress=quiet(8))
+    assert (first.computed, first.skipped) == (4, 0)
+    reference = pq.read_table(out / "results.parquet")
+    (out / "partitions" / "part-00001.parquet").unlink()
+    (out / "partitions" / "part-00002.parquet").write_bytes(b"half a file")
+    again = execute(small_plan(2), out, progress=quiet(8))
+    assert (again.computed, again.skipped) == (2, 2)
+    same_bits(reference, pq.read_table(out / "results.parquet"))
+    # the same directory with other options is another sweep: refused, nothing touched
+    before = sorted(p.stat().st_mtime_ns for p in (out / "partitions").iterdir())
+    with pytest.raises(Exception, match="holds a different sweep"):
+        execute(small_plan(4), out, progress=quiet(8))
+    assert sorted(p.stat().st_mtime_ns for p in (out / "partitions").iterdir()) == before
+
+
+def test_flags_summary_histogram_and_trajectories(tmp_path, capsys):
+    d = tmp_path / "design.yaml"
+    d.write_text(yaml.safe_dump(SMALL), encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["sweep", "--design", str(d), "--output", str(out), "--threshold", "0.05",
+                 "--keep-trajectories", "flagged", "--partition-size", "3"]) == 0
+    res = pq.read_table(out / "results.parquet").to_pylist()
+    flagged = pacsv.read_csv(out / "flagged.csv").to_pylist()
+    expect = [r for r in res if r["head_excursion"] > 0.05]
+    assert 0 < len(flagged) == len(expect) < len(res)
+    assert [f["case_id"] for f in flagged] == [r["case_id"] for r in expect]
+    assert all(r["excursion_basis"] == "impact" and r["head_excursion"] == r["head_xy_crash"] for r in res)
+    summary = (out / "summary.txt").read_text()
+    assert f"flagged (> 0.05 m): {len(expect)} rows" in summary and summary in capsys.readouterr().out
+    assert (out / "excursions.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    files = sorted((out / "trajectories").glob("*.csv"))
+    assert len(files) == len(expect)
+    # a trajectory is the same run: its peak is the summary's peak
+    first = expect[0]
+    traj = np.loadtxt(next(f for f in files if f.name.startswith(first["case_id"] + "__")), delimiter=",",
+                      skiprows=1)
+    assert np.max(np.hypot(traj[:, 1], traj[:, 2])) == pytest.approx(first["head_xy_peak"], abs=1e-9)
+
+
+def test_progress_bar_on_a_terminal_and_lines_otherwise():
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    clock = iter(range(100)).__next__
+    tty = Tty()
+    p = Progress(10, tty, clock=lambda: float(clock()))
+    p.update(4)
+    p.update(6)
+    text = tty.getvalue()
+    assert text.count("\r[") == 2 and "10/10 cases" in text and "ETA" in text and text.endswith("\n")
+    plain = io.StringIO()
+    t = [0.0]
+    p = Progress(10, plain, interval=5.0, clock=lambda: t[0])
+    for _ in range(10):
+        t[0] += 1.0
+        p.update(1)
+    lines = plain.getvalue().splitlines()
+    assert "\r" not in plain.getvalue()
+    assert lines[0].startswith("occupant sweep: 1/10 cases") and lines[-1].startswith("occupant sweep: 10/10 cases")
+    assert len(lines) == 3  # at 1 s, 6 s (5 s later) and the last
