@@ -50,14 +50,17 @@ class _Quiet:
         pass
 
 
-def bare_kernel(p: Plan, chunk: int = 500) -> float:
-    """Seconds of Stepper.summarize alone over every case (generation not timed)."""
+def bare_kernel(p: Plan, chunk: int = 500) -> tuple[float, float]:
+    """Seconds of Stepper.summarize alone over every case, and of generating the cases (apart)."""
     from occupant_ros.sweep.plan import _stepper
 
     st = _stepper(p.settings, tuple(p.settings.variants({})))
     total = 0.0
+    generate = 0.0
     for start in range(0, p.n_cases, chunk):
+        t0 = time.perf_counter()
         cases = p.source.batch(start, min(start + chunk, p.n_cases)).load()
+        generate += time.perf_counter() - t0
         flat = np.concatenate([c.samples for c in cases])
         lengths = np.array([len(c.samples) for c in cases])
         ends = np.cumsum(lengths)
@@ -66,7 +69,7 @@ def bare_kernel(p: Plan, chunk: int = 500) -> float:
         t0 = time.perf_counter()
         st.summarize(flat, bounds, np.zeros(len(cases), dtype=np.int64), crash, parallel=True)
         total += time.perf_counter() - t0
-    return total
+    return total, generate
 
 
 def timed_sweep(p: Plan, **kw) -> float:
@@ -79,7 +82,8 @@ def timed_sweep(p: Plan, **kw) -> float:
 def dask_sweep(p: Plan, workers: int) -> float:
     from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0") as cluster, \
             Client(cluster) as client:
         # load the compiled kernel on every worker before the clock starts
         warm = plan(workers, 1)
@@ -109,13 +113,14 @@ def main() -> None:
     timed_sweep(warm)  # compile / load the kernels
     bare_kernel(warm)
     p = plan(args.cases, args.partition_size)
-    bare = bare_kernel(p)
+    bare, generate = bare_kernel(p)
     emb = timed_sweep(p)
     cores = os.cpu_count() or 1
     print(f"{args.cases} cases of 4 s, 1 kHz, one set, partitions of {args.partition_size}")
     print(f"bare batched kernel (summaries, all cores): {bare:.2f} s = {args.cases / bare:.0f} cases/s "
           f"= {args.cases / bare / cores:.0f} cases per core-second ({bare / args.cases * cores * 1e3:.2f} ms "
           f"per case per core)")
+    print(f"generating the cases alone (one thread): {generate:.2f} s ({generate / args.cases * 1e3:.2f} ms per case)")
     print(f"embedded sweep (all cores): {emb:.2f} s = {args.cases / emb:.0f} cases/s; "
           f"overhead over the bare kernel {100 * (emb / bare - 1):+.1f} % (target <= 10 %)")
     if not args.skip_dask:

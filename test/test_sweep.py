@@ -110,11 +110,21 @@ def test_summarize_refuses_a_bad_run_by_its_index():
     flat = np.concatenate([s, s])
     flat[len(s) + 3, L.S_AX] = math.nan
     n = len(s)
-    with pytest.raises(SampleError, match="run 1: sample 3: ax"):
+    with pytest.raises(SampleError, match="run 1, sample 3: ax is not a finite number"):
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
     flat[len(s) + 3, L.S_AX] = 0.0
     flat[5, L.S_T] = flat[4, L.S_T]
-    with pytest.raises(SampleError, match="run 0: sample 5: time does not increase"):
+    with pytest.raises(SampleError, match="run 0, sample 5: time does not increase"):
+        st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
+    flat[5, L.S_T] = flat[4, L.S_T] + 0.01
+    flat[n:, L.S_T] += 50.0  # run 1 starts afresh: its start is no gap, a gap inside it is
+    st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
+    flat[n + 7:, L.S_T] += 50.0
+    with pytest.raises(SampleError, match="run 1, sample 7: gap of"):
+        st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
+    flat[n + 7:, L.S_T] -= 50.0
+    flat[n + 2, L.S_YAW_ACC] = math.inf
+    with pytest.raises(SampleError, match="run 1, sample 2: yaw_acc is infinite"):
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
 
 

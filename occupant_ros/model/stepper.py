@@ -268,8 +268,7 @@ class Stepper:
             raise SampleError("every run needs bounds 0 <= start < stop <= len(samples)")
         if runs and (ln.min() < 0 or ln.max() >= self.n):
             raise SampleError(f"lane index out of range 0..{self.n - 1}")
-        for i in range(runs):
-            self._check_run(s[b[i, 0]:b[i, 1]], i)
+        self._check_runs(s, b)
         x0 = np.ascontiguousarray(self._x0)
         p = np.ascontiguousarray(np.broadcast_to(self._p, (self.n, L.N_PARAM)))
         aux0 = np.ascontiguousarray(_initial_aux(p))
@@ -278,12 +277,32 @@ class Stepper:
         run(x0, aux0, p, ln, s, b, crash, out)
         return out
 
-    def _check_run(self, s: np.ndarray, run: int) -> None:
-        """The checks of _check for one run (T, 6) that starts afresh."""
-        try:
-            self._check(s[None], continuing=False)
-        except SampleError as exc:
-            raise SampleError(f"run {run}: {exc}") from None
+    def _check_runs(self, s: np.ndarray, b: np.ndarray) -> None:
+        """The checks of _check for every run, each starting afresh (vectorized over s)."""
+        if not len(b):
+            return
+        dt = np.diff(s[:, L.S_T])
+        problems = (  # (bad row mask, bad row's offset from its interval start, message)
+            (~np.isfinite(s[:, :L.S_YAW_ACC]).all(axis=1), 0, None),
+            (np.isinf(s[:, L.S_YAW_ACC:]).any(axis=1), 0, None),
+            (np.r_[False, dt <= 0.0], 1, "time does not increase"),
+            (np.r_[False, dt > self.max_sample_gap], 1, "gap"),
+        )
+        for bad, skip, message in problems:
+            count = np.r_[0, np.cumsum(bad)]
+            hits = count[b[:, 1]] - count[b[:, 0] + skip] > 0  # a run's first sample has no interval before it
+            if hits.any():
+                run = int(np.argmax(hits))
+                start = b[run, 0]
+                row = start + skip + int(np.argmax(bad[start + skip:b[run, 1]]))
+                if message is None:
+                    col = int(np.argmax(~np.isfinite(s[row, :L.S_YAW_ACC]))) if not np.isfinite(
+                        s[row, :L.S_YAW_ACC]).all() else L.S_YAW_ACC + int(np.argmax(np.isinf(s[row, L.S_YAW_ACC:])))
+                    what = "is not a finite number" if col < L.S_YAW_ACC else "is infinite"
+                    message = f"{_FIELD[col]} {what}"
+                elif message == "gap":
+                    message = self._gap_message(float(dt[row - 1]))
+                raise SampleError(f"run {run}, sample {row - start}: {message}")
 
 
 def _initial_aux(p: np.ndarray) -> np.ndarray:

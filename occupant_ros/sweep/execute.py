@@ -136,12 +136,29 @@ def execute(plan: Plan, out_dir: Path, threshold: float = 0.15, workers: int | N
     elif workers is not None or scheduler is not None:
         _run_with_cluster(plan, todo, workers, scheduler, finished)
     else:
-        for k in todo:
-            finished(k, run_partition(plan.partition(k), parallel=True))
+        _run_embedded(plan, todo, finished)
     totals = merge(out_dir, plan.n_partitions, sch, threshold)
     elapsed = time.perf_counter() - t0
     summary = write_summary(out_dir, totals, plan.describe(), elapsed)
     return Outcome(totals, len(todo), plan.n_partitions - len(todo), summary, elapsed)
+
+
+def _run_embedded(plan: Plan, todo: list[int], finished) -> None:
+    """In this process, the kernel on all cores; the next partition's cases load meanwhile
+    (the compiled kernel releases the GIL), so reading or generating cases hides behind it."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    if not todo:
+        return
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-load") as pool:
+        parts = [plan.partition(k) for k in todo]
+        loading = pool.submit(parts[0].batch.load)
+        for i, part in enumerate(parts):
+            cases = loading.result()
+            if i + 1 < len(parts):
+                loading = pool.submit(parts[i + 1].batch.load)
+            finished(part.index, run_partition(part, parallel=True, cases=cases))
+            del cases
 
 
 def _run_with_cluster(plan: Plan, todo: list[int], workers: int | None, scheduler: str | None, finished) -> None:
@@ -156,7 +173,8 @@ def _run_with_cluster(plan: Plan, todo: list[int], workers: int | None, schedule
             _run_dask(plan, todo, client, finished)
         return
     # one single-threaded worker process per core asked for: the kernel runs serially inside each
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0") as cluster, \
             Client(cluster) as client:
         _run_dask(plan, todo, client, finished)
 

@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -22,9 +22,9 @@ from .. import __version__
 from ..config import BELTS, DRIVES, MODELS, OCCUPANTS, load_model_config, load_parameter_sets
 from ..errors import ConfigError
 from ..model import ModelConfig, Stepper
-from ..model.layout import N_SUMMARY, R_DIVERGED, S_T, SUMMARY_FIELDS
+from ..model.layout import N_SAMPLE, N_SUMMARY, S_T, SUMMARY_FIELDS
 from ..paths import config_dir
-from .cases import CaseBatch, CaseSource
+from .cases import Case, CaseBatch, CaseSource
 
 CHOICES = {"occupant": OCCUPANTS, "belt": BELTS, "drive": DRIVES}
 
@@ -176,55 +176,69 @@ class Plan:
 KEY_COLUMNS = ("case_id", "parameter_set", "variant")
 
 
-def run_partition(part: Partition, parallel: bool = False):
-    """Results of one partition as a pyarrow Table, rows sorted by (case_id, parameter_set, variant)."""
+def run_partition(part: Partition, parallel: bool = False, cases: list[Case] | None = None):
+    """Results of one partition as a pyarrow Table, rows sorted by case, then variant.
+
+    cases: the partition's cases if already loaded (part.batch.load()); the list is
+    emptied once their samples are copied for the kernel, to free memory early.
+    """
     from .results import results_table
 
-    cases = part.batch.load()
+    cases = part.batch.load() if cases is None else cases
     settings = part.settings
-    rows: list[tuple[int, Any, Variant, str | None]] = []  # (case position, case, variant, error)
+    rows: list[Row] = []
     lanes: dict[Variant, int] = {}
     for pos, case in enumerate(cases):
+        n = 0 if case.samples is None else len(case.samples)
         for v in settings.variants(case.fixed):
             err = case.error or settings.problem(v)
             if err is None and v not in lanes:
                 lanes[v] = len(lanes)
-            rows.append((pos, case, v, err))
+            rows.append(Row(pos, case.case_id, case.crash_time, case.meta, n, v, err))
     summaries = np.full((len(rows), N_SUMMARY), math.nan)
-    good = [i for i, r in enumerate(rows) if r[3] is None]
-    if good:
-        order = sorted(lanes, key=lanes.get)
-        stepper = _stepper(settings, tuple(order))
+    if lanes:
+        stepper = _stepper(settings, tuple(sorted(lanes, key=lanes.get)))
         gap = stepper.max_sample_gap
-        # one copy of each used case's samples, runs by bounds into it
-        used = sorted({rows[i][0] for i in good})
-        where = {}
-        blocks = []
-        n = 0
+        # one copy of each used case's samples; runs are (start, stop) bounds into it
+        used = sorted({r.pos for r in rows if r.error is None})
+        where: dict[int, tuple[int, int]] = {}
+        gap_error: dict[int, str] = {}
+        total = 0
         for pos in used:
             s = cases[pos].samples
             dt = np.diff(s[:, S_T])
             if np.any(dt > gap):
                 k = int(np.argmax(dt > gap)) + 1
-                msg = f"sample {k}: gap of {float(dt[k - 1]):.6g} s exceeds numerics.max_sample_gap ({gap:g} s)"
-                for i in good:
-                    if rows[i][0] == pos:
-                        rows[i] = rows[i][:3] + (msg,)
+                gap_error[pos] = f"sample {k}: gap of {float(dt[k - 1]):.6g} s exceeds numerics.max_sample_gap " \
+                                 f"({gap:g} s)"
                 continue
-            where[pos] = (n, n + len(s))
-            blocks.append(s)
-            n += len(s)
-        good = [i for i in good if rows[i][3] is None]
+            where[pos] = (total, total + len(s))
+            total += len(s)
+        flat = np.empty((total, N_SAMPLE))
+        for pos, (a, b) in where.items():
+            flat[a:b] = cases[pos].samples
+        cases.clear()  # the flat copy is all the kernel needs: free the cases now, also for the caller
+        rows = [r if r.error is not None or r.pos not in gap_error else r._replace(error=gap_error[r.pos])
+                for r in rows]
+        good = [i for i, r in enumerate(rows) if r.error is None]
         if good:
-            flat = np.concatenate(blocks)
-            bounds = np.array([where[rows[i][0]] for i in good], dtype=np.int64)
-            lane = np.array([lanes[rows[i][2]] for i in good], dtype=np.int64)
-            crash = np.array([rows[i][1].crash_time for i in good])
+            bounds = np.array([where[rows[i].pos] for i in good], dtype=np.int64)
+            lane = np.array([lanes[rows[i].variant] for i in good], dtype=np.int64)
+            crash = np.array([rows[i].crash_time for i in good])
             summaries[good] = stepper.summarize(flat, bounds, lane, crash, parallel=parallel)
-    for i, r in enumerate(rows):
-        if r[3] is not None:
-            summaries[i, R_DIVERGED] = math.nan
     return results_table(part, rows, summaries)
+
+
+class Row(NamedTuple):
+    """One result row before its summary: case position in the partition, case values, variant, error."""
+
+    pos: int
+    case_id: str
+    crash_time: float
+    meta: Mapping[str, Any]
+    n_samples: int
+    variant: Variant
+    error: str | None
 
 
 @lru_cache(maxsize=4)

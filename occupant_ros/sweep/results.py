@@ -39,24 +39,24 @@ def schema(meta_columns: tuple[tuple[str, str], ...]):
 
 
 def results_table(part, rows, summaries: np.ndarray):
-    """The partition's rows (case position, case, variant, error) and summaries as a Table."""
+    """The partition's rows (plan.Row) and their summaries (R, N_SUMMARY) as a Table."""
     import pyarrow as pa
 
     sch = schema(part.meta_columns)
     n = len(rows)
     cols: dict[str, Any] = {
-        "case_index": [part.start + r[0] for r in rows],
-        "case_id": [r[1].case_id for r in rows],
-        "parameter_set": [r[2].parameter_set for r in rows],
-        "occupant": [r[2].occupant for r in rows],
-        "belt": [r[2].belt for r in rows],
-        "drive": [r[2].drive for r in rows],
-        "variant": [r[2].label for r in rows],
+        "case_index": [part.start + r.pos for r in rows],
+        "case_id": [r.case_id for r in rows],
+        "parameter_set": [r.variant.parameter_set for r in rows],
+        "occupant": [r.variant.occupant for r in rows],
+        "belt": [r.variant.belt for r in rows],
+        "drive": [r.variant.drive for r in rows],
+        "variant": [r.variant.label for r in rows],
         "model": [part.settings.model] * n,
-        "crash_time": [float(r[1].crash_time) for r in rows],
-        "n_samples": [0 if r[1].samples is None else len(r[1].samples) for r in rows],
+        "crash_time": [float(r.crash_time) for r in rows],
+        "n_samples": [r.n_samples for r in rows],
     }
-    failed = np.array([r[3] is not None for r in rows], dtype=bool)
+    failed = np.array([r.error is not None for r in rows], dtype=bool)
     for k, name in enumerate(SUMMARY_FIELDS):
         if k == R_DIVERGED:
             cols[name] = pa.array(summaries[:, k] == 1.0, mask=failed)
@@ -66,12 +66,12 @@ def results_table(part, rows, summaries: np.ndarray):
     known = np.isfinite(at_impact)
     cols["head_excursion"] = np.where(known, at_impact, summaries[:, HEAD_XY_PEAK])
     cols["excursion_basis"] = [None if f else ("impact" if k else "peak") for f, k in zip(failed, known)]
-    cols["error"] = [r[3] for r in rows]
+    cols["error"] = [r.error for r in rows]
     for name, kind in part.meta_columns:
         if name in cols:
             continue
         default = math.nan if kind == "float" else None
-        cols[name] = [r[1].meta.get(name, default) for r in rows]
+        cols[name] = [r.meta.get(name, default) for r in rows]
     return pa.table({f.name: pa.array(cols[f.name], type=f.type) for f in sch}, schema=sch)
 
 
