@@ -9,7 +9,7 @@ import pytest
 from scipy.optimize import brentq, fsolve
 
 from occupant_ros.config import load_model_config, load_parameter_sets
-from occupant_ros.model import Stepper
+from occupant_ros.model import Stepper, body_points, restraint_points
 from occupant_ros.model import kernel
 from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import braking, combined, lane_change
@@ -21,12 +21,12 @@ OFF = {"seat.enabled": False, "belt.enabled": False}
 
 def _samples(t: np.ndarray, ax=0.0, ay=0.0, w=0.0) -> np.ndarray:
     s = np.zeros((len(t), L.N_SAMPLE))
-    s[:, L.S_T] = t
-    s[:, L.S_AX] = ax
-    s[:, L.S_AY] = ay
-    s[:, L.S_YAW_RATE] = w
-    s[:, L.S_YAW_ACC] = math.nan
-    s[:, L.S_ERR] = math.nan
+    s[:, L.Sample.T] = t
+    s[:, L.Sample.AX] = ax
+    s[:, L.Sample.AY] = ay
+    s[:, L.Sample.YAW_RATE] = w
+    s[:, L.Sample.YAW_ACC] = math.nan
+    s[:, L.Sample.ERR] = math.nan
     return s
 
 
@@ -42,12 +42,12 @@ def _energy(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
 
     kin, pot = 0.0, 0.0
     h = 1e-6
-    for m, a, b in ((p[L.P_M_S], p[L.P_A_S], 0.0), (p[L.P_M_H], p[L.P_A_H], p[L.P_B_H])):
+    P = L.Param
+    for m, a, b in ((p[P.STERNUM_MASS], p[P.STERNUM_DISTANCE], 0.0), (p[P.HEAD_MASS], p[P.HEAD_A], p[P.HEAD_B])):
         v = (pos(a, b, q + h * qd) - pos(a, b, q - h * qd)) / (2 * h)
         kin += 0.5 * m * v @ v
-        pot += m * p[L.P_G] * pos(a, b, q)[2]
-    for i in range(3):
-        pot += 0.5 * p[L.P_K_0 + i] * (q[i] - p[L.P_Q0_0 + i]) ** 2
+        pot += m * p[P.GRAVITY] * pos(a, b, q)[2]
+    pot += 0.5 * np.sum(p[L.STIFFNESS] * (q - p[L.REST_POSTURE]) ** 2)
     return kin + pot, kin
 
 
@@ -55,12 +55,12 @@ def _energy(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
 def test_energy_is_conserved_without_damping_and_restraints(model: str) -> None:
     cfg = load_model_config(model=model, overrides=OFF)
     p = pack(cfg)
-    p[L.P_C_0:L.P_C_0 + 3] = 0.0
+    p[L.DAMPING] = 0.0
     x, p = initial_state(p)
     x[3:6] = (1.5, -1.0, 2.0 if model == "double" else 0.0)  # kick it
     t = np.arange(0, 4.0 + 1e-9, 0.001)
     xs, aux = x[None].copy(), np.zeros((1, L.N_AUX))
-    aux[:, L.A_ERR_ON] = aux[:, L.A_ERR_OFF] = math.nan
+    aux[:, L.Aux.ERR_ON] = aux[:, L.Aux.ERR_OFF] = math.nan
     out = np.empty((1, 1, L.N_OUT))
     e0, _ = _energy(p, xs[0])
     drift, kin_max = 0.0, 0.0
@@ -184,7 +184,7 @@ def test_err_pulls_back_before_onset_and_reduces_forward_excursion() -> None:
 
 def test_err_triggered_by_input_signal() -> None:
     s = braking(onset=1.0)
-    s[:, L.S_ERR] = (s[:, L.S_T] >= 0.8).astype(float)
+    s[:, L.Sample.ERR] = (s[:, L.Sample.T] >= 0.8).astype(float)
     res = Stepper(load_model_config(belt="err")).run(s)
     k = np.searchsorted(res.t, 0.8)
     assert res.err_force[0, k - 1] == 0.0 and res.err_force[0, k + 200] == pytest.approx(170.0)
@@ -246,12 +246,31 @@ def test_yaw_acceleration_is_derived_from_yaw_rate_when_missing() -> None:
     s = lane_change()
     derived = Stepper(load_model_config(overrides=over)).run(s)
     given = s.copy()
-    given[:, L.S_YAW_ACC] = np.gradient(s[:, L.S_YAW_RATE], s[:, L.S_T])
+    given[:, L.Sample.YAW_ACC] = np.gradient(s[:, L.Sample.YAW_RATE], s[:, L.Sample.T])
     exact = Stepper(load_model_config(overrides=over)).run(given)
     ignored = s.copy()
-    ignored[:, L.S_YAW_ACC] = 0.0
+    ignored[:, L.Sample.YAW_ACC] = 0.0
     none = Stepper(load_model_config(overrides=over)).run(ignored)
     err_derived = np.max(np.abs(derived.head[0] - exact.head[0]))
     err_ignored = np.max(np.abs(none.head[0] - exact.head[0]))
     assert err_ignored > 0.005  # the Euler term matters at this offset
     assert err_derived < 0.3 * err_ignored
+
+
+@pytest.mark.parametrize("model, occupant", [("single", "passenger"), ("double", "driver")])
+def test_body_points_agree_with_the_kernel_outputs(model: str, occupant: str) -> None:
+    cfg = load_model_config(model=model, occupant=occupant, overrides={"vehicle.sensor_to_hip_x": -0.7})
+    res = Stepper(cfg).run(combined())
+    q = res.q[0]
+    now, start = body_points(cfg, q), body_points(cfg, q[0])
+    assert np.max(np.abs(res.head[0])) > 0.05  # it moved
+    np.testing.assert_allclose(now.head - start.head, res.head[0], atol=1e-12)
+    np.testing.assert_allclose(now.t1 - start.t1, res.t1[0], atol=1e-12)
+    np.testing.assert_allclose(now.hip, np.broadcast_to([-0.7, 0.0, 0.0], now.hip.shape))
+    # points sit on the rods at their documented distances from the hip
+    np.testing.assert_allclose(np.linalg.norm(now.t1 - now.hip, axis=-1), cfg.body.t1_distance)
+    np.testing.assert_allclose(np.linalg.norm(now.sternum - now.hip, axis=-1), cfg.body.sternum_distance)
+    fixed = restraint_points(cfg)
+    assert fixed.d_ring[1] * cfg.outboard_sign > 0.0  # D-ring outboard
+    with pytest.raises(ValueError):
+        body_points(cfg, np.zeros(2))

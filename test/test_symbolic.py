@@ -14,7 +14,6 @@ generalized forces with the symbolic sternum Jacobian.
 
 from __future__ import annotations
 
-import inspect
 import math
 from dataclasses import dataclass
 from typing import Callable
@@ -26,6 +25,7 @@ import sympy as sp
 from occupant_ros.config import load_model_config
 from occupant_ros.model import kernel
 from occupant_ros.model import layout as L
+from occupant_ros.model.layout import Param as P
 from occupant_ros.model.params import pack
 
 RTOL = 1e-9
@@ -44,7 +44,7 @@ class SymbolicModel:
     rhs_free: Callable[..., object]  # same arguments -> (n,)
     sternum: Callable[..., object]  # (q, a_s) -> P_s (3,)
     sternum_jacobian: Callable[..., object]  # (q, a_s) -> dP_s/dq (3, n)
-    param_names: tuple[str, ...]  # layout names (without P_) of the params argument
+    param_slots: tuple[P, ...]  # kernel parameter slots of the params argument, in order
 
 
 def _e(theta: sp.Expr, phi: sp.Expr) -> sp.Matrix:
@@ -66,17 +66,21 @@ def derive(ndof: int) -> SymbolicModel:
     qdd = sp.symbols(f"qdd0:{ndof}")
     ax, ay, w, wd = sp.symbols("ax ay w wd")
     psi_s, xh_s, yh_s, vxh, vyh = sp.symbols("psi_s xh_s yh_s vxh vyh")
-    names = ["M_S", "A_S", "G", "K_0", "K_1", "Q0_0", "Q0_1", "C_0", "C_1"]
+    slots = [P.STERNUM_MASS, P.STERNUM_DISTANCE, P.GRAVITY, P.K_THETA1, P.K_PHI,
+             P.REST_THETA1, P.REST_PHI, P.C_THETA1, P.C_PHI]
     if ndof == 3:
-        names += ["M_H", "A_H", "B_H", "K_2", "Q0_2", "C_2"]
-    par = {n: sp.Symbol(n) for n in names}
+        slots += [P.HEAD_MASS, P.HEAD_A, P.HEAD_B, P.K_THETA2, P.REST_THETA2, P.C_THETA2]
+    par = {slot: sp.Symbol(slot.name.lower()) for slot in slots}
+    stiffness = (P.K_THETA1, P.K_PHI, P.K_THETA2)
+    damping = (P.C_THETA1, P.C_PHI, P.C_THETA2)
+    rest = (P.REST_THETA1, P.REST_PHI, P.REST_THETA2)
 
     rot = sp.Matrix([[sp.cos(psi), -sp.sin(psi), 0], [sp.sin(psi), sp.cos(psi), 0], [0, 0, 1]])
     hip = sp.Matrix([xh, yh, 0])
     e1 = _e(qf[0], qf[1])
-    bodies = [(par["M_S"], par["A_S"] * e1)]
+    bodies = [(par[P.STERNUM_MASS], par[P.STERNUM_DISTANCE] * e1)]
     if ndof == 3:
-        bodies.append((par["M_H"], par["A_H"] * e1 + par["B_H"] * _e(qf[2], qf[1])))
+        bodies.append((par[P.HEAD_MASS], par[P.HEAD_A] * e1 + par[P.HEAD_B] * _e(qf[2], qf[1])))
 
     kinetic = sp.Integer(0)
     potential = sp.Integer(0)
@@ -84,10 +88,10 @@ def derive(ndof: int) -> SymbolicModel:
         r_in = hip + rot * pos
         v_in = r_in.diff(t)
         kinetic += sp.Rational(1, 2) * m * v_in.dot(v_in)
-        potential += m * par["G"] * r_in[2]
+        potential += m * par[P.GRAVITY] * r_in[2]
     for i in range(ndof):
-        potential += sp.Rational(1, 2) * par[f"K_{i}"] * (qf[i] - par[f"Q0_{i}"]) ** 2
-    rayleigh = sum(sp.Rational(1, 2) * par[f"C_{i}"] * qf[i].diff(t) ** 2 for i in range(ndof))
+        potential += sp.Rational(1, 2) * par[stiffness[i]] * (qf[i] - par[rest[i]]) ** 2
+    rayleigh = sum(sp.Rational(1, 2) * par[damping[i]] * qf[i].diff(t) ** 2 for i in range(ndof))
     lagrangian = kinetic - potential
 
     # hip acceleration is given in vehicle axes: R_hip'' = Rot_z(psi) (ax, ay, 0)
@@ -112,15 +116,16 @@ def derive(ndof: int) -> SymbolicModel:
 
     # nuisance: absolute yaw, hip position and inertial hip velocity must drop out
     nuisance = (psi_s, xh_s, yh_s, vxh, vyh)
-    args = (q, qd, (ax, ay, w, wd), tuple(par[n] for n in names), nuisance)
-    p_s = (par["A_S"] * _e(q[0], q[1]))
+    args = (q, qd, (ax, ay, w, wd), tuple(par[slot] for slot in slots), nuisance)
+    a_s = par[P.STERNUM_DISTANCE]
+    p_s = a_s * _e(q[0], q[1])
     return SymbolicModel(
         ndof=ndof,
         mass_matrix=sp.lambdify(args, mass, modules="numpy", cse=True),
         rhs_free=sp.lambdify(args, rhs, modules="numpy", cse=True),
-        sternum=sp.lambdify((q, par["A_S"]), p_s, modules="numpy"),
-        sternum_jacobian=sp.lambdify((q, par["A_S"]), p_s.jacobian(q), modules="numpy"),
-        param_names=tuple(names),
+        sternum=sp.lambdify((q, a_s), p_s, modules="numpy"),
+        sternum_jacobian=sp.lambdify((q, a_s), p_s.jacobian(q), modules="numpy"),
+        param_slots=tuple(slots),
     )
 
 
@@ -136,7 +141,7 @@ def _params(model: str, occupant: str = "passenger", overrides: dict | None = No
 
 
 def _sym_params(sym: SymbolicModel, p: np.ndarray) -> tuple[float, ...]:
-    return tuple(float(p[getattr(L, "P_" + n)]) for n in sym.param_names)
+    return tuple(float(p[slot]) for slot in sym.param_slots)
 
 
 def _random_state(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -153,12 +158,7 @@ def _nuisance(rng: np.random.Generator) -> tuple[float, ...]:
 def _kernel(q, qd, frame, p, tension: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     mm = np.full((3, 3), np.nan)
     rhs = np.full(3, np.nan)
-    n_args = len(inspect.signature(kernel.mass_matrix_and_forces.py_func).parameters)
-    if n_args == 9:  # trailing scratch arrays: work (>= 15,), jac (3, 3)
-        kernel.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs, np.full(15, np.nan),
-                                      np.full((3, 3), np.nan))
-    else:
-        kernel.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs)
+    kernel.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs)
     return mm, rhs
 
 
@@ -185,8 +185,8 @@ def _check_inert_theta2(mm: np.ndarray, rhs: np.ndarray) -> None:
 def _sternum(sym: SymbolicModel, q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Sternum position (3,) and Jacobian (3, ndof) from the symbolic kinematics."""
     n = sym.ndof
-    pos = np.array(sym.sternum(q[:n], p[L.P_A_S]), dtype=float).reshape(3)
-    jac = np.array(sym.sternum_jacobian(q[:n], p[L.P_A_S]), dtype=float).reshape(3, n)
+    pos = np.array(sym.sternum(q[:n], p[P.STERNUM_DISTANCE]), dtype=float).reshape(3)
+    jac = np.array(sym.sternum_jacobian(q[:n], p[P.STERNUM_DISTANCE]), dtype=float).reshape(3, n)
     return pos, jac
 
 
@@ -222,13 +222,13 @@ def test_symbolic_derivation_is_frame_invariant(symbolic, model):
 def test_free_pendulum_matches_lagrangian(symbolic, model):
     sym = symbolic[model]
     p = _params(model, overrides=RESTRAINTS_OFF)
-    assert p[L.P_SEAT_ON] == 0.0 and p[L.P_ARMS_ON] == 0.0
-    assert p[L.P_NDOF] == float(sym.ndof)
+    assert p[P.SEAT_ON] == 0.0 and p[P.ARMS_ON] == 0.0
+    assert p[P.NDOF] == float(sym.ndof)
     if model == "double":
         # head rod hinged at T1: the head's first lever is the T1 distance
-        assert p[L.P_A_H] == p[L.P_A_T1] and p[L.P_M_H] > 0.0
+        assert p[P.HEAD_A] == p[P.T1_DISTANCE] and p[P.HEAD_MASS] > 0.0
     else:
-        assert p[L.P_M_H] == 0.0
+        assert p[P.HEAD_MASS] == 0.0
     rng = np.random.default_rng(2024)
     for _ in range(N_STATES):
         q, qd, frame = _random_state(rng)
@@ -265,9 +265,9 @@ def _unit(v: np.ndarray) -> np.ndarray:
 def test_belt_tension_generalized_force(symbolic, model):
     sym = symbolic[model]
     p = _params(model, overrides={"seat.enabled": False})
-    assert p[L.P_SEAT_ON] == 0.0
-    dring = p[L.P_DRING_X:L.P_DRING_X + 3]
-    buckle = p[L.P_BUCKLE_X:L.P_BUCKLE_X + 3]
+    assert p[P.SEAT_ON] == 0.0
+    dring = p[L.DRING]
+    buckle = p[L.BUCKLE]
     rng = np.random.default_rng(99)
     for _ in range(N_STATES):
         q, qd, frame = _random_state(rng)
@@ -285,7 +285,7 @@ def _seat_normals(p: np.ndarray) -> list[np.ndarray]:
     normal and e0 tilted sideways (towards +Y / -Y) by gamma. The inward side
     is the one holding the seat-back direction e0 itself.
     """
-    beta, gam = p[L.P_SEAT_BETA], p[L.P_SEAT_GAMMA]
+    beta, gam = p[P.SEAT_BETA], p[P.SEAT_GAMMA]
     y = np.array([0.0, 1.0, 0.0])
     e0 = np.array([math.cos(beta), 0.0, math.sin(beta)])
     n_b = np.array([math.sin(beta), 0.0, -math.cos(beta)])
@@ -304,7 +304,7 @@ def _seat_force_expected(p: np.ndarray, ps: np.ndarray, vs: np.ndarray) -> tuple
     active = []
     for n in _seat_normals(p):
         s = n @ ps
-        fn = max(0.0, -p[L.P_SEAT_K] * s - p[L.P_SEAT_C] * (n @ vs)) if s < 0.0 else 0.0
+        fn = max(0.0, -p[P.SEAT_K] * s - p[P.SEAT_C] * (n @ vs)) if s < 0.0 else 0.0
         force += fn * n
         active.append(fn > 0.0)
     return force, active
@@ -314,8 +314,8 @@ def _seat_force_expected(p: np.ndarray, ps: np.ndarray, vs: np.ndarray) -> tuple
 def test_seat_backrest_and_wings(symbolic, model):
     sym = symbolic[model]
     p = _params(model, overrides={"belt.enabled": False})
-    assert p[L.P_SEAT_ON] == 1.0 and p[L.P_SEAT_K] > 0.0
-    beta, gam = p[L.P_SEAT_BETA], p[L.P_SEAT_GAMMA]
+    assert p[P.SEAT_ON] == 1.0 and p[P.SEAT_K] > 0.0
+    beta, gam = p[P.SEAT_BETA], p[P.SEAT_GAMMA]
     rng = np.random.default_rng(5)
     hits = np.zeros(3, dtype=int)
     clamped = 0  # intruding but moving out fast enough that the force would pull
@@ -343,7 +343,7 @@ def test_seat_backrest_hand_case(symbolic):
     """Sternum pushed 5 mm through the backrest at rest: force k*5mm along n_b."""
     sym = symbolic["single"]
     p = _params("single", overrides={"belt.enabled": False})
-    beta, a_s = p[L.P_SEAT_BETA], p[L.P_A_S]
+    beta, a_s = p[P.SEAT_BETA], p[P.STERNUM_DISTANCE]
     q = np.array([beta + math.asin(0.005 / a_s), math.pi / 2, math.pi / 2])
     qd = np.zeros(3)
     frame = np.zeros(4)
@@ -351,7 +351,7 @@ def test_seat_backrest_hand_case(symbolic):
     _, rhs1 = _kernel(q, qd, frame, p)
     n_b = np.array([math.sin(beta), 0.0, -math.cos(beta)])
     _, jac = _sternum(sym, q, p)
-    expected = jac.T @ (p[L.P_SEAT_K] * 0.005 * n_b)
+    expected = jac.T @ (p[P.SEAT_K] * 0.005 * n_b)
     # theta1 lever: the backrest pushes the trunk forward (theta1 decreases)
     assert expected[0] < 0.0
     _close((rhs1 - rhs0)[:2], expected, "backrest hand case")
@@ -361,10 +361,10 @@ def test_driver_arms_spring_damper(symbolic):
     for model in ("single", "double"):
         sym = symbolic[model]
         p = _params(model, occupant="driver", overrides=RESTRAINTS_OFF)
-        assert p[L.P_ARMS_ON] == 1.0
-        wheel = p[L.P_WHEEL_X:L.P_WHEEL_X + 3]
-        d0 = p[L.P_ARMS_D0]
-        q_rest = np.array([p[L.P_Q0_0], p[L.P_Q0_1], p[L.P_Q0_2]])
+        assert p[P.ARMS_ON] == 1.0
+        wheel = p[L.WHEEL]
+        d0 = p[P.ARMS_D0]
+        q_rest = p[L.REST_POSTURE].copy()
         ps_rest, _ = _sternum(sym, q_rest, p)
         assert d0 == pytest.approx(np.linalg.norm(ps_rest - wheel), rel=1e-12)
         rng = np.random.default_rng(31)
@@ -374,5 +374,5 @@ def test_driver_arms_spring_damper(symbolic):
             vs = jac @ qd[:sym.ndof]
             u = _unit(ps - wheel)
             d = np.linalg.norm(ps - wheel)
-            force = (p[L.P_ARMS_K] * (d0 - d) - p[L.P_ARMS_C] * (u @ vs)) * u
+            force = (p[P.ARMS_K] * (d0 - d) - p[P.ARMS_C] * (u @ vs)) * u
             _check_full(sym, q, qd, frame, p, rng, force, what=f"{model} arms")

@@ -19,11 +19,11 @@ from typing import IO, Iterator
 import numpy as np
 
 from ..errors import InputError
-from ..model.layout import N_SAMPLE, S_AX, S_AY, S_ERR, S_T, S_YAW_ACC, S_YAW_RATE
+from ..model import N_SAMPLE, Sample
 from ..model.stepper import SimulationResult
 
-REQUIRED = {"t": S_T, "ax": S_AX, "ay": S_AY, "yaw_rate": S_YAW_RATE}
-OPTIONAL = {"yaw_acc": S_YAW_ACC, "err": S_ERR}
+REQUIRED = {"t": Sample.T, "ax": Sample.AX, "ay": Sample.AY, "yaw_rate": Sample.YAW_RATE}
+OPTIONAL = {"yaw_acc": Sample.YAW_ACC, "err": Sample.ERR}
 OUTPUT_COLUMNS = (
     "t", "head_x", "head_y", "head_z", "t1_x", "t1_y", "t1_z", "belt_force", "err_force",
     "belt_locked", "theta1", "phi", "theta2",
@@ -74,9 +74,9 @@ def read_samples(path: Path, chunk: int = 10000) -> Iterator[np.ndarray]:
                     if name == "err" and v not in (0.0, 1.0):
                         raise InputError(f"{path}: line {line}, column 'err': {text!r} must be 0 or 1")
                     block[n, dst] = v
-                if block[n, S_T] <= t_prev:
-                    raise InputError(f"{path}: line {line}, column 't': time {float(block[n, S_T])!r} does not increase")
-                t_prev = block[n, S_T]
+                if block[n, Sample.T] <= t_prev:
+                    raise InputError(f"{path}: line {line}, column 't': time {float(block[n, Sample.T])!r} does not increase")
+                t_prev = block[n, Sample.T]
                 n += 1
                 if n == chunk:
                     yield block.copy()

@@ -13,8 +13,7 @@ import numpy as np
 from .options import add_model_options, config_from_args
 from .csvio import atomic_output, read_samples, write_rows
 from ..errors import InputError
-from ..model import Stepper
-from ..model.layout import S_ERR
+from ..model import Sample, Stepper
 from ..model.manoeuvres import GENERATORS
 
 
@@ -54,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     err_signal = False
     with atomic_output(args.output) as fh:
         for block in blocks:
-            err_signal |= bool(np.isfinite(block[:, S_ERR]).any())
+            err_signal |= bool(np.isfinite(block[:, Sample.ERR]).any())
             res = stepper.run(block)
             if res.diverged.any():
                 k = int(np.argmax(res.diverged[0]))

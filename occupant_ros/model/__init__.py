@@ -1,10 +1,12 @@
 """Occupant model core: numpy/numba only, no ROS, no files, no plots."""
 
-from .layout import SAMPLE_FIELDS
+from .geometry import BodyPoints, RestraintPoints, body_points, restraint_points
+from .layout import N_SAMPLE, SAMPLE_FIELDS, Sample
 from .params import ModelConfig, ParameterSet
 from .stepper import EquilibriumError, SampleError, SimulationResult, Stepper, StepOutput
 
 __all__ = [
-    "SAMPLE_FIELDS", "ModelConfig", "ParameterSet", "Stepper", "StepOutput",
+    "Sample", "N_SAMPLE", "SAMPLE_FIELDS", "ModelConfig", "ParameterSet", "Stepper", "StepOutput",
     "SimulationResult", "SampleError", "EquilibriumError",
+    "BodyPoints", "RestraintPoints", "body_points", "restraint_points",
 ]

@@ -35,20 +35,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .layout import (
-    A_AX, A_AY, A_BELT_FORCE, A_ERR_FORCE, A_ERR_OFF, A_ERR_ON, A_ERR_SIGNAL,
-    A_FREE_TIME, A_L_REF, A_LOCKED, A_STARTED, A_T, A_YAW_ACC, A_YAW_RATE,
-    O_BELT, O_DIVERGED, O_ERR, O_HEAD_X, O_HEAD_Y, O_HEAD_Z, O_LOCKED,
-    O_Q0, O_Q1, O_Q2, O_T1_X, O_T1_Y, O_T1_Z,
-    P_A_H, P_A_S, P_A_T1, P_ARMS_C, P_ARMS_D0, P_ARMS_K, P_ARMS_ON, P_B_H,
-    P_BELT_F0, P_BELT_N, P_BELT_ON, P_BELT_X0, P_BUCKLE_X, P_BUCKLE_Y,
-    P_BUCKLE_Z, P_C_0, P_DRING_X, P_DRING_Y, P_DRING_Z, P_DT, P_ERR_DURATION,
-    P_ERR_ON, P_ERR_PEAK, P_ERR_SLOPE, P_G, P_HEAD0_X, P_HIP_X,
-    P_HIP_Y, P_K_0, P_LOCK_ACC, P_LOCK_RATE, P_M_H, P_M_S, P_MAX_RATE, P_NDOF,
-    P_Q0_0, P_SEAT_C, P_SEAT_CB, P_SEAT_CG, P_SEAT_K, P_SEAT_ON, P_SEAT_SB, P_SEAT_SG,
-    P_SPOOL_SLACK, P_T10_X, P_UNLOCK_HOLD, P_WHEEL_X, P_WHEEL_Y, P_WHEEL_Z,
-    P_YAW_TAU, S_AX, S_AY, S_ERR, S_T, S_YAW_ACC, S_YAW_RATE,
-)
+from .layout import N_STATE, Aux, Out, Param, Sample, State
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -61,31 +48,31 @@ def belt_table_force(p, elongation):
     Tension-only: zero for elongation <= first table point; beyond the last
     point the last segment's slope is extended.
     """
-    n = int(p[P_BELT_N])
-    if elongation <= p[P_BELT_X0]:
+    n = int(p[Param.BELT_N])
+    if elongation <= p[Param.BELT_TABLE_ELONGATION]:
         return 0.0
     for i in range(1, n):
-        x1 = p[P_BELT_X0 + i]
-        if elongation <= x1 or i == n - 1:
-            x0 = p[P_BELT_X0 + i - 1]
-            f0 = p[P_BELT_F0 + i - 1]
-            f1 = p[P_BELT_F0 + i]
-            return f0 + (f1 - f0) * (elongation - x0) / (x1 - x0)
+        x_hi = p[Param.BELT_TABLE_ELONGATION + i]
+        if elongation <= x_hi or i == n - 1:
+            x_lo = p[Param.BELT_TABLE_ELONGATION + i - 1]
+            f_lo = p[Param.BELT_TABLE_FORCE + i - 1]
+            f_hi = p[Param.BELT_TABLE_FORCE + i]
+            return f_lo + (f_hi - f_lo) * (elongation - x_lo) / (x_hi - x_lo)
     return 0.0
 
 
 @njit(**_JIT)
 def err_force(p, aux, t):
     """ERR pulse [N] at time t: ramp up at the slope, hold, ramp down (Fig. 3.8)."""
-    t_on = aux[A_ERR_ON]
-    if p[P_ERR_ON] == 0.0 or math.isnan(t_on) or t < t_on:
+    t_on = aux[Aux.ERR_ON]
+    if p[Param.ERR_ON] == 0.0 or math.isnan(t_on) or t < t_on:
         return 0.0
-    peak = p[P_ERR_PEAK]
-    slope = p[P_ERR_SLOPE]
+    peak = p[Param.ERR_PEAK]
+    slope = p[Param.ERR_SLOPE]
     up = min(1.0, (t - t_on) * slope / peak)
-    t_end = t_on + p[P_ERR_DURATION]
-    if not math.isnan(aux[A_ERR_OFF]) and aux[A_ERR_OFF] < t_end:
-        t_end = aux[A_ERR_OFF]
+    t_end = t_on + p[Param.ERR_DURATION]
+    if not math.isnan(aux[Aux.ERR_OFF]) and aux[Aux.ERR_OFF] < t_end:
+        t_end = aux[Aux.ERR_OFF]
     down = 1.0
     if t > t_end:
         down = max(0.0, 1.0 - (t - t_end) * slope / peak)
@@ -94,21 +81,26 @@ def err_force(p, aux, t):
 
 # --- equations of motion (scalar hot path: tuples stay in registers) --------
 @njit(**_JIT)
-def _point(a, b, c1, s1, cp, sp, c2, s2, w1, wp, w2):
+def _point(a, b, c1, s1, cp, sp, c2, s2, th1_rate, phi_rate, th2_rate):
     """P = a e(theta1, phi) + b e(theta2, phi): position, Jacobian columns,
-    velocity and convective acceleration Jdot qd, all as tuples."""
+    velocity and convective acceleration Jdot qd, all as tuples.
+
+    c1, s1 = cos/sin theta1; cp, sp = cos/sin phi; c2, s2 = cos/sin theta2.
+    """
     rho = a * s1 + b * s2  # distance of P from the X axis
     pos = (a * c1 + b * c2, rho * cp, rho * sp)
     j0 = (-a * s1, a * c1 * cp, a * c1 * sp)
     j1 = (0.0, -rho * sp, rho * cp)
     j2 = (-b * s2, b * c2 * cp, b * c2 * sp)
-    vel = (j0[0] * w1 + j2[0] * w2, j0[1] * w1 + j1[1] * wp + j2[1] * w2, j0[2] * w1 + j1[2] * wp + j2[2] * w2)
-    sq = a * s1 * w1 * w1 + b * s2 * w2 * w2
-    cr = a * c1 * w1 + b * c2 * w2
+    vel = (j0[0] * th1_rate + j2[0] * th2_rate,
+           j0[1] * th1_rate + j1[1] * phi_rate + j2[1] * th2_rate,
+           j0[2] * th1_rate + j1[2] * phi_rate + j2[2] * th2_rate)
+    sq = a * s1 * th1_rate * th1_rate + b * s2 * th2_rate * th2_rate
+    cr = a * c1 * th1_rate + b * c2 * th2_rate
     acc = (
-        -(a * c1 * w1 * w1 + b * c2 * w2 * w2),
-        -sq * cp - 2.0 * cr * sp * wp - rho * cp * wp * wp,
-        -sq * sp + 2.0 * cr * cp * wp - rho * sp * wp * wp,
+        -(a * c1 * th1_rate * th1_rate + b * c2 * th2_rate * th2_rate),
+        -sq * cp - 2.0 * cr * sp * phi_rate - rho * cp * phi_rate * phi_rate,
+        -sq * sp + 2.0 * cr * cp * phi_rate - rho * sp * phi_rate * phi_rate,
     )
     return pos, j0, j1, j2, vel, acc
 
@@ -117,8 +109,8 @@ def _point(a, b, c1, s1, cp, sp, c2, s2, w1, wp, w2):
 def _belt(p, ps, vs):
     """Belt path length [m], pay-out rate [m/s] and the force direction per newton
     of tension on the sternum: unit(D-ring - ps) + unit(buckle - ps)."""
-    dx, dy, dz = p[P_DRING_X] - ps[0], p[P_DRING_Y] - ps[1], p[P_DRING_Z] - ps[2]
-    bx, by, bz = p[P_BUCKLE_X] - ps[0], p[P_BUCKLE_Y] - ps[1], p[P_BUCKLE_Z] - ps[2]
+    dx, dy, dz = p[Param.DRING_X] - ps[0], p[Param.DRING_Y] - ps[1], p[Param.DRING_Z] - ps[2]
+    bx, by, bz = p[Param.BUCKLE_X] - ps[0], p[Param.BUCKLE_Y] - ps[1], p[Param.BUCKLE_Z] - ps[2]
     ld = math.sqrt(dx * dx + dy * dy + dz * dz)
     lb = math.sqrt(bx * bx + by * by + bz * bz)
     u = (dx / ld + bx / lb, dy / ld + by / lb, dz / ld + bz / lb)
@@ -138,8 +130,8 @@ def _seat(p, ps, vs):
     "width"). Force = max(0, k*intrusion - c*intrusion rate) along the normal:
     no adhesion, no friction [S 3.1.2].
     """
-    cb, sb = p[P_SEAT_CB], p[P_SEAT_SB]
-    cg, sg = p[P_SEAT_CG], p[P_SEAT_SG]
+    cb, sb = p[Param.SEAT_COS_BETA], p[Param.SEAT_SIN_BETA]
+    cg, sg = p[Param.SEAT_COS_GAMMA], p[Param.SEAT_SIN_GAMMA]
     fx, fy, fz = 0.0, 0.0, 0.0
     for k in range(3):
         if k == 0:
@@ -150,7 +142,7 @@ def _seat(p, ps, vs):
             nx, ny, nz = sg * cb, cg, sg * sb
         dist = nx * ps[0] + ny * ps[1] + nz * ps[2]
         if dist < 0.0:
-            fn = -p[P_SEAT_K] * dist - p[P_SEAT_C] * (nx * vs[0] + ny * vs[1] + nz * vs[2])
+            fn = -p[Param.SEAT_K] * dist - p[Param.SEAT_C] * (nx * vs[0] + ny * vs[1] + nz * vs[2])
             if fn > 0.0:
                 fx += fn * nx
                 fy += fn * ny
@@ -161,37 +153,37 @@ def _seat(p, ps, vs):
 @njit(**_JIT)
 def _arms(p, ps, vs):
     """Driver's arms: spring-damper between sternum and steering wheel [N]."""
-    dx, dy, dz = ps[0] - p[P_WHEEL_X], ps[1] - p[P_WHEEL_Y], ps[2] - p[P_WHEEL_Z]
+    dx, dy, dz = ps[0] - p[Param.WHEEL_X], ps[1] - p[Param.WHEEL_Y], ps[2] - p[Param.WHEEL_Z]
     d = math.sqrt(dx * dx + dy * dy + dz * dz)
     ux, uy, uz = dx / d, dy / d, dz / d
-    fm = p[P_ARMS_K] * (p[P_ARMS_D0] - d) - p[P_ARMS_C] * (ux * vs[0] + uy * vs[1] + uz * vs[2])
+    fm = p[Param.ARMS_K] * (p[Param.ARMS_D0] - d) - p[Param.ARMS_C] * (ux * vs[0] + uy * vs[1] + uz * vs[2])
     return fm * ux, fm * uy, fm * uz
 
 
 @njit(**_JIT)
-def _eom(q0, q1, q2, w1, wp, w2, ax, ay, w, wd, p, tension):
+def _eom(th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension):
     """Non-zero entries of M(q) qdd = rhs: (M00, M02, M11, M22, r0, r1, r2).
 
     M01 = M12 = 0 identically (e_theta is orthogonal to e_phi for both rods).
     frame: hip acceleration ax, ay [m/s^2], yaw rate w [rad/s], yaw
     acceleration wd [rad/s^2]. tension: shoulder-belt tension [N].
     """
-    c1, s1 = math.cos(q0), math.sin(q0)
-    cp, sp = math.cos(q1), math.sin(q1)
-    c2, s2 = math.cos(q2), math.sin(q2)
-    g = p[P_G]
+    c1, s1 = math.cos(th1), math.sin(th1)
+    cp, sp = math.cos(phi), math.sin(phi)
+    c2, s2 = math.cos(th2), math.sin(th2)
+    g = p[Param.GRAVITY]
     m00 = m02 = m11 = m22 = 0.0
-    r0 = -p[P_K_0] * (q0 - p[P_Q0_0]) - p[P_C_0] * w1
-    r1 = -p[P_K_0 + 1] * (q1 - p[P_Q0_0 + 1]) - p[P_C_0 + 1] * wp
-    r2 = -p[P_K_0 + 2] * (q2 - p[P_Q0_0 + 2]) - p[P_C_0 + 2] * w2
+    r0 = -p[Param.K_THETA1] * (th1 - p[Param.REST_THETA1]) - p[Param.C_THETA1] * th1_rate
+    r1 = -p[Param.K_PHI] * (phi - p[Param.REST_PHI]) - p[Param.C_PHI] * phi_rate
+    r2 = -p[Param.K_THETA2] * (th2 - p[Param.REST_THETA2]) - p[Param.C_THETA2] * th2_rate
     for body in range(2):
         if body == 0:
-            m, a, b = p[P_M_S], p[P_A_S], 0.0
+            m, a, b = p[Param.STERNUM_MASS], p[Param.STERNUM_DISTANCE], 0.0
         else:
-            m, a, b = p[P_M_H], p[P_A_H], p[P_B_H]
+            m, a, b = p[Param.HEAD_MASS], p[Param.HEAD_A], p[Param.HEAD_B]
             if m == 0.0:
                 continue
-        pos, j0, j1, j2, vel, acc = _point(a, b, c1, s1, cp, sp, c2, s2, w1, wp, w2)
+        pos, j0, j1, j2, vel, acc = _point(a, b, c1, s1, cp, sp, c2, s2, th1_rate, phi_rate, th2_rate)
         # gravity, system force (-m a_hip), Euler (-m wd x r), Coriolis
         # (-2m w x v), centripetal (-m w x (w x r)), w = (0, 0, w); minus the
         # convective term m Jdot qd of Lagrange's equations
@@ -199,12 +191,12 @@ def _eom(q0, q1, q2, w1, wp, w2, ax, ay, w, wd, p, tension):
         fy = m * (-ay - wd * pos[0] - 2.0 * w * vel[0] + w * w * pos[1] - acc[1])
         fz = m * (-g - acc[2])
         if body == 0:
-            if p[P_SEAT_ON] != 0.0:
+            if p[Param.SEAT_ON] != 0.0:
                 sx, sy, sz = _seat(p, pos, vel)
                 fx += sx
                 fy += sy
                 fz += sz
-            if p[P_ARMS_ON] != 0.0:
+            if p[Param.ARMS_ON] != 0.0:
                 hx, hy, hz = _arms(p, pos, vel)
                 fx += hx
                 fy += hy
@@ -221,7 +213,7 @@ def _eom(q0, q1, q2, w1, wp, w2, ax, ay, w, wd, p, tension):
         m02 += m * (j0[0] * j2[0] + j0[1] * j2[1] + j0[2] * j2[2])
         m11 += m * (j1[1] * j1[1] + j1[2] * j1[2])
         m22 += m * (j2[0] * j2[0] + j2[1] * j2[1] + j2[2] * j2[2])
-    if p[P_NDOF] == 2.0:
+    if p[Param.NDOF] == 2.0:
         # single pendulum: theta2 is inert (no lever carries it)
         m02, m22, r2 = 0.0, 1.0, 0.0
     return m00, m02, m11, m22, r0, r1, r2
@@ -241,40 +233,40 @@ def mass_matrix_and_forces(q, qd, frame, p, belt_tension, mm, rhs):
 @njit(**_JIT)
 def solve3(mm, rhs, out):
     """out = mm^-1 rhs for a 3x3 system (Cramer's rule)."""
-    a, b, c = mm[0, 0], mm[0, 1], mm[0, 2]
-    d, e, f = mm[1, 0], mm[1, 1], mm[1, 2]
-    g, h, i = mm[2, 0], mm[2, 1], mm[2, 2]
-    co0 = e * i - f * h
-    co1 = f * g - d * i
-    co2 = d * h - e * g
-    det = a * co0 + b * co1 + c * co2
+    m00, m01, m02 = mm[0, 0], mm[0, 1], mm[0, 2]
+    m10, m11, m12 = mm[1, 0], mm[1, 1], mm[1, 2]
+    m20, m21, m22 = mm[2, 0], mm[2, 1], mm[2, 2]
+    co0 = m11 * m22 - m12 * m21
+    co1 = m12 * m20 - m10 * m22
+    co2 = m10 * m21 - m11 * m20
+    det = m00 * co0 + m01 * co1 + m02 * co2
     r0, r1, r2 = rhs[0], rhs[1], rhs[2]
-    out[0] = (r0 * co0 + r1 * (c * h - b * i) + r2 * (b * f - c * e)) / det
-    out[1] = (r0 * co1 + r1 * (a * i - c * g) + r2 * (c * d - a * f)) / det
-    out[2] = (r0 * co2 + r1 * (b * g - a * h) + r2 * (a * e - b * d)) / det
+    out[0] = (r0 * co0 + r1 * (m02 * m21 - m01 * m22) + r2 * (m01 * m12 - m02 * m11)) / det
+    out[1] = (r0 * co1 + r1 * (m00 * m22 - m02 * m20) + r2 * (m02 * m10 - m00 * m12)) / det
+    out[2] = (r0 * co2 + r1 * (m01 * m20 - m00 * m21) + r2 * (m00 * m11 - m01 * m10)) / det
 
 
 @njit(**_JIT)
-def _belt_tension(p, aux, q0, q1, t):
+def _belt_tension(p, aux, th1, phi, t):
     """Shoulder-belt tension [N] (elastic when locked, plus ERR) and its ERR part."""
     fe = err_force(p, aux, t)
-    if p[P_BELT_ON] == 0.0:
+    if p[Param.BELT_ON] == 0.0:
         return 0.0, 0.0
     tension = fe
-    if aux[A_LOCKED] != 0.0:
-        a = p[P_A_S]
-        s1 = math.sin(q0)
-        ps = (a * math.cos(q0), a * s1 * math.cos(q1), a * s1 * math.sin(q1))
+    if aux[Aux.LOCKED] != 0.0:
+        a = p[Param.STERNUM_DISTANCE]
+        s1 = math.sin(th1)
+        ps = (a * math.cos(th1), a * s1 * math.cos(phi), a * s1 * math.sin(phi))
         length, _, _ = _belt(p, ps, (0.0, 0.0, 0.0))
-        tension += belt_table_force(p, length - aux[A_L_REF])
+        tension += belt_table_force(p, length - aux[Aux.BELT_REF_LENGTH])
     return tension, fe
 
 
 @njit(**_JIT)
-def _qdd(x0, x1, x2, x3, x4, x5, t, ax, ay, w, wd, p, aux):
-    """Generalized accelerations [rad/s^2] at state x and time t."""
-    tension, _ = _belt_tension(p, aux, x0, x1, t)
-    m00, m02, m11, m22, r0, r1, r2 = _eom(x0, x1, x2, x3, x4, x5, ax, ay, w, wd, p, tension)
+def _qdd(th1, phi, th2, th1_rate, phi_rate, th2_rate, t, ax, ay, w, wd, p, aux):
+    """Generalized accelerations [rad/s^2] at state (q, qd) and time t."""
+    tension, _ = _belt_tension(p, aux, th1, phi, t)
+    m00, m02, m11, m22, r0, r1, r2 = _eom(th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension)
     det = m00 * m22 - m02 * m02
     return (r0 * m22 - r2 * m02) / det, r1 / m11, (r2 * m00 - r0 * m02) / det
 
@@ -286,37 +278,41 @@ def hip_frame(p, ax, ay, w, wd):
     a_hip = a_sensor + wd x r + w x (w x r), r = sensor -> hip, w = (0, 0, w).
     Returns (ax_hip, ay_hip, w, wd).
     """
-    rx, ry = p[P_HIP_X], p[P_HIP_Y]
+    rx, ry = p[Param.HIP_X], p[Param.HIP_Y]
     return ax - wd * ry - w * w * rx, ay + wd * rx - w * w * ry, w, wd
 
 
 @njit(**_JIT)
-def rk4_step(x, t, h, f0, f1, p, aux):
-    """One classical RK4 step of size h from t, in place on x (6,).
+def rk4_step(x, t, h, frame0, frame1, p, aux):
+    """One classical RK4 step of size h from t, in place on x (N_STATE,).
 
-    f0/f1: frame tuples (ax, ay, w, wd) at t and t+h, linear in between; the
-    retractor and ERR trigger state (aux) are held for the step.
+    frame0/frame1: hip frame tuples (ax, ay, w, wd) at t and t+h, linear in
+    between; the retractor and ERR trigger state (aux) are held for the step.
     """
-    fm = (0.5 * (f0[0] + f1[0]), 0.5 * (f0[1] + f1[1]), 0.5 * (f0[2] + f1[2]), 0.5 * (f0[3] + f1[3]))
-    y0, y1, y2, y3, y4, y5 = x[0], x[1], x[2], x[3], x[4], x[5]
-    a1 = _qdd(y0, y1, y2, y3, y4, y5, t, f0[0], f0[1], f0[2], f0[3], p, aux)
+    fm = (0.5 * (frame0[0] + frame1[0]), 0.5 * (frame0[1] + frame1[1]),
+          0.5 * (frame0[2] + frame1[2]), 0.5 * (frame0[3] + frame1[3]))
+    th1, phi, th2 = x[State.THETA1], x[State.PHI], x[State.THETA2]
+    th1_rate, phi_rate, th2_rate = x[State.THETA1_RATE], x[State.PHI_RATE], x[State.THETA2_RATE]
+    # stage k: acc_k = qdd at the stage's state, vel_k = qd there (vel_1 = qd)
+    acc1 = _qdd(th1, phi, th2, th1_rate, phi_rate, th2_rate, t,
+                frame0[0], frame0[1], frame0[2], frame0[3], p, aux)
     hh = 0.5 * h
-    a2 = _qdd(y0 + hh * y3, y1 + hh * y4, y2 + hh * y5,
-              y3 + hh * a1[0], y4 + hh * a1[1], y5 + hh * a1[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
-    v2 = (y3 + hh * a1[0], y4 + hh * a1[1], y5 + hh * a1[2])
-    a3 = _qdd(y0 + hh * v2[0], y1 + hh * v2[1], y2 + hh * v2[2],
-              y3 + hh * a2[0], y4 + hh * a2[1], y5 + hh * a2[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
-    v3 = (y3 + hh * a2[0], y4 + hh * a2[1], y5 + hh * a2[2])
-    v4 = (y3 + h * a3[0], y4 + h * a3[1], y5 + h * a3[2])
-    a4 = _qdd(y0 + h * v3[0], y1 + h * v3[1], y2 + h * v3[2],
-              v4[0], v4[1], v4[2], t + h, f1[0], f1[1], f1[2], f1[3], p, aux)
+    vel2 = (th1_rate + hh * acc1[0], phi_rate + hh * acc1[1], th2_rate + hh * acc1[2])
+    acc2 = _qdd(th1 + hh * th1_rate, phi + hh * phi_rate, th2 + hh * th2_rate,
+                vel2[0], vel2[1], vel2[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
+    vel3 = (th1_rate + hh * acc2[0], phi_rate + hh * acc2[1], th2_rate + hh * acc2[2])
+    acc3 = _qdd(th1 + hh * vel2[0], phi + hh * vel2[1], th2 + hh * vel2[2],
+                vel3[0], vel3[1], vel3[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
+    vel4 = (th1_rate + h * acc3[0], phi_rate + h * acc3[1], th2_rate + h * acc3[2])
+    acc4 = _qdd(th1 + h * vel3[0], phi + h * vel3[1], th2 + h * vel3[2],
+                vel4[0], vel4[1], vel4[2], t + h, frame1[0], frame1[1], frame1[2], frame1[3], p, aux)
     h6 = h / 6.0
-    x[0] = y0 + h6 * (y3 + 2.0 * v2[0] + 2.0 * v3[0] + v4[0])
-    x[1] = y1 + h6 * (y4 + 2.0 * v2[1] + 2.0 * v3[1] + v4[1])
-    x[2] = y2 + h6 * (y5 + 2.0 * v2[2] + 2.0 * v3[2] + v4[2])
-    x[3] = y3 + h6 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0])
-    x[4] = y4 + h6 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1])
-    x[5] = y5 + h6 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2])
+    x[State.THETA1] = th1 + h6 * (th1_rate + 2.0 * vel2[0] + 2.0 * vel3[0] + vel4[0])
+    x[State.PHI] = phi + h6 * (phi_rate + 2.0 * vel2[1] + 2.0 * vel3[1] + vel4[1])
+    x[State.THETA2] = th2 + h6 * (th2_rate + 2.0 * vel2[2] + 2.0 * vel3[2] + vel4[2])
+    x[State.THETA1_RATE] = th1_rate + h6 * (acc1[0] + 2.0 * acc2[0] + 2.0 * acc3[0] + acc4[0])
+    x[State.PHI_RATE] = phi_rate + h6 * (acc1[1] + 2.0 * acc2[1] + 2.0 * acc3[1] + acc4[1])
+    x[State.THETA2_RATE] = th2_rate + h6 * (acc1[2] + 2.0 * acc2[2] + 2.0 * acc3[2] + acc4[2])
 
 
 @njit(**_JIT)
@@ -330,41 +326,43 @@ def update_retractor(x, t, h, frame, p, aux):
     accelerations and pay-out rate are below their limits and the belt is
     slack (assumed release rule, docs/model.md).
     """
-    if p[P_BELT_ON] == 0.0:
+    if p[Param.BELT_ON] == 0.0:
         return
-    c1, s1 = math.cos(x[0]), math.sin(x[0])
-    cp, sp = math.cos(x[1]), math.sin(x[1])
-    pos, _, _, _, vel, _ = _point(p[P_A_S], 0.0, c1, s1, cp, sp, 1.0, 0.0, x[3], x[4], 0.0)
+    c1, s1 = math.cos(x[State.THETA1]), math.sin(x[State.THETA1])
+    cp, sp = math.cos(x[State.PHI]), math.sin(x[State.PHI])
+    pos, _, _, _, vel, _ = _point(p[Param.STERNUM_DISTANCE], 0.0, c1, s1, cp, sp, 1.0, 0.0,
+                                  x[State.THETA1_RATE], x[State.PHI_RATE], 0.0)
     length, rate, _ = _belt(p, pos, vel)
-    acc_trip = frame[0] < -p[P_LOCK_ACC] or abs(frame[1]) > p[P_LOCK_ACC]
-    rate_trip = rate > p[P_LOCK_RATE]
-    if aux[A_LOCKED] == 0.0:
+    limit = p[Param.LOCK_ACC]
+    acc_trip = frame[0] < -limit or abs(frame[1]) > limit
+    rate_trip = rate > p[Param.LOCK_RATE]
+    if aux[Aux.LOCKED] == 0.0:
         if acc_trip or rate_trip:
-            aux[A_LOCKED] = 1.0
-            slack = p[P_SPOOL_SLACK]
+            aux[Aux.LOCKED] = 1.0
+            slack = p[Param.SPOOL_SLACK]
             if err_force(p, aux, t) > 0.0:
                 slack = 0.0
-            aux[A_L_REF] = length + slack
-            aux[A_FREE_TIME] = 0.0
+            aux[Aux.BELT_REF_LENGTH] = length + slack
+            aux[Aux.FREE_TIME] = 0.0
     else:
-        if (not acc_trip) and (not rate_trip) and length <= aux[A_L_REF]:
-            aux[A_FREE_TIME] += h
-            if aux[A_FREE_TIME] >= p[P_UNLOCK_HOLD]:
-                aux[A_LOCKED] = 0.0
-                aux[A_FREE_TIME] = 0.0
+        if (not acc_trip) and (not rate_trip) and length <= aux[Aux.BELT_REF_LENGTH]:
+            aux[Aux.FREE_TIME] += h
+            if aux[Aux.FREE_TIME] >= p[Param.UNLOCK_HOLD]:
+                aux[Aux.LOCKED] = 0.0
+                aux[Aux.FREE_TIME] = 0.0
         else:
-            aux[A_FREE_TIME] = 0.0
+            aux[Aux.FREE_TIME] = 0.0
 
 
 @njit(**_JIT)
 def state_diverged(x, p):
-    for i in range(6):
+    for i in range(N_STATE):
         if not math.isfinite(x[i]):
             return True
-    if x[0] < 0.05 or x[0] > math.pi - 0.05:
+    if x[State.THETA1] < 0.05 or x[State.THETA1] > math.pi - 0.05:
         return True
-    for i in range(3, 6):
-        if abs(x[i]) > p[P_MAX_RATE]:
+    for i in range(State.THETA1_RATE, State.THETA2_RATE + 1):
+        if abs(x[i]) > p[Param.MAX_RATE]:
             return True
     return False
 
@@ -372,90 +370,91 @@ def state_diverged(x, p):
 @njit(**_JIT)
 def write_output(x, p, aux, out):
     """One output row: head and T1 displacement from the initial posture, belt, q, flags."""
-    c1, s1 = math.cos(x[0]), math.sin(x[0])
-    cp, sp = math.cos(x[1]), math.sin(x[1])
-    c2, s2 = math.cos(x[2]), math.sin(x[2])
-    head = _point(p[P_A_H], p[P_B_H], c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
-    t1 = _point(p[P_A_T1], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
-    out[O_HEAD_X] = head[0] - p[P_HEAD0_X]
-    out[O_HEAD_Y] = head[1] - p[P_HEAD0_X + 1]
-    out[O_HEAD_Z] = head[2] - p[P_HEAD0_X + 2]
-    out[O_T1_X] = t1[0] - p[P_T10_X]
-    out[O_T1_Y] = t1[1] - p[P_T10_X + 1]
-    out[O_T1_Z] = t1[2] - p[P_T10_X + 2]
-    out[O_BELT] = aux[A_BELT_FORCE]
-    out[O_Q0] = x[0]
-    out[O_Q1] = x[1]
-    out[O_Q2] = x[2]
-    out[O_LOCKED] = aux[A_LOCKED]
-    out[O_ERR] = aux[A_ERR_FORCE]
-    out[O_DIVERGED] = 1.0 if state_diverged(x, p) else 0.0
+    c1, s1 = math.cos(x[State.THETA1]), math.sin(x[State.THETA1])
+    cp, sp = math.cos(x[State.PHI]), math.sin(x[State.PHI])
+    c2, s2 = math.cos(x[State.THETA2]), math.sin(x[State.THETA2])
+    head = _point(p[Param.HEAD_A], p[Param.HEAD_B], c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
+    t1_pos = _point(p[Param.T1_DISTANCE], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
+    out[Out.HEAD_X] = head[0] - p[Param.HEAD0_X]
+    out[Out.HEAD_Y] = head[1] - p[Param.HEAD0_Y]
+    out[Out.HEAD_Z] = head[2] - p[Param.HEAD0_Z]
+    out[Out.T1_X] = t1_pos[0] - p[Param.T1_0_X]
+    out[Out.T1_Y] = t1_pos[1] - p[Param.T1_0_Y]
+    out[Out.T1_Z] = t1_pos[2] - p[Param.T1_0_Z]
+    out[Out.BELT_FORCE] = aux[Aux.BELT_FORCE]
+    out[Out.THETA1] = x[State.THETA1]
+    out[Out.PHI] = x[State.PHI]
+    out[Out.THETA2] = x[State.THETA2]
+    out[Out.LOCKED] = aux[Aux.LOCKED]
+    out[Out.ERR_FORCE] = aux[Aux.ERR_FORCE]
+    out[Out.DIVERGED] = 1.0 if state_diverged(x, p) else 0.0
 
 
 @njit(**_JIT)
 def advance_lane(x, aux, p, sample, out):
     """Advance one lane to the time of ``sample`` and write its output row.
 
-    x (6,), aux (N_AUX,), p (N_PARAM,), sample (6,), out (N_OUT,). The first
-    sample after a reset only sets the time origin. Callers guarantee finite
-    ax, ay, yaw rate and strictly increasing time.
+    x (N_STATE,), aux (N_AUX,), p (N_PARAM,), sample (N_SAMPLE,), out (N_OUT,).
+    The first sample after a reset only sets the time origin. Callers
+    guarantee finite ax, ay, yaw rate and strictly increasing time.
     """
-    t1 = sample[S_T]
-    ax1, ay1, w1 = sample[S_AX], sample[S_AY], sample[S_YAW_RATE]
-    sig = sample[S_ERR]
-    if aux[A_STARTED] == 0.0:
-        aux[A_STARTED] = 1.0
-        wd1 = sample[S_YAW_ACC]
-        if math.isnan(wd1):
-            wd1 = 0.0
+    t_new = sample[Sample.T]
+    ax_new, ay_new, yaw_rate_new = sample[Sample.AX], sample[Sample.AY], sample[Sample.YAW_RATE]
+    err_signal = sample[Sample.ERR]
+    yaw_acc_new = sample[Sample.YAW_ACC]
+    if aux[Aux.STARTED] == 0.0:
+        aux[Aux.STARTED] = 1.0
+        if math.isnan(yaw_acc_new):
+            yaw_acc_new = 0.0
     else:
-        t0 = aux[A_T]
-        dt_s = t1 - t0
-        wd1 = sample[S_YAW_ACC]
-        if math.isnan(wd1):
+        t_old = aux[Aux.PREV_T]
+        dt_s = t_new - t_old
+        yaw_acc_old = aux[Aux.PREV_YAW_ACC]
+        if math.isnan(yaw_acc_new):
             # first-order filtered derivative of the yaw rate (time constant YAW_TAU)
-            raw = (w1 - aux[A_YAW_RATE]) / dt_s
-            wd1 = aux[A_YAW_ACC] + dt_s / (p[P_YAW_TAU] + dt_s) * (raw - aux[A_YAW_ACC])
-        n_sub = int(math.ceil(dt_s / p[P_DT] - 1e-9))
+            raw = (yaw_rate_new - aux[Aux.PREV_YAW_RATE]) / dt_s
+            yaw_acc_new = yaw_acc_old + dt_s / (p[Param.YAW_TAU] + dt_s) * (raw - yaw_acc_old)
+        n_sub = int(math.ceil(dt_s / p[Param.DT] - 1e-9))
         if n_sub < 1:
             n_sub = 1
         h = dt_s / n_sub
-        ax0, ay0, w0, wd0 = aux[A_AX], aux[A_AY], aux[A_YAW_RATE], aux[A_YAW_ACC]
-        f1 = hip_frame(p, ax0, ay0, w0, wd0)
+        ax_old, ay_old, yaw_rate_old = aux[Aux.PREV_AX], aux[Aux.PREV_AY], aux[Aux.PREV_YAW_RATE]
+        frame_end = hip_frame(p, ax_old, ay_old, yaw_rate_old, yaw_acc_old)
         for k in range(n_sub):
-            a1 = (k + 1) / n_sub
-            f0 = f1
-            f1 = hip_frame(p, ax0 + a1 * (ax1 - ax0), ay0 + a1 * (ay1 - ay0),
-                           w0 + a1 * (w1 - w0), wd0 + a1 * (wd1 - wd0))
-            ts = t0 + k * h
-            rk4_step(x, ts, h, f0, f1, p, aux)
-            update_retractor(x, ts + h, h, f1, p, aux)
+            frac = (k + 1) / n_sub  # of the way from the previous sample to this one
+            frame_start = frame_end
+            frame_end = hip_frame(p, ax_old + frac * (ax_new - ax_old), ay_old + frac * (ay_new - ay_old),
+                                  yaw_rate_old + frac * (yaw_rate_new - yaw_rate_old),
+                                  yaw_acc_old + frac * (yaw_acc_new - yaw_acc_old))
+            t_step = t_old + k * h
+            rk4_step(x, t_step, h, frame_start, frame_end, p, aux)
+            update_retractor(x, t_step + h, h, frame_end, p, aux)
             if state_diverged(x, p):
                 break
     # ERR trigger by the input signal: rising edge starts, falling edge releases
     # (the time trigger is set once at reset, see Stepper)
-    if p[P_ERR_ON] != 0.0 and not math.isnan(sig):
-        on = sig > 0.5
-        if on and aux[A_ERR_SIGNAL] == 0.0:
-            aux[A_ERR_ON] = t1
-            aux[A_ERR_OFF] = math.nan
-        elif (not on) and aux[A_ERR_SIGNAL] != 0.0:
-            aux[A_ERR_OFF] = t1
-        aux[A_ERR_SIGNAL] = 1.0 if on else 0.0
-    aux[A_T] = t1
-    aux[A_AX] = ax1
-    aux[A_AY] = ay1
-    aux[A_YAW_RATE] = w1
-    aux[A_YAW_ACC] = wd1
-    tension, fe = _belt_tension(p, aux, x[0], x[1], t1)
-    aux[A_BELT_FORCE] = tension
-    aux[A_ERR_FORCE] = fe
+    if p[Param.ERR_ON] != 0.0 and not math.isnan(err_signal):
+        on = err_signal > 0.5
+        if on and aux[Aux.ERR_SIGNAL] == 0.0:
+            aux[Aux.ERR_ON] = t_new
+            aux[Aux.ERR_OFF] = math.nan
+        elif (not on) and aux[Aux.ERR_SIGNAL] != 0.0:
+            aux[Aux.ERR_OFF] = t_new
+        aux[Aux.ERR_SIGNAL] = 1.0 if on else 0.0
+    aux[Aux.PREV_T] = t_new
+    aux[Aux.PREV_AX] = ax_new
+    aux[Aux.PREV_AY] = ay_new
+    aux[Aux.PREV_YAW_RATE] = yaw_rate_new
+    aux[Aux.PREV_YAW_ACC] = yaw_acc_new
+    tension, fe = _belt_tension(p, aux, x[State.THETA1], x[State.PHI], t_new)
+    aux[Aux.BELT_FORCE] = tension
+    aux[Aux.ERR_FORCE] = fe
     write_output(x, p, aux, out)
 
 
 @njit(**_JIT)
 def run_lanes_serial(x, aux, p, samples, out):
-    """Advance every lane through samples (Ns, T, 6); Ns is 1 (shared) or N."""
+    """Advance every lane through samples (Ns, T, N_SAMPLE); Ns is 1 (shared) or N."""
     n = x.shape[0]
     for i in range(n):
         si = 0 if samples.shape[0] == 1 else i

@@ -1,78 +1,188 @@
-"""Index layout of the flat arrays the compiled kernel works on.
+"""Slots of the flat float64 arrays the compiled kernel works on.
 
-The kernel (numba) takes plain float64 arrays; these module constants name
-their slots. numba freezes module-level integers at compile time, so the names
-cost nothing at run time.
+The kernel (numba) takes plain float64 arrays; the IntEnum classes below name
+every slot. numba freezes enum members as integer constants when it compiles
+(and caches them), so the names cost nothing at run time. Members are numbered
+0, 1, 2, ... in the order written; each count is the length of its class.
+
+The packing is private to the model: adapters read body geometry through
+:func:`occupant_ros.model.body_points`, not through these slots.
 """
 
-# --- input sample (one row per time stamp) -----------------------------------
-S_T, S_AX, S_AY, S_YAW_RATE, S_YAW_ACC, S_ERR = range(6)
-N_SAMPLE = 6
-SAMPLE_FIELDS = ("t", "ax", "ay", "yaw_rate", "yaw_acc", "err")
+from __future__ import annotations
 
-# --- continuous state: q = (theta1, phi, theta2), then qdot -------------------
-N_Q = 3
-N_STATE = 6
+import enum
+
+
+class _Slots(enum.IntEnum):
+    """Base of the slot classes: ``enum.auto()`` numbers members from 0."""
+
+    @staticmethod
+    def _generate_next_value_(_name, _start, count, _last_values):
+        return count
+
+
+def span(first: _Slots, last: _Slots) -> slice:
+    """Slice over the named slots first..last; they must be consecutive (x, y, z)."""
+    members = list(type(first))
+    i, j = members.index(first), members.index(last)
+    if j - i != last - first:
+        raise AssertionError(f"{first!r}..{last!r} are not consecutive slots")
+    return slice(int(first), int(last) + 1)
+
+
+# --- input sample (one row per time stamp) -----------------------------------
+class Sample(_Slots):
+    T = enum.auto()  # time [s]
+    AX = enum.auto()  # longitudinal acceleration at the sensor [m/s^2]
+    AY = enum.auto()  # lateral acceleration at the sensor [m/s^2]
+    YAW_RATE = enum.auto()  # [rad/s]
+    YAW_ACC = enum.auto()  # [rad/s^2]; NaN = derive it from the yaw rate
+    ERR = enum.auto()  # ERR trigger signal (0/1); NaN = no signal
+
+
+N_SAMPLE = len(Sample)
+SAMPLE_FIELDS = tuple(member.name.lower() for member in Sample)
+
+
+# --- continuous state ----------------------------------------------------------
+class State(_Slots):
+    THETA1 = enum.auto()  # polar angle of the torso rod from +X [rad]
+    PHI = enum.auto()  # azimuth of both rods about +X [rad]
+    THETA2 = enum.auto()  # polar angle of the head rod from +X [rad]
+    THETA1_RATE = enum.auto()  # [rad/s]
+    PHI_RATE = enum.auto()
+    THETA2_RATE = enum.auto()
+
+
+N_STATE = len(State)
+
 
 # --- discrete / bookkeeping state per lane ------------------------------------
-(
-    A_STARTED,  # 0 until the first sample fixed the time origin
-    A_T,  # time of the previous sample [s]
-    A_AX,  # previous sample's ax [m/s^2] (sensor)
-    A_AY,  # previous sample's ay [m/s^2]
-    A_YAW_RATE,  # previous yaw rate [rad/s]
-    A_YAW_ACC,  # previous yaw acceleration (given or filtered) [rad/s^2]
-    A_LOCKED,  # retractor locked (0/1)
-    A_L_REF,  # belt length at which elastic force starts [m]
-    A_FREE_TIME,  # time the unlock conditions have held [s]
-    A_ERR_ON,  # ERR activation time [s], NaN = not triggered
-    A_ERR_OFF,  # ERR release time [s] (signal trigger), NaN = not released
-    A_ERR_SIGNAL,  # last ERR input signal (0/1)
-    A_BELT_FORCE,  # last belt tension [N]
-    A_ERR_FORCE,  # last ERR force [N]
-) = range(14)
-N_AUX = 14
+class Aux(_Slots):
+    STARTED = enum.auto()  # 0 until the first sample fixed the time origin
+    PREV_T = enum.auto()  # time of the previous sample [s]
+    PREV_AX = enum.auto()  # previous sample's ax at the sensor [m/s^2]
+    PREV_AY = enum.auto()  # previous sample's ay [m/s^2]
+    PREV_YAW_RATE = enum.auto()  # [rad/s]
+    PREV_YAW_ACC = enum.auto()  # given or filtered [rad/s^2]
+    LOCKED = enum.auto()  # retractor locked (0/1)
+    BELT_REF_LENGTH = enum.auto()  # belt path length at which the elastic force starts [m]
+    FREE_TIME = enum.auto()  # time the unlock conditions have held [s]
+    ERR_ON = enum.auto()  # ERR activation time [s], NaN = not triggered
+    ERR_OFF = enum.auto()  # ERR release time [s] (signal trigger), NaN = not released
+    ERR_SIGNAL = enum.auto()  # last ERR input signal (0/1)
+    BELT_FORCE = enum.auto()  # last shoulder-belt tension [N]
+    ERR_FORCE = enum.auto()  # last ERR force [N]
+
+
+N_AUX = len(Aux)
+
+# the belt's force-elongation table has a fixed number of slots
+BELT_TABLE_MAX = 16
+
 
 # --- parameters per lane ------------------------------------------------------
-_names = [
-    "NDOF",  # 2 = single pendulum, 3 = double
-    "M_S",  # sternum point mass [kg]
-    "M_H",  # head point mass [kg] (0 for the single pendulum)
-    "A_S",  # hip -> sternum distance along rod 1 [m]
-    "A_T1",  # hip -> T1 distance along rod 1 [m]
-    "A_H",  # head = A_H * e(theta1) + B_H * e(theta2) [m]
-    "B_H",
-    "Q0_0", "Q0_1", "Q0_2",  # spring rest posture [rad]
-    "K_0", "K_1", "K_2",  # torsional stiffness [N m/rad]
-    "C_0", "C_1", "C_2",  # torsional damping [N m s/rad]
-    "G",  # gravitational acceleration [m/s^2]
-    "HIP_X", "HIP_Y",  # sensor -> hip vector, vehicle frame [m]
-    "YAW_TAU",  # time constant of the yaw-rate derivative filter [s]
-    "DT",  # maximum RK4 step [s]
-    "SEAT_ON", "SEAT_BETA", "SEAT_GAMMA", "SEAT_K", "SEAT_C",
-    "SEAT_CB", "SEAT_SB", "SEAT_CG", "SEAT_SG",  # cos/sin of beta and gamma
-    "BELT_ON", "DRING_X", "DRING_Y", "DRING_Z", "BUCKLE_X", "BUCKLE_Y", "BUCKLE_Z",
-    "LOCK_ACC", "LOCK_RATE", "SPOOL_SLACK", "UNLOCK_HOLD",
-    "ERR_ON", "ERR_T_ACT", "ERR_SLOPE", "ERR_PEAK", "ERR_DURATION",
-    "ARMS_ON", "WHEEL_X", "WHEEL_Y", "WHEEL_Z", "ARMS_K", "ARMS_C", "ARMS_D0",
-    "HEAD0_X", "HEAD0_Y", "HEAD0_Z", "T10_X", "T10_Y", "T10_Z",  # initial positions [m]
-    "MAX_RATE",  # divergence limit on |qdot| [rad/s]
-    "BELT_N",  # number of points in the force-elongation table
-]
-for _i, _n in enumerate(_names):
-    globals()["P_" + _n] = _i
-BELT_TABLE_MAX = 16
-P_BELT_X0 = len(_names)  # elongation [m], BELT_TABLE_MAX slots
-P_BELT_F0 = P_BELT_X0 + BELT_TABLE_MAX  # force [N], BELT_TABLE_MAX slots
-N_PARAM = P_BELT_F0 + BELT_TABLE_MAX
-PARAM_NAMES = tuple(_names)
-del _i, _n, _names
+class Param(_Slots):
+    NDOF = enum.auto()  # 2 = single pendulum, 3 = double
+    STERNUM_MASS = enum.auto()  # [kg]
+    HEAD_MASS = enum.auto()  # [kg] (0 for the single pendulum)
+    STERNUM_DISTANCE = enum.auto()  # hip -> sternum along rod 1 [m]
+    T1_DISTANCE = enum.auto()  # hip -> T1 along rod 1 [m]
+    HEAD_A = enum.auto()  # head = HEAD_A e(theta1, phi) + HEAD_B e(theta2, phi) [m]
+    HEAD_B = enum.auto()
+    REST_THETA1 = enum.auto()  # spring rest posture [rad]
+    REST_PHI = enum.auto()
+    REST_THETA2 = enum.auto()
+    K_THETA1 = enum.auto()  # torsional stiffness [N m/rad]
+    K_PHI = enum.auto()
+    K_THETA2 = enum.auto()
+    C_THETA1 = enum.auto()  # torsional damping [N m s/rad]
+    C_PHI = enum.auto()
+    C_THETA2 = enum.auto()
+    GRAVITY = enum.auto()  # [m/s^2]
+    HIP_X = enum.auto()  # sensor -> hip vector, vehicle frame [m]
+    HIP_Y = enum.auto()
+    YAW_TAU = enum.auto()  # time constant of the yaw-rate derivative filter [s]
+    DT = enum.auto()  # maximum RK4 step [s]
+    SEAT_ON = enum.auto()
+    SEAT_BETA = enum.auto()  # backrest angle [rad]
+    SEAT_GAMMA = enum.auto()  # side-wing opening [rad]
+    SEAT_K = enum.auto()  # [N/m]
+    SEAT_C = enum.auto()  # [N s/m]
+    SEAT_COS_BETA = enum.auto()
+    SEAT_SIN_BETA = enum.auto()
+    SEAT_COS_GAMMA = enum.auto()
+    SEAT_SIN_GAMMA = enum.auto()
+    BELT_ON = enum.auto()
+    DRING_X = enum.auto()  # D-ring from the hip [m]
+    DRING_Y = enum.auto()
+    DRING_Z = enum.auto()
+    BUCKLE_X = enum.auto()  # buckle from the hip [m]
+    BUCKLE_Y = enum.auto()
+    BUCKLE_Z = enum.auto()
+    LOCK_ACC = enum.auto()  # retractor locking acceleration [m/s^2]
+    LOCK_RATE = enum.auto()  # retractor locking pay-out rate [m/s]
+    SPOOL_SLACK = enum.auto()  # film-spool pay-out after locking [m]
+    UNLOCK_HOLD = enum.auto()  # [s]
+    ERR_ON = enum.auto()
+    ERR_T_ACT = enum.auto()  # activation time [s], NaN = signal only
+    ERR_SLOPE = enum.auto()  # [N/s]
+    ERR_PEAK = enum.auto()  # [N]
+    ERR_DURATION = enum.auto()  # [s]
+    ARMS_ON = enum.auto()
+    WHEEL_X = enum.auto()  # steering-wheel grip point from the hip [m]
+    WHEEL_Y = enum.auto()
+    WHEEL_Z = enum.auto()
+    ARMS_K = enum.auto()  # [N/m]
+    ARMS_C = enum.auto()  # [N s/m]
+    ARMS_D0 = enum.auto()  # rest length [m]
+    HEAD0_X = enum.auto()  # initial (static-equilibrium) positions from the hip [m]
+    HEAD0_Y = enum.auto()
+    HEAD0_Z = enum.auto()
+    T1_0_X = enum.auto()
+    T1_0_Y = enum.auto()
+    T1_0_Z = enum.auto()
+    MAX_RATE = enum.auto()  # divergence limit on |qdot| [rad/s]
+    BELT_N = enum.auto()  # number of points in the force-elongation table
+    BELT_TABLE_ELONGATION = enum.auto()  # first of BELT_TABLE_MAX elongations [m]
+    BELT_TABLE_FORCE = BELT_TABLE_ELONGATION + BELT_TABLE_MAX  # first of BELT_TABLE_MAX forces [N]
+
+
+N_PARAM = Param.BELT_TABLE_FORCE + BELT_TABLE_MAX
+
 
 # --- per-sample output row ----------------------------------------------------
-(
-    O_HEAD_X, O_HEAD_Y, O_HEAD_Z,
-    O_T1_X, O_T1_Y, O_T1_Z,
-    O_BELT, O_Q0, O_Q1, O_Q2,
-    O_LOCKED, O_ERR, O_DIVERGED,
-) = range(13)
-N_OUT = 13
+class Out(_Slots):
+    HEAD_X = enum.auto()  # head CoG displacement from the initial posture [m]
+    HEAD_Y = enum.auto()
+    HEAD_Z = enum.auto()
+    T1_X = enum.auto()  # T1 displacement [m]
+    T1_Y = enum.auto()
+    T1_Z = enum.auto()
+    BELT_FORCE = enum.auto()  # shoulder-belt tension [N]
+    THETA1 = enum.auto()  # generalized coordinates [rad]
+    PHI = enum.auto()
+    THETA2 = enum.auto()
+    LOCKED = enum.auto()  # 0/1
+    ERR_FORCE = enum.auto()  # [N]
+    DIVERGED = enum.auto()  # 0/1
+
+
+N_OUT = len(Out)
+
+# (x, y, z) and (theta1, phi, theta2) groups as slices, for the Python side
+HEAD_OUT = span(Out.HEAD_X, Out.HEAD_Z)
+T1_OUT = span(Out.T1_X, Out.T1_Z)
+Q_OUT = span(Out.THETA1, Out.THETA2)
+Q_STATE = span(State.THETA1, State.THETA2)
+REST_POSTURE = span(Param.REST_THETA1, Param.REST_THETA2)
+STIFFNESS = span(Param.K_THETA1, Param.K_THETA2)
+DAMPING = span(Param.C_THETA1, Param.C_THETA2)
+DRING = span(Param.DRING_X, Param.DRING_Z)
+BUCKLE = span(Param.BUCKLE_X, Param.BUCKLE_Z)
+WHEEL = span(Param.WHEEL_X, Param.WHEEL_Z)
+HEAD0 = span(Param.HEAD0_X, Param.HEAD0_Z)
+T1_0 = span(Param.T1_0_X, Param.T1_0_Z)
+BELT_TABLE_ELONGATIONS = slice(int(Param.BELT_TABLE_ELONGATION), int(Param.BELT_TABLE_ELONGATION) + BELT_TABLE_MAX)
+BELT_TABLE_FORCES = slice(int(Param.BELT_TABLE_FORCE), int(Param.BELT_TABLE_FORCE) + BELT_TABLE_MAX)

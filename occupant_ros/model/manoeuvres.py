@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .layout import N_SAMPLE, S_AX, S_AY, S_ERR, S_T, S_YAW_ACC, S_YAW_RATE
+from .layout import N_SAMPLE, Sample
 
 G = 9.81
 
@@ -28,9 +28,9 @@ def _blank(length: float, rate: float) -> np.ndarray:
         raise ValueError("length and rate must be positive")
     t = np.arange(int(round(length * rate)) + 1) / rate
     s = np.zeros((len(t), N_SAMPLE))
-    s[:, S_T] = t
-    s[:, S_YAW_ACC] = math.nan
-    s[:, S_ERR] = math.nan
+    s[:, Sample.T] = t
+    s[:, Sample.YAW_ACC] = math.nan
+    s[:, Sample.ERR] = math.nan
     return s
 
 
@@ -38,9 +38,9 @@ def braking(severity_g: float = 1.1, onset: float = 1.0, duration: float = 2.0, 
             length: float = 4.0, rate: float = 1000.0) -> np.ndarray:
     """Straight-line braking: deceleration severity_g [g] from onset [s] for duration [s]."""
     s = _blank(length, rate)
-    t = s[:, S_T]
+    t = s[:, Sample.T]
     level = _ramp(t, onset, rise) - _ramp(t, onset + duration, rise)
-    s[:, S_AX] = -severity_g * G * level
+    s[:, Sample.AX] = -severity_g * G * level
     return s
 
 
@@ -52,11 +52,11 @@ def lane_change(severity_g: float = 0.5, onset: float = 1.0, duration: float = 2
     speed [m/s] sets the yaw rate a_y / v.
     """
     s = _blank(length, rate)
-    t = s[:, S_T]
+    t = s[:, Sample.T]
     sign = 1.0 if left_first else -1.0
     phase = np.clip((t - onset) / duration, 0.0, 1.0)
-    s[:, S_AY] = sign * severity_g * G * np.sin(2.0 * math.pi * phase)
-    s[:, S_YAW_RATE] = s[:, S_AY] / speed
+    s[:, Sample.AY] = sign * severity_g * G * np.sin(2.0 * math.pi * phase)
+    s[:, Sample.YAW_RATE] = s[:, Sample.AY] / speed
     return s
 
 
@@ -66,7 +66,7 @@ def combined(severity_g: float = 0.5, onset: float = 1.0, duration: float = 2.0,
     """Lane change with simultaneous braking (the thesis's 'combined' manoeuvre)."""
     s = lane_change(severity_g, onset, duration, left_first, speed, length, rate)
     b = braking(severity_g if braking_severity_g is None else braking_severity_g, onset, duration, rise, length, rate)
-    s[:, S_AX] = b[:, S_AX]
+    s[:, Sample.AX] = b[:, Sample.AX]
     return s
 
 

@@ -128,61 +128,73 @@ def _mirror(v: Vec3, outboard_sign: float) -> Vec3:
     return (v[0], -outboard_sign * v[1], v[2])
 
 
+def head_levers(cfg: ModelConfig) -> tuple[float, float]:
+    """(a, b) of the head CoG position a e(theta1, phi) + b e(theta2, phi) [m]."""
+    if cfg.model == "double":
+        return cfg.body.t1_distance, cfg.body.head_distance
+    return cfg.body.head_distance, 0.0
+
+
 def pack(cfg: ModelConfig) -> np.ndarray:
     """Flat parameter vector (N_PARAM,) for the kernel, without initial positions."""
+    P = L.Param
     p = np.zeros(L.N_PARAM)
     double = cfg.model == "double"
     b = cfg.body
-    p[L.P_NDOF] = 3.0 if double else 2.0
+    p[P.NDOF] = 3.0 if double else 2.0
     if double:
-        p[L.P_M_S], p[L.P_M_H] = b.sternum_mass, b.head_mass
-        p[L.P_A_H], p[L.P_B_H] = b.t1_distance, b.head_distance
+        p[P.STERNUM_MASS], p[P.HEAD_MASS] = b.sternum_mass, b.head_mass
     else:
-        p[L.P_M_S], p[L.P_M_H] = b.sternum_mass + b.head_mass, 0.0
-        p[L.P_A_H], p[L.P_B_H] = b.head_distance, 0.0
-    p[L.P_A_S], p[L.P_A_T1] = b.sternum_distance, b.t1_distance
+        # the single pendulum carries the whole upper-body mass at the sternum
+        p[P.STERNUM_MASS], p[P.HEAD_MASS] = b.sternum_mass + b.head_mass, 0.0
+    p[P.HEAD_A], p[P.HEAD_B] = head_levers(cfg)
+    p[P.STERNUM_DISTANCE], p[P.T1_DISTANCE] = b.sternum_distance, b.t1_distance
     ps = cfg.parameters
-    q0 = (cfg.posture.theta1, cfg.posture.phi, cfg.posture.theta2)
-    for i in range(3):
-        p[L.P_Q0_0 + i] = q0[i]
-        p[L.P_K_0 + i] = ps.stiffness[i] if (double or i < 2) else 0.0
-        p[L.P_C_0 + i] = ps.damping[i] if (double or i < 2) else 0.0
-    p[L.P_G] = cfg.gravity
-    p[L.P_HIP_X], p[L.P_HIP_Y] = cfg.sensor_to_hip
-    p[L.P_YAW_TAU] = cfg.yaw_filter_tau
-    p[L.P_DT] = cfg.dt
-    p[L.P_MAX_RATE] = cfg.max_rate
+    rest = (cfg.posture.theta1, cfg.posture.phi, cfg.posture.theta2)
+    p[L.REST_POSTURE] = rest
+    # theta2 is inert in the single pendulum: no spring or damper on it
+    p[L.STIFFNESS] = ps.stiffness if double else (ps.stiffness[0], ps.stiffness[1], 0.0)
+    p[L.DAMPING] = ps.damping if double else (ps.damping[0], ps.damping[1], 0.0)
+    p[P.GRAVITY] = cfg.gravity
+    p[P.HIP_X], p[P.HIP_Y] = cfg.sensor_to_hip
+    p[P.YAW_TAU] = cfg.yaw_filter_tau
+    p[P.DT] = cfg.dt
+    p[P.MAX_RATE] = cfg.max_rate
     s = cfg.seat
-    p[L.P_SEAT_ON] = float(s.enabled)
-    p[L.P_SEAT_BETA], p[L.P_SEAT_GAMMA] = s.back_angle, ps.gamma_seat
-    p[L.P_SEAT_K], p[L.P_SEAT_C] = s.stiffness, s.damping
-    p[L.P_SEAT_CB], p[L.P_SEAT_SB] = math.cos(s.back_angle), math.sin(s.back_angle)
-    p[L.P_SEAT_CG], p[L.P_SEAT_SG] = math.cos(ps.gamma_seat), math.sin(ps.gamma_seat)
+    p[P.SEAT_ON] = float(s.enabled)
+    p[P.SEAT_BETA], p[P.SEAT_GAMMA] = s.back_angle, ps.gamma_seat
+    p[P.SEAT_K], p[P.SEAT_C] = s.stiffness, s.damping
+    p[P.SEAT_COS_BETA], p[P.SEAT_SIN_BETA] = math.cos(s.back_angle), math.sin(s.back_angle)
+    p[P.SEAT_COS_GAMMA], p[P.SEAT_SIN_GAMMA] = math.cos(ps.gamma_seat), math.sin(ps.gamma_seat)
     bl = cfg.belt
-    sign = cfg.outboard_sign
-    p[L.P_BELT_ON] = float(bl.enabled)
-    p[L.P_DRING_X:L.P_DRING_X + 3] = _mirror(bl.d_ring, sign)
-    p[L.P_BUCKLE_X:L.P_BUCKLE_X + 3] = _mirror(bl.buckle, sign)
-    p[L.P_LOCK_ACC], p[L.P_LOCK_RATE] = bl.lock_acceleration, bl.lock_payout_rate
-    p[L.P_SPOOL_SLACK], p[L.P_UNLOCK_HOLD] = bl.film_spool_slack, bl.unlock_hold
+    p[P.BELT_ON] = float(bl.enabled)
+    d_ring, buckle, wheel = anchors(cfg)
+    p[L.DRING] = d_ring
+    p[L.BUCKLE] = buckle
+    p[P.LOCK_ACC], p[P.LOCK_RATE] = bl.lock_acceleration, bl.lock_payout_rate
+    p[P.SPOOL_SLACK], p[P.UNLOCK_HOLD] = bl.film_spool_slack, bl.unlock_hold
     n = len(bl.elongation)
-    p[L.P_BELT_N] = n
-    p[L.P_BELT_X0:L.P_BELT_X0 + n] = bl.elongation
-    p[L.P_BELT_F0:L.P_BELT_F0 + n] = bl.force
+    p[P.BELT_N] = n
+    p[L.BELT_TABLE_ELONGATIONS][:n] = bl.elongation
+    p[L.BELT_TABLE_FORCES][:n] = bl.force
     e = cfg.err
-    p[L.P_ERR_ON] = float(e.enabled and bl.enabled)
-    p[L.P_ERR_T_ACT] = e.activation_time
-    p[L.P_ERR_SLOPE], p[L.P_ERR_PEAK], p[L.P_ERR_DURATION] = e.ramp_slope, e.peak_force, e.duration
+    p[P.ERR_ON] = float(e.enabled and bl.enabled)
+    p[P.ERR_T_ACT] = e.activation_time
+    p[P.ERR_SLOPE], p[P.ERR_PEAK], p[P.ERR_DURATION] = e.ramp_slope, e.peak_force, e.duration
     a = cfg.arms
-    arms_on = a.enabled and cfg.occupant == "driver"
-    p[L.P_ARMS_ON] = float(arms_on)
-    p[L.P_WHEEL_X:L.P_WHEEL_X + 3] = _mirror(a.wheel, sign)
-    p[L.P_ARMS_K], p[L.P_ARMS_C] = a.stiffness, a.damping
+    p[P.ARMS_ON] = float(a.enabled and cfg.occupant == "driver")
+    p[L.WHEEL] = wheel
+    p[P.ARMS_K], p[P.ARMS_C] = a.stiffness, a.damping
     # arms rest length: sternum-to-wheel distance at the spring rest posture
-    e1 = unit_vector(q0[0], q0[1])
-    st = b.sternum_distance * e1
-    p[L.P_ARMS_D0] = float(np.linalg.norm(st - p[L.P_WHEEL_X:L.P_WHEEL_X + 3]))
+    sternum = b.sternum_distance * unit_vector(rest[0], rest[1])
+    p[P.ARMS_D0] = float(np.linalg.norm(sternum - np.asarray(wheel)))
     return p
+
+
+def anchors(cfg: ModelConfig) -> tuple[Vec3, Vec3, Vec3]:
+    """D-ring, buckle and steering-wheel grip point from the hip [m], vehicle frame, for this seat's side."""
+    sign = cfg.outboard_sign
+    return _mirror(cfg.belt.d_ring, sign), _mirror(cfg.belt.buckle, sign), _mirror(cfg.arms.wheel, sign)
 
 
 def unit_vector(theta: float, phi: float) -> np.ndarray:

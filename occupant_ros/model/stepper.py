@@ -33,7 +33,7 @@ class SampleError(InputError):
 
 @dataclass(frozen=True)
 class _Outputs:
-    """Model output arrays, views into the kernel's output rows (layout O_*)."""
+    """Model output arrays, views into the kernel's output rows (layout.Out)."""
 
     head: np.ndarray
     t1: np.ndarray
@@ -46,13 +46,13 @@ class _Outputs:
     @staticmethod
     def _fields(out: np.ndarray) -> dict[str, np.ndarray]:
         return dict(
-            head=out[..., L.O_HEAD_X:L.O_HEAD_Z + 1],
-            t1=out[..., L.O_T1_X:L.O_T1_Z + 1],
-            belt_force=out[..., L.O_BELT],
-            err_force=out[..., L.O_ERR],
-            q=out[..., L.O_Q0:L.O_Q2 + 1],
-            locked=out[..., L.O_LOCKED] != 0.0,
-            diverged=out[..., L.O_DIVERGED] != 0.0,
+            head=out[..., L.HEAD_OUT],
+            t1=out[..., L.T1_OUT],
+            belt_force=out[..., L.Out.BELT_FORCE],
+            err_force=out[..., L.Out.ERR_FORCE],
+            q=out[..., L.Q_OUT],
+            locked=out[..., L.Out.LOCKED] != 0.0,
+            diverged=out[..., L.Out.DIVERGED] != 0.0,
         )
 
 
@@ -91,9 +91,9 @@ def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Returns the state (6,) and p with the initial head/T1 positions filled in.
     """
-    q0 = p[L.P_Q0_0:L.P_Q0_0 + 3].copy()
-    q, ok = kernel.static_equilibrium(p, q0, 1e-9, 100)
-    if not ok or not np.all(np.isfinite(q)) or abs(q[0] - q0[0]) > 0.5:
+    rest = p[L.REST_POSTURE].copy()
+    q, ok = kernel.static_equilibrium(p, rest, 1e-9, 100)
+    if not ok or not np.all(np.isfinite(q)) or abs(q[0] - rest[0]) > 0.5:
         raise EquilibriumError(
             "no static equilibrium against the seat near the initial posture "
             "(muscle springs too weak for gravity, or the seat is off?)"
@@ -101,10 +101,10 @@ def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p = p.copy()
     e1 = unit_vector(q[0], q[1])
     e2 = unit_vector(q[2], q[1])
-    p[L.P_HEAD0_X:L.P_HEAD0_X + 3] = p[L.P_A_H] * e1 + p[L.P_B_H] * e2
-    p[L.P_T10_X:L.P_T10_X + 3] = p[L.P_A_T1] * e1
+    p[L.HEAD0] = p[L.Param.HEAD_A] * e1 + p[L.Param.HEAD_B] * e2
+    p[L.T1_0] = p[L.Param.T1_DISTANCE] * e1
     x = np.zeros(L.N_STATE)
-    x[:3] = q
+    x[L.Q_STATE] = q
     return x, p
 
 
@@ -140,8 +140,8 @@ class Stepper:
         # numba's first call per process costs ~0.1 s, a burst of late messages
         self.reset()
         warm = np.zeros((1, 2, L.N_SAMPLE))
-        warm[0, 1, L.S_T] = 1e-3
-        warm[:, :, L.S_YAW_ACC:] = math.nan
+        warm[0, 1, L.Sample.T] = 1e-3
+        warm[:, :, [L.Sample.YAW_ACC, L.Sample.ERR]] = math.nan
         self._run(warm, np.empty((self.n, 2, L.N_OUT)))
         self.reset()
 
@@ -151,13 +151,13 @@ class Stepper:
         self._x[:] = self._x0
         self._aux[:] = 0.0
         # a time trigger is known up front; the input signal may override it
-        self._aux[:, L.A_ERR_ON] = self._p[:, L.P_ERR_T_ACT]  # broadcasts a shared row
-        self._aux[:, L.A_ERR_OFF] = math.nan
+        self._aux[:, L.Aux.ERR_ON] = self._p[:, L.Param.ERR_T_ACT]  # broadcasts a shared row
+        self._aux[:, L.Aux.ERR_OFF] = math.nan
 
     @property
     def time(self) -> float | None:
         """Time of the last accepted sample [s], None before the first."""
-        return float(self._aux[0, L.A_T]) if self._aux[0, L.A_STARTED] else None
+        return float(self._aux[0, L.Aux.PREV_T]) if self._aux[0, L.Aux.STARTED] else None
 
     @property
     def state(self) -> np.ndarray:
@@ -167,7 +167,7 @@ class Stepper:
     @property
     def initial_q(self) -> np.ndarray:
         """Static-equilibrium coordinates (N, 3) [rad]."""
-        return self._x0[:, :3].copy()
+        return self._x0[:, L.Q_STATE].copy()
 
     # -- stepping ---------------------------------------------------------
     def step(self, sample: np.ndarray) -> StepOutput:
@@ -178,29 +178,30 @@ class Stepper:
             self._check_one(s)
             self._one_sample[0, 0] = s
             self._run(self._one_sample, self._one_out)
-            return StepOutput.from_row(float(s[L.S_T]), self._one_out[:, 0].copy())
+            return StepOutput.from_row(float(s[L.Sample.T]), self._one_out[:, 0].copy())
         s = s.reshape(s.shape[0], 1, L.N_SAMPLE) if s.ndim == 2 else s.reshape(1, 1, -1)
-        return StepOutput.from_row(float(s[0, 0, L.S_T]), self._advance(s)[:, 0])
+        return StepOutput.from_row(float(s[0, 0, L.Sample.T]), self._advance(s)[:, 0])
 
     def _check_one(self, s: np.ndarray) -> None:
-        t, ax, ay, wz, wd, err = (float(v) for v in s)
-        for name, v in (("t", t), ("ax", ax), ("ay", ay), ("yaw_rate", wz)):
-            if not math.isfinite(v):
-                raise SampleError(f"sample 0: {name} is not a finite number")
-        if math.isinf(wd) or math.isinf(err):
-            raise SampleError(f"sample 0: {'yaw_acc' if math.isinf(wd) else 'err'} is infinite")
-        if self._aux[0, L.A_STARTED]:
-            if t <= self._aux[0, L.A_T]:
-                raise SampleError(f"sample time {t!r} s is not after the previous sample ({self._aux[0, L.A_T]!r} s)")
-            if t - self._aux[0, L.A_T] > self.max_sample_gap:
-                raise SampleError(self._gap_message(t - self._aux[0, L.A_T]))
+        for col in range(_REQUIRED.start, _REQUIRED.stop):
+            if not math.isfinite(s[col]):
+                raise SampleError(f"sample 0: {_FIELD[col]} is not a finite number")
+        for col in (L.Sample.YAW_ACC, L.Sample.ERR):
+            if math.isinf(s[col]):
+                raise SampleError(f"sample 0: {_FIELD[col]} is infinite")
+        t = float(s[L.Sample.T])
+        if self._aux[0, L.Aux.STARTED]:
+            if t <= self._aux[0, L.Aux.PREV_T]:
+                raise SampleError(f"sample time {t!r} s is not after the previous sample ({self._aux[0, L.Aux.PREV_T]!r} s)")
+            if t - self._aux[0, L.Aux.PREV_T] > self.max_sample_gap:
+                raise SampleError(self._gap_message(t - self._aux[0, L.Aux.PREV_T]))
 
     def run(self, samples: np.ndarray) -> SimulationResult:
         """Advance through samples (T, 6) shared by all lanes, or (N, T, 6)."""
         s = np.asarray(samples, dtype=float)
         if s.ndim == 2:
             s = s[None]
-        return SimulationResult.from_rows(s[0, :, L.S_T].copy(), self._advance(s))
+        return SimulationResult.from_rows(s[0, :, L.Sample.T].copy(), self._advance(s))
 
     def _advance(self, s: np.ndarray) -> np.ndarray:
         """Check samples (1 or N, T, 6), run them; output rows (N, T, N_OUT)."""
@@ -216,15 +217,15 @@ class Stepper:
         run(self._x, self._aux, self._p, s, out)
 
     def _check(self, s: np.ndarray) -> None:
-        core = s[:, :, :L.S_YAW_ACC]
+        core = s[:, :, _REQUIRED]
         if not np.all(np.isfinite(core)):
             lane, row, col = np.argwhere(~np.isfinite(core))[0]
-            raise SampleError(f"sample {row}: {_FIELD[col]} is not a finite number")
-        for col in (L.S_YAW_ACC, L.S_ERR):
+            raise SampleError(f"sample {row}: {_FIELD[_REQUIRED.start + col]} is not a finite number")
+        for col in (L.Sample.YAW_ACC, L.Sample.ERR):
             bad = np.isinf(s[:, :, col])
             if bad.any():
                 raise SampleError(f"sample {np.argwhere(bad)[0][1]}: {_FIELD[col]} is infinite")
-        t = s[:, :, L.S_T]
+        t = s[:, :, L.Sample.T]
         if s.shape[1] > 1:
             dt = np.diff(t, axis=1)
             if np.any(dt <= 0.0):
@@ -232,13 +233,13 @@ class Stepper:
             if np.any(dt > self.max_sample_gap):
                 row = int(np.argwhere(dt > self.max_sample_gap)[0][1]) + 1
                 raise SampleError(f"sample {row}: {self._gap_message(float(dt.max()))}")
-        if self._aux[0, L.A_STARTED]:
-            if np.any(t[:, 0] <= self._aux[:, L.A_T]):
+        if self._aux[0, L.Aux.STARTED]:
+            if np.any(t[:, 0] <= self._aux[:, L.Aux.PREV_T]):
                 raise SampleError(
-                    f"sample time {t[0, 0]!r} s is not after the previous sample ({self._aux[0, L.A_T]!r} s)"
+                    f"sample time {t[0, 0]!r} s is not after the previous sample ({self._aux[0, L.Aux.PREV_T]!r} s)"
                 )
-            if np.any(t[:, 0] - self._aux[:, L.A_T] > self.max_sample_gap):
-                raise SampleError(self._gap_message(float(np.max(t[:, 0] - self._aux[:, L.A_T]))))
+            if np.any(t[:, 0] - self._aux[:, L.Aux.PREV_T] > self.max_sample_gap):
+                raise SampleError(self._gap_message(float(np.max(t[:, 0] - self._aux[:, L.Aux.PREV_T]))))
 
     def _gap_message(self, gap: float) -> str:
         return (f"gap of {gap:.6g} s since the previous sample exceeds numerics.max_sample_gap "
@@ -246,3 +247,5 @@ class Stepper:
 
 
 _FIELD = L.SAMPLE_FIELDS
+# the sample columns that must be finite (yaw acceleration and ERR signal may be NaN)
+_REQUIRED = L.span(L.Sample.T, L.Sample.YAW_RATE)

@@ -12,9 +12,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..model import ModelConfig
-from ..model import layout as L
-from ..model.params import pack, unit_vector
+from ..model import ModelConfig, body_points, restraint_points
 
 JOINT_NAMES = ("theta1", "phi", "theta2")
 
@@ -66,23 +64,19 @@ class JointMessage:
 
 @dataclass(frozen=True)
 class LaneGeometry:
-    """Fixed points of one lane for drawing [m], frame = vehicle frame with the sensor at the origin."""
+    """One lane to draw: its configuration and fixed belt points [m], vehicle frame with the sensor at the origin."""
 
     name: str
+    config: ModelConfig
     hip: np.ndarray
-    a_sternum: float
-    a_t1: float
-    a_head: float  # head = a_head e1 + b_head e2
-    b_head: float
     d_ring: np.ndarray
     buckle: np.ndarray
 
     @classmethod
     def from_config(cls, name: str, cfg: ModelConfig) -> "LaneGeometry":
-        p = pack(cfg)
-        hip = np.array([cfg.sensor_to_hip[0], cfg.sensor_to_hip[1], 0.0])
-        return cls(name, hip, p[L.P_A_S], p[L.P_A_T1], p[L.P_A_H], p[L.P_B_H],
-                   hip + p[L.P_DRING_X:L.P_DRING_X + 3], hip + p[L.P_BUCKLE_X:L.P_BUCKLE_X + 3])
+        fixed = restraint_points(cfg)
+        hip = body_points(cfg, np.array([cfg.posture.theta1, cfg.posture.phi, cfg.posture.theta2])).hip
+        return cls(name, cfg, hip, fixed.d_ring, fixed.buckle)
 
 
 def _set(p: Point, v: np.ndarray) -> None:
@@ -129,14 +123,12 @@ class MarkerMessage:
         """q: (lanes, 3) generalized coordinates [rad], lanes in the order of the geometry."""
         ms = self.msg.markers
         for i, g in enumerate(self.lanes):
-            e1 = unit_vector(q[i, 0], q[i, 1])
-            e2 = unit_vector(q[i, 2], q[i, 1])
-            head = g.hip + g.a_head * e1 + g.b_head * e2
+            body = body_points(g.config, q[i])
             rods, sphere, belt = ms[3 * i], ms[3 * i + 1], ms[3 * i + 2]
-            _set(rods.points[1], g.hip + g.a_t1 * e1)
-            _set(rods.points[2], head)
-            _set(sphere.pose.position, head)
-            _set(belt.points[1], g.hip + g.a_sternum * e1)
+            _set(rods.points[1], body.t1)
+            _set(rods.points[2], body.head)
+            _set(sphere.pose.position, body.head)
+            _set(belt.points[1], body.sternum)
             for m in (rods, sphere, belt):
                 m.header.stamp = stamp
         return self.msg

@@ -1,0 +1,70 @@
+"""Where the occupant's points are, for adapters that draw or report them.
+
+Positions are in the vehicle frame (REP 103) with the origin at the sensor
+point, the reference of the input accelerations: the hip sits at
+``ModelConfig.sensor_to_hip`` (same height as the sensor).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import ModelConfig, anchors, head_levers
+
+
+@dataclass(frozen=True)
+class BodyPoints:
+    """Body points [m], each (..., 3) like the q they were computed from."""
+
+    hip: np.ndarray
+    t1: np.ndarray
+    sternum: np.ndarray  # where the belt and arms act ("chest")
+    head: np.ndarray  # head centre of gravity
+
+
+@dataclass(frozen=True)
+class RestraintPoints:
+    """Fixed restraint points [m], each (3,)."""
+
+    d_ring: np.ndarray
+    buckle: np.ndarray
+    wheel: np.ndarray  # steering-wheel grip point (used by the driver's arms)
+
+
+def _rods(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors (..., 3) of rod 1 e(theta1, phi) and rod 2 e(theta2, phi)."""
+    th1, phi, th2 = q[..., 0], q[..., 1], q[..., 2]
+    cp, sp = np.cos(phi), np.sin(phi)
+    e1 = np.stack([np.cos(th1), np.sin(th1) * cp, np.sin(th1) * sp], axis=-1)
+    e2 = np.stack([np.cos(th2), np.sin(th2) * cp, np.sin(th2) * sp], axis=-1)
+    return e1, e2
+
+
+def _hip(config: ModelConfig) -> np.ndarray:
+    return np.array([config.sensor_to_hip[0], config.sensor_to_hip[1], 0.0])
+
+
+def body_points(config: ModelConfig, q: np.ndarray) -> BodyPoints:
+    """Hip, T1, sternum and head positions for coordinates q (3,) or (N, 3) = (theta1, phi, theta2) [rad]."""
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (3,):
+        raise ValueError(f"q must have shape (3,) or (N, 3), got {q.shape}")
+    e1, e2 = _rods(q)
+    hip = np.broadcast_to(_hip(config), e1.shape)
+    head_a, head_b = head_levers(config)
+    body = config.body
+    return BodyPoints(
+        hip=hip,
+        t1=hip + body.t1_distance * e1,
+        sternum=hip + body.sternum_distance * e1,
+        head=hip + head_a * e1 + head_b * e2,
+    )
+
+
+def restraint_points(config: ModelConfig) -> RestraintPoints:
+    """D-ring, buckle and wheel positions for this occupant's seat side."""
+    hip = _hip(config)
+    d_ring, buckle, wheel = anchors(config)
+    return RestraintPoints(hip + np.asarray(d_ring), hip + np.asarray(buckle), hip + np.asarray(wheel))
