@@ -202,3 +202,14 @@ def test_simulate_cli_never_shows_a_traceback(tmp_path: Path, capsys, args: list
     assert rc in (0, 2), (rc, err)
     if rc == 2:
         assert len(err.strip().splitlines()) == 1, err
+
+
+def test_simulate_cli_writes_the_chest_columns(tmp_path: Path) -> None:
+    out = tmp_path / "out.csv"
+    assert main(["simulate", "--manoeuvre", "braking", "--output", str(out)]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    expected = Stepper(load_model_config()).run(braking(length=4.0))
+    chest = table[:, [header.index(c) for c in ("chest_x", "chest_y", "chest_z")]]
+    np.testing.assert_allclose(chest, expected.chest[0], atol=2e-9)
+    assert np.max(chest[:, 0]) > 0.02

@@ -266,6 +266,7 @@ def test_body_points_agree_with_the_kernel_outputs(model: str, occupant: str) ->
     assert np.max(np.abs(res.head[0])) > 0.05  # it moved
     np.testing.assert_allclose(now.head - start.head, res.head[0], atol=1e-12)
     np.testing.assert_allclose(now.t1 - start.t1, res.t1[0], atol=1e-12)
+    np.testing.assert_allclose(now.sternum - start.sternum, res.chest[0], atol=1e-12)
     np.testing.assert_allclose(now.hip, np.broadcast_to([-0.7, 0.0, 0.0], now.hip.shape))
     # points sit on the rods at their documented distances from the hip
     np.testing.assert_allclose(np.linalg.norm(now.t1 - now.hip, axis=-1), cfg.body.t1_distance)
@@ -274,3 +275,12 @@ def test_body_points_agree_with_the_kernel_outputs(model: str, occupant: str) ->
     assert fixed.d_ring[1] * cfg.outboard_sign > 0.0  # D-ring outboard
     with pytest.raises(ValueError):
         body_points(cfg, np.zeros(2))
+
+
+def test_chest_moves_forward_less_than_the_head_in_braking() -> None:
+    res = Stepper(load_model_config()).run(braking(severity_g=1.1))
+    chest, head, t1 = (np.max(r[0, :, 0]) for r in (res.chest, res.head, res.t1))
+    # the sternum sits below T1 on the same rod: its excursion is the T1 one scaled by the lever ratio
+    cfg = load_model_config()
+    assert 0.02 < chest < t1 < head
+    assert np.max(np.abs(res.chest[0] * cfg.body.t1_distance - res.t1[0] * cfg.body.sternum_distance)) < 1e-12

@@ -25,7 +25,8 @@ from ..model.stepper import SimulationResult
 REQUIRED = {"t": Sample.T, "ax": Sample.AX, "ay": Sample.AY, "yaw_rate": Sample.YAW_RATE}
 OPTIONAL = {"yaw_acc": Sample.YAW_ACC, "err": Sample.ERR}
 OUTPUT_COLUMNS = (
-    "t", "head_x", "head_y", "head_z", "t1_x", "t1_y", "t1_z", "belt_force", "err_force",
+    "t", "head_x", "head_y", "head_z", "t1_x", "t1_y", "t1_z", "chest_x", "chest_y", "chest_z",
+    "belt_force", "err_force",
     "belt_locked", "theta1", "phi", "theta2",
 )
 
@@ -95,7 +96,7 @@ def read_samples(path: Path, chunk: int = 10000) -> Iterator[np.ndarray]:
 def write_rows(fh: IO[str], res: SimulationResult, lane: int = 0) -> None:
     """Append result rows of one lane as CSV (columns OUTPUT_COLUMNS)."""
     table = np.column_stack([
-        res.t, res.head[lane], res.t1[lane], res.belt_force[lane], res.err_force[lane],
+        res.t, res.head[lane], res.t1[lane], res.chest[lane], res.belt_force[lane], res.err_force[lane],
         res.locked[lane].astype(float), res.q[lane],
     ])
     np.savetxt(fh, table, delimiter=",", fmt="%.9g")

@@ -369,18 +369,22 @@ def state_diverged(x, p):
 
 @njit(**_JIT)
 def write_output(x, p, aux, out):
-    """One output row: head and T1 displacement from the initial posture, belt, q, flags."""
+    """One output row: head, T1 and sternum displacement from the initial posture, belt, q, flags."""
     c1, s1 = math.cos(x[State.THETA1]), math.sin(x[State.THETA1])
     cp, sp = math.cos(x[State.PHI]), math.sin(x[State.PHI])
     c2, s2 = math.cos(x[State.THETA2]), math.sin(x[State.THETA2])
     head = _point(p[Param.HEAD_A], p[Param.HEAD_B], c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
     t1_pos = _point(p[Param.T1_DISTANCE], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
+    sternum = _point(p[Param.STERNUM_DISTANCE], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
     out[Out.HEAD_X] = head[0] - p[Param.HEAD0_X]
     out[Out.HEAD_Y] = head[1] - p[Param.HEAD0_Y]
     out[Out.HEAD_Z] = head[2] - p[Param.HEAD0_Z]
     out[Out.T1_X] = t1_pos[0] - p[Param.T1_0_X]
     out[Out.T1_Y] = t1_pos[1] - p[Param.T1_0_Y]
     out[Out.T1_Z] = t1_pos[2] - p[Param.T1_0_Z]
+    out[Out.CHEST_X] = sternum[0] - p[Param.STERNUM0_X]
+    out[Out.CHEST_Y] = sternum[1] - p[Param.STERNUM0_Y]
+    out[Out.CHEST_Z] = sternum[2] - p[Param.STERNUM0_Z]
     out[Out.BELT_FORCE] = aux[Aux.BELT_FORCE]
     out[Out.THETA1] = x[State.THETA1]
     out[Out.PHI] = x[State.PHI]

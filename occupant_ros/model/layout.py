@@ -143,6 +143,9 @@ class Param(_Slots):
     T1_0_X = enum.auto()
     T1_0_Y = enum.auto()
     T1_0_Z = enum.auto()
+    STERNUM0_X = enum.auto()
+    STERNUM0_Y = enum.auto()
+    STERNUM0_Z = enum.auto()
     MAX_RATE = enum.auto()  # divergence limit on |qdot| [rad/s]
     BELT_N = enum.auto()  # number of points in the force-elongation table
     BELT_TABLE_ELONGATION = enum.auto()  # first of BELT_TABLE_MAX elongations [m]
@@ -160,6 +163,9 @@ class Out(_Slots):
     T1_X = enum.auto()  # T1 displacement [m]
     T1_Y = enum.auto()
     T1_Z = enum.auto()
+    CHEST_X = enum.auto()  # sternum point displacement [m]
+    CHEST_Y = enum.auto()
+    CHEST_Z = enum.auto()
     BELT_FORCE = enum.auto()  # shoulder-belt tension [N]
     THETA1 = enum.auto()  # generalized coordinates [rad]
     PHI = enum.auto()
@@ -174,6 +180,7 @@ N_OUT = len(Out)
 # (x, y, z) and (theta1, phi, theta2) groups as slices, for the Python side
 HEAD_OUT = span(Out.HEAD_X, Out.HEAD_Z)
 T1_OUT = span(Out.T1_X, Out.T1_Z)
+CHEST_OUT = span(Out.CHEST_X, Out.CHEST_Z)
 Q_OUT = span(Out.THETA1, Out.THETA2)
 Q_STATE = span(State.THETA1, State.THETA2)
 REST_POSTURE = span(Param.REST_THETA1, Param.REST_THETA2)
@@ -184,5 +191,6 @@ BUCKLE = span(Param.BUCKLE_X, Param.BUCKLE_Z)
 WHEEL = span(Param.WHEEL_X, Param.WHEEL_Z)
 HEAD0 = span(Param.HEAD0_X, Param.HEAD0_Z)
 T1_0 = span(Param.T1_0_X, Param.T1_0_Z)
+STERNUM0 = span(Param.STERNUM0_X, Param.STERNUM0_Z)
 BELT_TABLE_ELONGATIONS = slice(int(Param.BELT_TABLE_ELONGATION), int(Param.BELT_TABLE_ELONGATION) + BELT_TABLE_MAX)
 BELT_TABLE_FORCES = slice(int(Param.BELT_TABLE_FORCE), int(Param.BELT_TABLE_FORCE) + BELT_TABLE_MAX)

@@ -37,6 +37,7 @@ class _Outputs:
 
     head: np.ndarray
     t1: np.ndarray
+    chest: np.ndarray
     belt_force: np.ndarray
     err_force: np.ndarray
     q: np.ndarray
@@ -48,6 +49,7 @@ class _Outputs:
         return dict(
             head=out[..., L.HEAD_OUT],
             t1=out[..., L.T1_OUT],
+            chest=out[..., L.CHEST_OUT],
             belt_force=out[..., L.Out.BELT_FORCE],
             err_force=out[..., L.Out.ERR_FORCE],
             q=out[..., L.Q_OUT],
@@ -60,7 +62,8 @@ class _Outputs:
 class StepOutput(_Outputs):
     """Model outputs at one sample time t [s], one row per lane.
 
-    head, t1: (N, 3) displacement from the pre-manoeuvre posture [m], vehicle frame.
+    head, t1, chest: (N, 3) displacement of the head CoG, T1 and the sternum point
+    (where belt and arms act) from the pre-manoeuvre posture [m], vehicle frame.
     belt_force: (N,) shoulder-belt tension [N]; err_force: (N,) ERR part of it [N].
     q: (N, 3) generalized coordinates (theta1, phi, theta2) [rad].
     locked, diverged: (N,) bool.
@@ -89,7 +92,7 @@ class SimulationResult(_Outputs):
 def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Static equilibrium against the seat for packed parameters p (N_PARAM,).
 
-    Returns the state (6,) and p with the initial head/T1 positions filled in.
+    Returns the state (N_STATE,) and p with the initial head, T1 and sternum positions filled in.
     """
     rest = p[L.REST_POSTURE].copy()
     q, ok = kernel.static_equilibrium(p, rest, 1e-9, 100)
@@ -103,6 +106,7 @@ def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     e2 = unit_vector(q[2], q[1])
     p[L.HEAD0] = p[L.Param.HEAD_A] * e1 + p[L.Param.HEAD_B] * e2
     p[L.T1_0] = p[L.Param.T1_DISTANCE] * e1
+    p[L.STERNUM0] = p[L.Param.STERNUM_DISTANCE] * e1
     x = np.zeros(L.N_STATE)
     x[L.Q_STATE] = q
     return x, p
