@@ -16,7 +16,7 @@ import yaml
 
 from .errors import ConfigError
 from .model.params import (
-    Arms, Belt, Body, Err, ModelConfig, ParameterSet, Posture, Seat,
+    LOCK_SENSINGS, NECK_REFERENCES, Arms, Belt, Body, Err, ModelConfig, ParameterSet, Posture, Seat,
 )
 from .paths import config_dir
 
@@ -33,9 +33,10 @@ DEFAULT_BELT = "standard"
 @dataclass(frozen=True)
 class Spec:
     unit: str
-    kind: str  # float | bool | vec3 | floats | optional_float
+    kind: str  # float | bool | vec3 | floats | optional_float | choice
     lo: float = -math.inf
     hi: float = math.inf
+    choices: tuple[str, ...] = ()  # the admissible words of a choice
 
 
 # every key of model.yaml, its unit and its admissible range
@@ -47,6 +48,7 @@ SCHEMA: dict[str, Spec] = {
     "body.t1_distance": Spec("m", "float", 0.1, 1.0),
     "body.head_distance_single": Spec("m", "float", 0.1, 1.5),
     "body.t1_head_distance": Spec("m", "float", 0.05, 0.5),
+    "neck.reference": Spec("-", "choice", choices=NECK_REFERENCES),
     "posture.theta1": Spec("deg", "float", 60.0, 150.0),
     "posture.phi": Spec("deg", "float", 45.0, 135.0),
     "posture.theta2": Spec("deg", "float", 30.0, 150.0),
@@ -61,6 +63,7 @@ SCHEMA: dict[str, Spec] = {
     "belt.d_ring": Spec("m", "vec3", -2.0, 2.0),
     "belt.buckle": Spec("m", "vec3", -2.0, 2.0),
     "belt.lock_acceleration": Spec("m/s^2", "float", 0.1, 100.0),
+    "belt.lock_sensing": Spec("-", "choice", choices=LOCK_SENSINGS),
     "belt.lock_payout_rate": Spec("m/s", "float", 0.001, 10.0),
     "belt.film_spool_slack": Spec("m", "float", 0.0, 0.3),
     "belt.unlock_hold": Spec("s", "float", 0.0, 10.0),
@@ -114,6 +117,10 @@ def _coerce(path: str, spec: Spec, value: Any) -> Any:
             raise ConfigError(f"{path}: {v!r} {spec.unit} is outside [{spec.lo:g}, {spec.hi:g}]")
         return f
 
+    if spec.kind == "choice":
+        if value not in spec.choices:
+            raise ConfigError(f"{path}: {value!r} is not one of {', '.join(spec.choices)}")
+        return value
     if spec.kind == "bool":
         if not isinstance(value, bool):
             raise ConfigError(f"{path}: expected true or false, got {value!r}")
@@ -286,7 +293,8 @@ def build_config(
         seat=Seat(v["seat.enabled"], rad(v["seat.back_angle"]), v["seat.stiffness"], v["seat.damping"]),
         belt=Belt(
             enabled=v["belt.enabled"], d_ring=v["belt.d_ring"], buckle=v["belt.buckle"],
-            lock_acceleration=v["belt.lock_acceleration"], lock_payout_rate=v["belt.lock_payout_rate"],
+            lock_acceleration=v["belt.lock_acceleration"], lock_sensing=v["belt.lock_sensing"],
+            lock_payout_rate=v["belt.lock_payout_rate"],
             film_spool_slack=v["belt.film_spool_slack"], unlock_hold=v["belt.unlock_hold"],
             elongation=v["belt.force_elongation.elongation"], force=v["belt.force_elongation.force"],
         ),
@@ -301,6 +309,7 @@ def build_config(
         dt=v["numerics.dt"],
         max_rate=v["numerics.max_rate"],
         max_sample_gap=v["numerics.max_sample_gap"],
+        neck_reference=v["neck.reference"],
     )
 
 

@@ -47,13 +47,17 @@ def _energy(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
         v = (pos(a, b, q + h * qd) - pos(a, b, q - h * qd)) / (2 * h)
         kin += 0.5 * m * v @ v
         pot += m * p[P.GRAVITY] * pos(a, b, q)[2]
-    pot += 0.5 * np.sum(p[L.STIFFNESS] * (q - p[L.REST_POSTURE]) ** 2)
+    sprung, rest = q.copy(), p[L.REST_POSTURE].copy()
+    if p[P.NECK_TORSO]:  # the neck spring stretches with the angle between the rods
+        sprung[2] -= q[0]
+        rest[2] -= rest[0]
+    pot += 0.5 * np.sum(p[L.STIFFNESS] * (sprung - rest) ** 2)
     return kin + pot, kin
 
 
-@pytest.mark.parametrize("model", ["single", "double"])
-def test_energy_is_conserved_without_damping_and_restraints(model: str) -> None:
-    cfg = load_model_config(model=model, overrides=OFF)
+@pytest.mark.parametrize("model, neck", [("single", "vehicle"), ("double", "vehicle"), ("double", "torso")])
+def test_energy_is_conserved_without_damping_and_restraints(model: str, neck: str) -> None:
+    cfg = load_model_config(model=model, overrides={**OFF, "neck.reference": neck})
     p = pack(cfg)
     p[L.DAMPING] = 0.0
     x, p = initial_state(p)
@@ -284,3 +288,57 @@ def test_chest_moves_forward_less_than_the_head_in_braking() -> None:
     cfg = load_model_config()
     assert 0.02 < chest < t1 < head
     assert np.max(np.abs(res.chest[0] * cfg.body.t1_distance - res.t1[0] * cfg.body.sternum_distance)) < 1e-12
+
+
+
+# --- model options ---------------------------------------------------------------
+def _diagonal_ramp(ax_g: float, ay_g: float) -> np.ndarray:
+    """Braking and lateral acceleration ramped together over 4 s: slow, so the pay-out rate cannot lock."""
+    t = np.arange(0, 6.0, 0.001)
+    ramp = np.clip(t / 4.0, 0, 1)
+    return _samples(t, ax=-ax_g * 9.81 * ramp, ay=ay_g * 9.81 * ramp)
+
+
+def test_resultant_lock_sensing_locks_on_combined_braking_and_steering() -> None:
+    # 0.35 g each way: 0.495 g resultant, above the 0.45 g limit; neither component is
+    s = _diagonal_ramp(0.35, 0.35)
+    per_component = Stepper(load_model_config(overrides={"belt.lock_sensing": "per_component"})).run(s)
+    resultant = Stepper(load_model_config(overrides={"belt.lock_sensing": "resultant"})).run(s)
+    assert not per_component.locked.any()
+    t_cross = 4.0 * 0.45 / math.hypot(0.35, 0.35)
+    assert t_cross <= _first_lock_time(resultant) <= t_cross + 0.0015
+    # below the limit in magnitude, neither reading locks
+    weak = _diagonal_ramp(0.30, 0.30)
+    assert not Stepper(load_model_config(overrides={"belt.lock_sensing": "resultant"})).run(weak).locked.any()
+
+
+def test_lock_sensing_is_settable_from_the_command_line_form() -> None:
+    from occupant_ros.config import parse_override
+
+    key, value = parse_override("belt.lock_sensing=resultant")
+    assert load_model_config(overrides={key: value}).belt.lock_sensing == "resultant"
+    key, value = parse_override("neck.reference=torso")
+    assert load_model_config(overrides={key: value}).neck_reference == "torso"
+    assert load_model_config().neck_reference == "vehicle"
+    assert load_model_config().belt.lock_sensing == "per_component"
+
+
+def _err_pull_back(neck: str):
+    """(dq [rad], head, T1) 1.45 s after a 170 N ERR pull before any vehicle motion."""
+    cfg = load_model_config(belt="err", overrides={"err.activation_time": 0.5, "neck.reference": neck})
+    res = Stepper(cfg).run(braking(onset=2.0, length=2.5))
+    k = np.searchsorted(res.t, 1.95)
+    assert res.err_force[0, k] == pytest.approx(170.0)
+    return res.q[0, k] - res.q[0, 0], res.head[0, k], res.t1[0, k]
+
+
+def test_torso_relative_neck_lets_the_err_pull_back_turn_the_head_rod() -> None:
+    dq_v, head_v, t1_v = _err_pull_back("vehicle")
+    dq_t, head_t, t1_t = _err_pull_back("torso")
+    assert dq_v[0] > math.radians(0.3) and dq_t[0] > math.radians(0.3)  # the torso is pulled back
+    # vehicle-relative neck: the head rod keeps its angle, head and T1 move alike
+    assert abs(dq_v[2]) < 0.05 * dq_v[0]
+    assert abs(head_v[0] - t1_v[0]) < 0.0005
+    # torso-relative neck: the head rod follows the torso, the head moves back further than T1
+    assert dq_t[2] > 0.5 * dq_t[0]
+    assert head_t[0] < t1_t[0] - 0.001

@@ -51,12 +51,13 @@ def _e(theta: sp.Expr, phi: sp.Expr) -> sp.Matrix:
     return sp.Matrix([sp.cos(theta), sp.sin(theta) * sp.cos(phi), sp.sin(theta) * sp.sin(phi)])
 
 
-def derive(ndof: int) -> SymbolicModel:
+def derive(ndof: int, neck: str = "vehicle") -> SymbolicModel:
     """Lagrange's equations of the inertial point-mass system, in vehicle coordinates.
 
     Inertial position of mass j: R_j = R_hip(t) + Rot_z(psi(t)) P_j(q(t)).
     ndof = 2: one mass (sternum) on rod 1; ndof = 3: sternum plus head hinged
-    at T1 by rod 2.
+    at T1 by rod 2. neck = "vehicle": the neck spring-damper acts on theta2;
+    "torso": on the hinge angle theta2 - theta1 (ndof = 3 only).
     """
     t = sp.Symbol("t")
     qf = [sp.Function(f"q{i}")(t) for i in range(ndof)]
@@ -89,9 +90,17 @@ def derive(ndof: int) -> SymbolicModel:
         v_in = r_in.diff(t)
         kinetic += sp.Rational(1, 2) * m * v_in.dot(v_in)
         potential += m * par[P.GRAVITY] * r_in[2]
+    # spring-damper coordinates: each generalized coordinate, or for a
+    # torso-relative neck the hinge angle between the rods
+    sprung = list(qf)
+    sprung_rest = [par[rest[i]] for i in range(ndof)]
+    if neck == "torso":
+        assert ndof == 3
+        sprung[2] = qf[2] - qf[0]
+        sprung_rest[2] = par[rest[2]] - par[rest[0]]
     for i in range(ndof):
-        potential += sp.Rational(1, 2) * par[stiffness[i]] * (qf[i] - par[rest[i]]) ** 2
-    rayleigh = sum(sp.Rational(1, 2) * par[damping[i]] * qf[i].diff(t) ** 2 for i in range(ndof))
+        potential += sp.Rational(1, 2) * par[stiffness[i]] * (sprung[i] - sprung_rest[i]) ** 2
+    rayleigh = sum(sp.Rational(1, 2) * par[damping[i]] * sprung[i].diff(t) ** 2 for i in range(ndof))
     lagrangian = kinetic - potential
 
     # hip acceleration is given in vehicle axes: R_hip'' = Rot_z(psi) (ax, ay, 0)
@@ -131,7 +140,7 @@ def derive(ndof: int) -> SymbolicModel:
 
 @pytest.fixture(scope="module")
 def symbolic() -> dict[str, SymbolicModel]:
-    return {"single": derive(2), "double": derive(3)}
+    return {"single": derive(2), "double": derive(3), "double-torso": derive(3, neck="torso")}
 
 
 # --- helpers ---------------------------------------------------------------------
@@ -376,3 +385,52 @@ def test_driver_arms_spring_damper(symbolic):
             d = np.linalg.norm(ps - wheel)
             force = (p[P.ARMS_K] * (d0 - d) - p[P.ARMS_C] * (u @ vs)) * u
             _check_full(sym, q, qd, frame, p, rng, force, what=f"{model} arms")
+
+
+# --- model options ------------------------------------------------------------------
+TORSO_NECK = {"neck.reference": "torso"}
+
+
+def test_torso_relative_neck_matches_lagrangian(symbolic):
+    """The neck spring-damper on the hinge angle theta2 - theta1, derived from its potential."""
+    sym = symbolic["double-torso"]
+    p = _params("double", overrides={**RESTRAINTS_OFF, **TORSO_NECK})
+    assert p[P.NECK_TORSO] == 1.0 and p[P.K_THETA2] > 0.0 and p[P.C_THETA2] > 0.0
+    rng = np.random.default_rng(77)
+    for _ in range(N_STATES):
+        q, qd, frame = _random_state(rng)
+        _check_full(sym, q, qd, frame, p, rng, np.zeros(3), what="double torso-neck free")
+    # and the option does change the equations: the vehicle-relative derivation disagrees
+    q, qd, frame = _random_state(rng)
+    _, rhs_vehicle = _expected(symbolic["double"], q, qd, frame, p, rng)
+    _, rhs_kernel = _kernel(q, qd, frame, p)
+    assert np.max(np.abs(rhs_kernel - rhs_vehicle)) > 1.0  # N m
+
+
+@pytest.mark.parametrize("sensing", ["per_component", "resultant"])
+def test_retractor_lock_reads_the_acceleration_as_configured(sensing):
+    """Lock decision at rest (no pay-out) for random hip accelerations, against the rule as written.
+
+    per_component: braking deceleration -ax or lateral |ay| beyond the limit;
+    resultant: the horizontal acceleration's magnitude beyond the limit.
+    """
+    cfg = load_model_config(overrides={"belt.lock_sensing": sensing})
+    p = pack(cfg)
+    limit = cfg.belt.lock_acceleration
+    x = np.zeros(L.N_STATE)
+    x[L.Q_STATE] = p[L.REST_POSTURE]
+    rng = np.random.default_rng(3)
+    decided = {True: 0, False: 0}
+    disagree = 0  # cases where the two readings differ
+    for _ in range(400):
+        ax, ay = rng.uniform(-1.6 * limit, 1.6 * limit, 2)
+        aux = np.zeros(L.N_AUX)
+        aux[L.Aux.ERR_ON] = aux[L.Aux.ERR_OFF] = math.nan
+        kernel.update_retractor(x, 0.0, 1e-3, (ax, ay, 0.0, 0.0), p, aux)
+        per_component = -ax > limit or abs(ay) > limit
+        resultant = math.hypot(ax, ay) > limit
+        expected = resultant if sensing == "resultant" else per_component
+        assert bool(aux[L.Aux.LOCKED]) == expected, (ax, ay)
+        decided[expected] += 1
+        disagree += per_component != resultant
+    assert min(decided.values()) > 50 and disagree > 50

@@ -175,7 +175,16 @@ def _eom(th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension)
     m00 = m02 = m11 = m22 = 0.0
     r0 = -p[Param.K_THETA1] * (th1 - p[Param.REST_THETA1]) - p[Param.C_THETA1] * th1_rate
     r1 = -p[Param.K_PHI] * (phi - p[Param.REST_PHI]) - p[Param.C_PHI] * phi_rate
-    r2 = -p[Param.K_THETA2] * (th2 - p[Param.REST_THETA2]) - p[Param.C_THETA2] * th2_rate
+    if p[Param.NECK_TORSO] != 0.0:
+        # neck spring-damper on the head rod's angle relative to the torso rod:
+        # V = k/2 ((th2 - th1) - (th2_0 - th1_0))^2, D = c/2 (th2_rate - th1_rate)^2,
+        # so its torque on theta2 acts with the opposite sign on theta1
+        neck = (p[Param.K_THETA2] * ((th2 - th1) - (p[Param.REST_THETA2] - p[Param.REST_THETA1]))
+                + p[Param.C_THETA2] * (th2_rate - th1_rate))
+        r0 += neck
+        r2 = -neck
+    else:
+        r2 = -p[Param.K_THETA2] * (th2 - p[Param.REST_THETA2]) - p[Param.C_THETA2] * th2_rate
     for body in range(2):
         if body == 0:
             m, a, b = p[Param.STERNUM_MASS], p[Param.STERNUM_DISTANCE], 0.0
@@ -320,7 +329,8 @@ def update_retractor(x, t, h, frame, p, aux):
     """Lock/unlock the retractor after a step (discrete state, held within steps).
 
     Locks when the hip's deceleration or |lateral acceleration| exceeds the
-    limit or the pay-out rate exceeds its limit [S 3.1.2]; the film spool then
+    limit (LOCK_RESULTANT: when the magnitude of the horizontal acceleration
+    does) or the pay-out rate exceeds its limit [S 3.1.2]; the film spool then
     pays out SPOOL_SLACK more before the force builds [S 2.3] (none if the ERR
     has already wound the spool tight). Unlocks when, for UNLOCK_HOLD, the
     accelerations and pay-out rate are below their limits and the belt is
@@ -334,7 +344,11 @@ def update_retractor(x, t, h, frame, p, aux):
                                   x[State.THETA1_RATE], x[State.PHI_RATE], 0.0)
     length, rate, _ = _belt(p, pos, vel)
     limit = p[Param.LOCK_ACC]
-    acc_trip = frame[0] < -limit or abs(frame[1]) > limit
+    if p[Param.LOCK_RESULTANT] != 0.0:
+        # a ball or pendulum sensor responds to the horizontal acceleration's magnitude
+        acc_trip = frame[0] * frame[0] + frame[1] * frame[1] > limit * limit
+    else:
+        acc_trip = frame[0] < -limit or abs(frame[1]) > limit
     rate_trip = rate > p[Param.LOCK_RATE]
     if aux[Aux.LOCKED] == 0.0:
         if acc_trip or rate_trip:

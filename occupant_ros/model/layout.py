@@ -100,6 +100,7 @@ class Param(_Slots):
     C_THETA1 = enum.auto()  # torsional damping [N m s/rad]
     C_PHI = enum.auto()
     C_THETA2 = enum.auto()
+    NECK_TORSO = enum.auto()  # 1: the theta2 spring-damper acts on theta2 - theta1 (torso-relative)
     GRAVITY = enum.auto()  # [m/s^2]
     HIP_X = enum.auto()  # sensor -> hip vector, vehicle frame [m]
     HIP_Y = enum.auto()
@@ -122,6 +123,7 @@ class Param(_Slots):
     BUCKLE_Y = enum.auto()
     BUCKLE_Z = enum.auto()
     LOCK_ACC = enum.auto()  # retractor locking acceleration [m/s^2]
+    LOCK_RESULTANT = enum.auto()  # 1: lock on |(ax, ay)|; 0: on -ax and |ay| separately
     LOCK_RATE = enum.auto()  # retractor locking pay-out rate [m/s]
     SPOOL_SLACK = enum.auto()  # film-spool pay-out after locking [m]
     UNLOCK_HOLD = enum.auto()  # [s]

@@ -18,6 +18,10 @@ ModelKind = Literal["single", "double"]
 Occupant = Literal["passenger", "driver"]
 Drive = Literal["lhd", "rhd"]
 BeltKind = Literal["standard", "err"]
+NeckReference = Literal["vehicle", "torso"]
+LockSensing = Literal["per_component", "resultant"]
+NECK_REFERENCES: tuple[NeckReference, ...] = ("vehicle", "torso")
+LOCK_SENSINGS: tuple[LockSensing, ...] = ("per_component", "resultant")
 
 Vec3 = tuple[float, float, float]
 
@@ -66,6 +70,9 @@ class Belt:
     d_ring: Vec3  # [m] from the hip, for a right-hand seat (outboard = -Y)
     buckle: Vec3  # [m] from the hip, right-hand seat
     lock_acceleration: float  # [m/s^2]
+    # per_component: locks when -ax or |ay| at the hip exceeds lock_acceleration;
+    # resultant: when |(ax, ay)| does (a vehicle-sensitive ball or pendulum sensor)
+    lock_sensing: LockSensing
     lock_payout_rate: float  # [m/s]
     film_spool_slack: float  # [m]
     unlock_hold: float  # [s]
@@ -111,6 +118,9 @@ class ModelConfig:
     dt: float  # maximum RK4 step [s]
     max_rate: float  # divergence limit [rad/s]
     max_sample_gap: float  # longest accepted time between two input samples [s]
+    # vehicle: the theta2 spring-damper acts on theta2 - theta2_0 (the thesis);
+    # torso: on (theta2 - theta1) - (theta2_0 - theta1_0), the head relative to the torso
+    neck_reference: NeckReference = "vehicle"
     source: dict[str, str] = field(default_factory=dict, compare=False)
 
     @property
@@ -155,6 +165,7 @@ def pack(cfg: ModelConfig) -> np.ndarray:
     # theta2 is inert in the single pendulum: no spring or damper on it
     p[L.STIFFNESS] = ps.stiffness if double else (ps.stiffness[0], ps.stiffness[1], 0.0)
     p[L.DAMPING] = ps.damping if double else (ps.damping[0], ps.damping[1], 0.0)
+    p[P.NECK_TORSO] = float(cfg.neck_reference == "torso")
     p[P.GRAVITY] = cfg.gravity
     p[P.HIP_X], p[P.HIP_Y] = cfg.sensor_to_hip
     p[P.YAW_TAU] = cfg.yaw_filter_tau
@@ -172,6 +183,7 @@ def pack(cfg: ModelConfig) -> np.ndarray:
     p[L.DRING] = d_ring
     p[L.BUCKLE] = buckle
     p[P.LOCK_ACC], p[P.LOCK_RATE] = bl.lock_acceleration, bl.lock_payout_rate
+    p[P.LOCK_RESULTANT] = float(bl.lock_sensing == "resultant")
     p[P.SPOOL_SLACK], p[P.UNLOCK_HOLD] = bl.film_spool_slack, bl.unlock_hold
     n = len(bl.elongation)
     p[P.BELT_N] = n
