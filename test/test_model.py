@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq, fsolve
 
 from occupant_ros.config import load_model_config, load_parameter_sets
-from occupant_ros.model import Stepper, body_points, restraint_points
+from occupant_ros.model import (
+    Stepper, body_points, gravity_stiffness, posture_stiffness, restraint_points, returns_to_posture, settle_time,
+)
 from occupant_ros.model import kernel
 from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import braking, combined, lane_change
 from occupant_ros.model.params import pack
-from occupant_ros.model.stepper import initial_state
+from occupant_ros.model.stepper import SimulationResult, initial_state
 
 OFF = {"seat.enabled": False, "belt.enabled": False}
 
@@ -342,3 +346,55 @@ def test_torso_relative_neck_lets_the_err_pull_back_turn_the_head_rod() -> None:
     # torso-relative neck: the head rod follows the torso, the head moves back further than T1
     assert dq_t[2] > 0.5 * dq_t[0]
     assert head_t[0] < t1_t[0] - 0.001
+
+
+# --- sitting up ----------------------------------------------------------------------
+def test_springs_weaker_than_gravity_do_not_bring_the_torso_back_without_the_belt() -> None:
+    cfg = load_model_config(model="single", overrides={"belt.enabled": False})
+    g_theta = gravity_stiffness(cfg)[0]
+    assert 150.0 < g_theta < 200.0  # m g r sin(theta1): 46 kg, 0.40 m, 104 deg
+    res = {}
+    for factor in (0.9, 1.5):
+        c = load_model_config(model="single", overrides={"belt.enabled": False, "parameters.k_theta": factor * g_theta})
+        assert posture_stiffness(c).holds == (factor > 1.0)
+        res[factor] = Stepper(c).run(braking(severity_g=1.1, length=8.0))
+    end = 1.0 + 2.0 + 0.3  # braking's onset + duration + release ramp
+    assert not returns_to_posture(res[0.9], end)[0]
+    assert returns_to_posture(res[1.5], end)[0]
+
+
+def test_settle_time_reads_the_last_excursion_beyond_the_tolerance() -> None:
+    t = np.arange(0.0, 5.0, 0.5)
+    head = np.zeros((2, t.size, 3))
+    head[0, t == 2.0, 0] = 0.02  # lane 0: out at 2.0 s, back from 2.5 s
+    head[1, -1, 1] = -0.03  # lane 1: out at the end
+    zeros = np.zeros_like(head)
+    res = SimulationResult(t=t, head=head, t1=zeros, chest=zeros, belt_force=np.zeros((2, t.size)),
+                           err_force=np.zeros((2, t.size)), q=zeros, locked=np.zeros((2, t.size), bool),
+                           diverged=np.zeros((2, t.size), bool))
+    np.testing.assert_array_equal(settle_time(res, 1.0), [1.5, math.inf])
+    np.testing.assert_array_equal(settle_time(res, 2.5), [0.0, math.inf])
+    assert returns_to_posture(res, 1.0, within=1.5).tolist() == [True, False]
+    assert returns_to_posture(res, 1.0, within=1.4).tolist() == [False, False]
+    with pytest.raises(ValueError):
+        returns_to_posture(res, 3.0, within=2.0)  # the result ends before the check could be made
+
+
+@pytest.mark.parametrize("model", ["single", "double"])
+@pytest.mark.parametrize("manoeuvre", [braking, combined])
+def test_every_shipped_set_returns_to_its_posture_within_2_s(model: str, manoeuvre) -> None:
+    sets = load_parameter_sets()[model]
+    cfg = load_model_config(model=model)
+    res = Stepper([cfg.with_parameters(ps) for ps in sets.values()]).run(manoeuvre(severity_g=1.1, length=7.0))
+    end = 1.0 + 2.0 + 0.3  # onset + duration (+ braking's release ramp)
+    assert returns_to_posture(res, end).all(), dict(zip(sets, settle_time(res, end)))
+
+
+def test_docs_name_every_shipped_set_that_gravity_would_topple() -> None:
+    # docs/model.md lists the sets whose springs alone do not hold the torso, and says why
+    text = (Path(__file__).resolve().parents[1] / "docs" / "model.md").read_text(encoding="utf-8")
+    line = next(ln for ln in text.splitlines() if ln.startswith("Sets that do not hold the torso without the belt:"))
+    documented = set(re.findall(r"\b[SD][A-G]\b", line))
+    weak = {name for model, sets in load_parameter_sets().items() for name, ps in sets.items()
+            if not posture_stiffness(load_model_config(model=model).with_parameters(ps)).holds}
+    assert documented == weak

@@ -23,7 +23,7 @@ import pytest
 import sympy as sp
 
 from occupant_ros.config import load_model_config
-from occupant_ros.model import kernel
+from occupant_ros.model import kernel, posture_stiffness
 from occupant_ros.model import layout as L
 from occupant_ros.model.layout import Param as P
 from occupant_ros.model.params import pack
@@ -45,6 +45,8 @@ class SymbolicModel:
     sternum: Callable[..., object]  # (q, a_s) -> P_s (3,)
     sternum_jacobian: Callable[..., object]  # (q, a_s) -> dP_s/dq (3, n)
     param_slots: tuple[P, ...]  # kernel parameter slots of the params argument, in order
+    gravity_hessian: Callable[..., object]  # (q, params) -> d2V_gravity/dq2 (n, n)
+    spring_hessian: Callable[..., object]  # (q, params) -> d2V_springs/dq2 (n, n)
 
 
 def _e(theta: sp.Expr, phi: sp.Expr) -> sp.Matrix:
@@ -90,6 +92,7 @@ def derive(ndof: int, neck: str = "vehicle") -> SymbolicModel:
         v_in = r_in.diff(t)
         kinetic += sp.Rational(1, 2) * m * v_in.dot(v_in)
         potential += m * par[P.GRAVITY] * r_in[2]
+    gravity_potential = potential
     # spring-damper coordinates: each generalized coordinate, or for a
     # torso-relative neck the hinge angle between the rods
     sprung = list(qf)
@@ -128,6 +131,9 @@ def derive(ndof: int, neck: str = "vehicle") -> SymbolicModel:
     args = (q, qd, (ax, ay, w, wd), tuple(par[slot] for slot in slots), nuisance)
     a_s = par[P.STERNUM_DISTANCE]
     p_s = a_s * _e(q[0], q[1])
+    v_gravity = gravity_potential.subs(zeroth)
+    v_springs = (potential - gravity_potential).subs(zeroth)
+    static_args = (q, tuple(par[slot] for slot in slots))
     return SymbolicModel(
         ndof=ndof,
         mass_matrix=sp.lambdify(args, mass, modules="numpy", cse=True),
@@ -135,6 +141,8 @@ def derive(ndof: int, neck: str = "vehicle") -> SymbolicModel:
         sternum=sp.lambdify((q, a_s), p_s, modules="numpy"),
         sternum_jacobian=sp.lambdify((q, a_s), p_s.jacobian(q), modules="numpy"),
         param_slots=tuple(slots),
+        gravity_hessian=sp.lambdify(static_args, sp.hessian(v_gravity, q), modules="numpy"),
+        spring_hessian=sp.lambdify(static_args, sp.hessian(v_springs, q), modules="numpy"),
     )
 
 
@@ -405,6 +413,28 @@ def test_torso_relative_neck_matches_lagrangian(symbolic):
     _, rhs_vehicle = _expected(symbolic["double"], q, qd, frame, p, rng)
     _, rhs_kernel = _kernel(q, qd, frame, p)
     assert np.max(np.abs(rhs_kernel - rhs_vehicle)) > 1.0  # N m
+
+
+@pytest.mark.parametrize("variant", ["single", "double", "double-torso"])
+def test_posture_stiffness_is_the_hessian_of_the_potentials(symbolic, variant):
+    """model.posture_stiffness against d2V/dq2 of the symbolic gravity and spring potentials."""
+    sym = symbolic[variant]
+    model = variant.split("-")[0]
+    cfg = load_model_config(model=model, overrides=TORSO_NECK if variant.endswith("torso") else {})
+    p = pack(cfg)
+    n = sym.ndof
+    q0 = p[L.REST_POSTURE][:n]
+    args = (q0, _sym_params(sym, p))
+    stiffness = posture_stiffness(cfg)
+    gravity = -np.array(sym.gravity_hessian(*args), dtype=float)
+    springs = np.array(sym.spring_hessian(*args), dtype=float)
+    _close(stiffness.gravity[:n, :n], gravity, f"{variant} gravity stiffness")
+    _close(stiffness.springs[:n, :n], springs, f"{variant} spring stiffness")
+    assert stiffness.active == tuple(range(n))
+    # gravity destabilises every coordinate about a seated posture
+    assert np.all(np.diag(gravity) > 0.0)
+    expected_margin = np.linalg.eigvalsh(springs - gravity).min()
+    assert stiffness.margin == pytest.approx(expected_margin, rel=1e-9)
 
 
 @pytest.mark.parametrize("sensing", ["per_component", "resultant"])

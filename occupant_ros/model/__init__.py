@@ -3,10 +3,12 @@
 from .geometry import BodyPoints, RestraintPoints, body_points, restraint_points
 from .layout import N_SAMPLE, SAMPLE_FIELDS, Sample
 from .params import ModelConfig, ParameterSet
+from .stability import PostureStiffness, gravity_stiffness, posture_stiffness, returns_to_posture, settle_time
 from .stepper import EquilibriumError, SampleError, SimulationResult, Stepper, StepOutput
 
 __all__ = [
     "Sample", "N_SAMPLE", "SAMPLE_FIELDS", "ModelConfig", "ParameterSet", "Stepper", "StepOutput",
     "SimulationResult", "SampleError", "EquilibriumError",
     "BodyPoints", "RestraintPoints", "body_points", "restraint_points",
+    "PostureStiffness", "posture_stiffness", "gravity_stiffness", "settle_time", "returns_to_posture",
 ]
