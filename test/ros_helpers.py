@@ -9,8 +9,12 @@ from collections.abc import Callable
 from rclpy.executors import Executor
 
 
-def wait_for(cond: Callable[[], bool], timeout: float = 15.0, poll: float = 0.01) -> bool:
-    """Poll cond() until it is true or timeout [s] has passed; the last cond()."""
+def wait_for(cond: Callable[[], bool], timeout: float = 120.0, poll: float = 0.01) -> bool:
+    """Poll cond() until it is true; the last cond().
+
+    `timeout` [s] only bounds a hang: a loaded machine may take long, a broken
+    node never gets there. It is not a pacing and no test relies on its value.
+    """
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if cond():

@@ -25,7 +25,7 @@ def test_spins_until_stopped_then_shuts_the_executor_down() -> None:
     threading.excepthook = lambda args: errors.append(args.exc_value)  # a spin-thread traceback would land here
     try:
         spinner = ExecutorThread(ex)
-        assert wait_for(lambda: len(calls) >= 5, timeout=5.0)
+        assert wait_for(lambda: len(calls) >= 5)
         for _ in range(20):  # stop while it spins, and start again, repeatedly
             spinner.stop()
             assert not spinner.alive

@@ -52,7 +52,7 @@ def node_process():
     for p in procs:
         if p.poll() is None:
             p.kill()
-            p.wait(timeout=5)
+            p.wait(timeout=60)
 
 
 def test_bad_start_parameter_exits_2_with_one_line(node_process):
@@ -127,13 +127,13 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
         assert accepted.successful
         assert wait_for(lambda: any(kv.key == "parameter_sets" and kv.value == "DB"
                                     for d in diags for st in d.status if st.hardware_id == "/proc/occupant_node"
-                                    for kv in st.values), timeout=5.0)
+                                    for kv in st.values))
     finally:
         spinner.stop()  # before the node it spins is destroyed
         tester.destroy_node()
         rclpy.shutdown(context=ctx)
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=20)
+    _, err = p.communicate(timeout=120)
     assert p.returncode == 0, err
     assert "Traceback" not in err
     assert "parameter change (parameter_set): new model sets DB" in err

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TABLE_PATH = ROOT / "tools" / "reconstruction.yaml"
 GENERATOR_PATH = ROOT / "tools" / "make_recordings.py"
 BAGS = ROOT / "bags"
-STUDIES_MD = Path("/work/shared/reference/volunteer-studies.md")
+STUDIES_MD = ROOT.parent / "shared" / "reference" / "volunteer-studies.md"  # beside the repository
 EXPECTED_BAGS = {
     "safer_longitudinal_braking_standard",
     "safer_lateral_combined_standard",

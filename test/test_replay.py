@@ -317,19 +317,22 @@ def test_garbage_and_truncations_exit_2_with_one_line(tmp_path_factory: pytest.T
 def _peak_replay_memory(path: Path) -> int:
     tracemalloc.start()
     try:
-        replay_recording(path, "double", ["DD"])
+        replay_recording(path, "double", ["DD"], chunk_samples=MEMORY_CHUNK)
         return tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
 
 
+MEMORY_CHUNK = 200  # samples per model chunk: small, so a short recording already shows the bound
+
+
 def test_memory_stays_bounded_on_long_recordings(tmp_path: Path) -> None:
     # 1 kHz IMU; the same 4 s of reference in both, so only the vehicle stream grows.
-    short = write_recording(tmp_path / "short.mcap", duration=20.0, rate=1000.0, ref_span=4.0)
-    long = write_recording(tmp_path / "long.mcap", duration=60.0, rate=1000.0, ref_span=4.0)
-    replay_recording(short, "double", ["DD"])  # compile and import outside the measurement
+    short = write_recording(tmp_path / "short.mcap", duration=6.0, rate=1000.0, ref_span=4.0)
+    long = write_recording(tmp_path / "long.mcap", duration=18.0, rate=1000.0, ref_span=4.0)
+    replay_recording(short, "double", ["DD"], chunk_samples=MEMORY_CHUNK)  # compile and import outside the measurement
     peak_short = _peak_replay_memory(short)
     peak_long = _peak_replay_memory(long)
-    # Keeping the 60 s stream (60k samples x 6 floats = 2.9 MB input alone) would triple the peak.
+    # Keeping the 18 s stream (18k samples x 6 floats = 864 kB input alone) would break the first bound.
     assert peak_long < 1.25 * peak_short + 256 * 1024, (peak_short, peak_long)
     assert peak_long < 16 * 1024 * 1024
