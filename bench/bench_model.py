@@ -1,6 +1,6 @@
 """Model speed: one 4 s double-pendulum manoeuvre and a batch of 10,000.
 
-Targets (issue 2, this 2-core machine): single <= 20 ms, batch <= 30 s.
+Targets (on a 2-core machine): single <= 20 ms, batch <= 30 s.
 Reference: the thesis needed 0.7 s for a 4 s manoeuvre (Simulink ODE4, i7 2.7 GHz) [S 4.1].
 Usage: python bench/bench_model.py [--lanes N]
 """

@@ -35,7 +35,7 @@ The publisher starts only once this process's reader is matched with the
 node's writer and the node's first diagnostics have arrived; samples are
 counted by stamp from the start of the measured phase.
 
-Target (issue 3): p99 <= 1 ms and no message dropped, for one parameter set.
+Target: p99 <= 1 ms and no message dropped, for one parameter set.
 """
 
 from __future__ import annotations
