@@ -15,8 +15,8 @@ generalized forces with the symbolic sternum Jacobian.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import pytest

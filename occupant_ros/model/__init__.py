@@ -4,7 +4,7 @@ from .geometry import BodyPoints, RestraintPoints, body_points, restraint_points
 from .layout import N_SAMPLE, SAMPLE_FIELDS, Sample
 from .params import ModelConfig, ParameterSet
 from .stability import PostureStiffness, gravity_stiffness, posture_stiffness, returns_to_posture, settle_time
-from .stepper import EquilibriumError, SampleError, SimulationResult, Stepper, StepOutput
+from .stepper import EquilibriumError, SampleError, SimulationResult, StepOutput, Stepper
 
 __all__ = [
     "Sample", "N_SAMPLE", "SAMPLE_FIELDS", "ModelConfig", "ParameterSet", "Stepper", "StepOutput",
