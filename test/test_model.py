@@ -3,29 +3,40 @@
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq, fsolve
 
 from occupant_ros.config import load_model_config, load_parameter_sets
-from occupant_ros.model import Stepper, kernel
+from occupant_ros.model import (
+    Stepper,
+    body_points,
+    gravity_stiffness,
+    kernel,
+    posture_stiffness,
+    restraint_points,
+    returns_to_posture,
+    settle_time,
+)
 from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import braking, combined, lane_change
 from occupant_ros.model.params import pack
-from occupant_ros.model.stepper import initial_state
+from occupant_ros.model.stepper import SimulationResult, initial_state
 
 OFF = {"seat.enabled": False, "belt.enabled": False}
 
 
 def _samples(t: np.ndarray, ax=0.0, ay=0.0, w=0.0) -> np.ndarray:
     s = np.zeros((len(t), L.N_SAMPLE))
-    s[:, L.S_T] = t
-    s[:, L.S_AX] = ax
-    s[:, L.S_AY] = ay
-    s[:, L.S_YAW_RATE] = w
-    s[:, L.S_YAW_ACC] = math.nan
-    s[:, L.S_ERR] = math.nan
+    s[:, L.Sample.T] = t
+    s[:, L.Sample.AX] = ax
+    s[:, L.Sample.AY] = ay
+    s[:, L.Sample.YAW_RATE] = w
+    s[:, L.Sample.YAW_ACC] = math.nan
+    s[:, L.Sample.ERR] = math.nan
     return s
 
 
@@ -41,25 +52,29 @@ def _energy(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
 
     kin, pot = 0.0, 0.0
     h = 1e-6
-    for m, a, b in ((p[L.P_M_S], p[L.P_A_S], 0.0), (p[L.P_M_H], p[L.P_A_H], p[L.P_B_H])):
+    P = L.Param
+    for m, a, b in ((p[P.STERNUM_MASS], p[P.STERNUM_DISTANCE], 0.0), (p[P.HEAD_MASS], p[P.HEAD_A], p[P.HEAD_B])):
         v = (pos(a, b, q + h * qd) - pos(a, b, q - h * qd)) / (2 * h)
         kin += 0.5 * m * v @ v
-        pot += m * p[L.P_G] * pos(a, b, q)[2]
-    for i in range(3):
-        pot += 0.5 * p[L.P_K_0 + i] * (q[i] - p[L.P_Q0_0 + i]) ** 2
+        pot += m * p[P.GRAVITY] * pos(a, b, q)[2]
+    sprung, rest = q.copy(), p[L.REST_POSTURE].copy()
+    if p[P.NECK_TORSO]:  # the neck spring stretches with the angle between the rods
+        sprung[2] -= q[0]
+        rest[2] -= rest[0]
+    pot += 0.5 * np.sum(p[L.STIFFNESS] * (sprung - rest) ** 2)
     return kin + pot, kin
 
 
-@pytest.mark.parametrize("model", ["single", "double"])
-def test_energy_is_conserved_without_damping_and_restraints(model: str) -> None:
-    cfg = load_model_config(model=model, overrides=OFF)
+@pytest.mark.parametrize("model, neck", [("single", "vehicle"), ("double", "vehicle"), ("double", "torso")])
+def test_energy_is_conserved_without_damping_and_restraints(model: str, neck: str) -> None:
+    cfg = load_model_config(model=model, overrides={**OFF, "neck.reference": neck})
     p = pack(cfg)
-    p[L.P_C_0:L.P_C_0 + 3] = 0.0
+    p[L.DAMPING] = 0.0
     x, p = initial_state(p)
     x[3:6] = (1.5, -1.0, 2.0 if model == "double" else 0.0)  # kick it
     t = np.arange(0, 4.0 + 1e-9, 0.001)
     xs, aux = x[None].copy(), np.zeros((1, L.N_AUX))
-    aux[:, L.A_ERR_ON] = aux[:, L.A_ERR_OFF] = math.nan
+    aux[:, L.Aux.ERR_ON] = aux[:, L.Aux.ERR_OFF] = math.nan
     out = np.empty((1, 1, L.N_OUT))
     e0, _ = _energy(p, xs[0])
     drift, kin_max = 0.0, 0.0
@@ -183,7 +198,7 @@ def test_err_pulls_back_before_onset_and_reduces_forward_excursion() -> None:
 
 def test_err_triggered_by_input_signal() -> None:
     s = braking(onset=1.0)
-    s[:, L.S_ERR] = (s[:, L.S_T] >= 0.8).astype(float)
+    s[:, L.Sample.ERR] = (s[:, L.Sample.T] >= 0.8).astype(float)
     res = Stepper(load_model_config(belt="err")).run(s)
     k = np.searchsorted(res.t, 0.8)
     assert res.err_force[0, k - 1] == 0.0 and res.err_force[0, k + 200] == pytest.approx(170.0)
@@ -245,12 +260,147 @@ def test_yaw_acceleration_is_derived_from_yaw_rate_when_missing() -> None:
     s = lane_change()
     derived = Stepper(load_model_config(overrides=over)).run(s)
     given = s.copy()
-    given[:, L.S_YAW_ACC] = np.gradient(s[:, L.S_YAW_RATE], s[:, L.S_T])
+    given[:, L.Sample.YAW_ACC] = np.gradient(s[:, L.Sample.YAW_RATE], s[:, L.Sample.T])
     exact = Stepper(load_model_config(overrides=over)).run(given)
     ignored = s.copy()
-    ignored[:, L.S_YAW_ACC] = 0.0
+    ignored[:, L.Sample.YAW_ACC] = 0.0
     none = Stepper(load_model_config(overrides=over)).run(ignored)
     err_derived = np.max(np.abs(derived.head[0] - exact.head[0]))
     err_ignored = np.max(np.abs(none.head[0] - exact.head[0]))
     assert err_ignored > 0.005  # the Euler term matters at this offset
     assert err_derived < 0.3 * err_ignored
+
+
+@pytest.mark.parametrize("model, occupant", [("single", "passenger"), ("double", "driver")])
+def test_body_points_agree_with_the_kernel_outputs(model: str, occupant: str) -> None:
+    cfg = load_model_config(model=model, occupant=occupant, overrides={"vehicle.sensor_to_hip_x": -0.7})
+    res = Stepper(cfg).run(combined())
+    q = res.q[0]
+    now, start = body_points(cfg, q), body_points(cfg, q[0])
+    assert np.max(np.abs(res.head[0])) > 0.05  # it moved
+    np.testing.assert_allclose(now.head - start.head, res.head[0], atol=1e-12)
+    np.testing.assert_allclose(now.t1 - start.t1, res.t1[0], atol=1e-12)
+    np.testing.assert_allclose(now.sternum - start.sternum, res.chest[0], atol=1e-12)
+    np.testing.assert_allclose(now.hip, np.broadcast_to([-0.7, 0.0, 0.0], now.hip.shape))
+    # points sit on the rods at their documented distances from the hip
+    np.testing.assert_allclose(np.linalg.norm(now.t1 - now.hip, axis=-1), cfg.body.t1_distance)
+    np.testing.assert_allclose(np.linalg.norm(now.sternum - now.hip, axis=-1), cfg.body.sternum_distance)
+    fixed = restraint_points(cfg)
+    assert fixed.d_ring[1] * cfg.outboard_sign > 0.0  # D-ring outboard
+    with pytest.raises(ValueError):
+        body_points(cfg, np.zeros(2))
+
+
+def test_chest_moves_forward_less_than_the_head_in_braking() -> None:
+    res = Stepper(load_model_config()).run(braking(severity_g=1.1))
+    chest, head, t1 = (np.max(r[0, :, 0]) for r in (res.chest, res.head, res.t1))
+    # the sternum sits below T1 on the same rod: its excursion is the T1 one scaled by the lever ratio
+    cfg = load_model_config()
+    assert 0.02 < chest < t1 < head
+    assert np.max(np.abs(res.chest[0] * cfg.body.t1_distance - res.t1[0] * cfg.body.sternum_distance)) < 1e-12
+
+
+
+# --- model options ---------------------------------------------------------------
+def _diagonal_ramp(ax_g: float, ay_g: float) -> np.ndarray:
+    """Braking and lateral acceleration ramped together over 4 s: slow, so the pay-out rate cannot lock."""
+    t = np.arange(0, 6.0, 0.001)
+    ramp = np.clip(t / 4.0, 0, 1)
+    return _samples(t, ax=-ax_g * 9.81 * ramp, ay=ay_g * 9.81 * ramp)
+
+
+def test_resultant_lock_sensing_locks_on_combined_braking_and_steering() -> None:
+    # 0.35 g each way: 0.495 g resultant, above the 0.45 g limit; neither component is
+    s = _diagonal_ramp(0.35, 0.35)
+    per_component = Stepper(load_model_config(overrides={"belt.lock_sensing": "per_component"})).run(s)
+    resultant = Stepper(load_model_config(overrides={"belt.lock_sensing": "resultant"})).run(s)
+    assert not per_component.locked.any()
+    t_cross = 4.0 * 0.45 / math.hypot(0.35, 0.35)
+    assert t_cross <= _first_lock_time(resultant) <= t_cross + 0.0015
+    # below the limit in magnitude, neither reading locks
+    weak = _diagonal_ramp(0.30, 0.30)
+    assert not Stepper(load_model_config(overrides={"belt.lock_sensing": "resultant"})).run(weak).locked.any()
+
+
+def test_lock_sensing_is_settable_from_the_command_line_form() -> None:
+    from occupant_ros.config import parse_override
+
+    key, value = parse_override("belt.lock_sensing=resultant")
+    assert load_model_config(overrides={key: value}).belt.lock_sensing == "resultant"
+    key, value = parse_override("neck.reference=torso")
+    assert load_model_config(overrides={key: value}).neck_reference == "torso"
+    assert load_model_config().neck_reference == "vehicle"
+    assert load_model_config().belt.lock_sensing == "per_component"
+
+
+def _err_pull_back(neck: str):
+    """(dq [rad], head, T1) 1.45 s after a 170 N ERR pull before any vehicle motion."""
+    cfg = load_model_config(belt="err", overrides={"err.activation_time": 0.5, "neck.reference": neck})
+    res = Stepper(cfg).run(braking(onset=2.0, length=2.5))
+    k = np.searchsorted(res.t, 1.95)
+    assert res.err_force[0, k] == pytest.approx(170.0)
+    return res.q[0, k] - res.q[0, 0], res.head[0, k], res.t1[0, k]
+
+
+def test_torso_relative_neck_lets_the_err_pull_back_turn_the_head_rod() -> None:
+    dq_v, head_v, t1_v = _err_pull_back("vehicle")
+    dq_t, head_t, t1_t = _err_pull_back("torso")
+    assert dq_v[0] > math.radians(0.3) and dq_t[0] > math.radians(0.3)  # the torso is pulled back
+    # vehicle-relative neck: the head rod keeps its angle, head and T1 move alike
+    assert abs(dq_v[2]) < 0.05 * dq_v[0]
+    assert abs(head_v[0] - t1_v[0]) < 0.0005
+    # torso-relative neck: the head rod follows the torso, the head moves back further than T1
+    assert dq_t[2] > 0.5 * dq_t[0]
+    assert head_t[0] < t1_t[0] - 0.001
+
+
+# --- sitting up ----------------------------------------------------------------------
+def test_springs_weaker_than_gravity_do_not_bring_the_torso_back_without_the_belt() -> None:
+    cfg = load_model_config(model="single", overrides={"belt.enabled": False})
+    g_theta = gravity_stiffness(cfg)[0]
+    assert 150.0 < g_theta < 200.0  # m g r sin(theta1): 46 kg, 0.40 m, 104 deg
+    res = {}
+    for factor in (0.9, 1.5):
+        c = load_model_config(model="single", overrides={"belt.enabled": False, "parameters.k_theta": factor * g_theta})
+        assert posture_stiffness(c).holds == (factor > 1.0)
+        res[factor] = Stepper(c).run(braking(severity_g=1.1, length=8.0))
+    end = 1.0 + 2.0 + 0.3  # braking's onset + duration + release ramp
+    assert not returns_to_posture(res[0.9], end)[0]
+    assert returns_to_posture(res[1.5], end)[0]
+
+
+def test_settle_time_reads_the_last_excursion_beyond_the_tolerance() -> None:
+    t = np.arange(0.0, 5.0, 0.5)
+    head = np.zeros((2, t.size, 3))
+    head[0, t == 2.0, 0] = 0.02  # lane 0: out at 2.0 s, back from 2.5 s
+    head[1, -1, 1] = -0.03  # lane 1: out at the end
+    zeros = np.zeros_like(head)
+    res = SimulationResult(t=t, head=head, t1=zeros, chest=zeros, belt_force=np.zeros((2, t.size)),
+                           err_force=np.zeros((2, t.size)), q=zeros, locked=np.zeros((2, t.size), bool),
+                           diverged=np.zeros((2, t.size), bool))
+    np.testing.assert_array_equal(settle_time(res, 1.0), [1.5, math.inf])
+    np.testing.assert_array_equal(settle_time(res, 2.5), [0.0, math.inf])
+    assert returns_to_posture(res, 1.0, within=1.5).tolist() == [True, False]
+    assert returns_to_posture(res, 1.0, within=1.4).tolist() == [False, False]
+    with pytest.raises(ValueError):
+        returns_to_posture(res, 3.0, within=2.0)  # the result ends before the check could be made
+
+
+@pytest.mark.parametrize("model", ["single", "double"])
+@pytest.mark.parametrize("manoeuvre", [braking, combined])
+def test_every_shipped_set_returns_to_its_posture_within_2_s(model: str, manoeuvre) -> None:
+    sets = load_parameter_sets()[model]
+    cfg = load_model_config(model=model)
+    res = Stepper([cfg.with_parameters(ps) for ps in sets.values()]).run(manoeuvre(severity_g=1.1, length=7.0))
+    end = 1.0 + 2.0 + 0.3  # onset + duration (+ braking's release ramp)
+    assert returns_to_posture(res, end).all(), dict(zip(sets, settle_time(res, end)))
+
+
+def test_docs_name_every_shipped_set_that_gravity_would_topple() -> None:
+    # docs/model.md lists the sets whose springs alone do not hold the torso, and says why
+    text = (Path(__file__).resolve().parents[1] / "docs" / "model.md").read_text(encoding="utf-8")
+    line = next(ln for ln in text.splitlines() if ln.startswith("Sets that do not hold the torso without the belt:"))
+    documented = set(re.findall(r"\b[SD][A-G]\b", line))
+    weak = {name for model, sets in load_parameter_sets().items() for name, ps in sets.items()
+            if not posture_stiffness(load_model_config(model=model).with_parameters(ps)).holds}
+    assert documented == weak

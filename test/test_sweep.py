@@ -19,8 +19,7 @@ from occupant_ros.cli import main
 from occupant_ros.cli.csvio import read_samples
 from occupant_ros.config import load_model_config
 from occupant_ros.errors import ConfigError
-from occupant_ros.model import SampleError, Stepper
-from occupant_ros.model import layout as L
+from occupant_ros.model import SAMPLE_FIELDS, SUMMARY_FIELDS, Sample, SampleError, Stepper, Summary
 from occupant_ros.model.manoeuvres import braking, combined, lane_change
 from occupant_ros.sweep import (
     DesignSource,
@@ -82,8 +81,8 @@ def test_summaries_are_the_reduction_of_run_bit_for_bit():
     for i, (b, ln) in enumerate(zip(bounds, lane)):
         s = flat[b[0]:b[1]]
         res = Stepper(cfgs[ln]).run(s)
-        row = dict(zip(L.SUMMARY_FIELDS, got[i]))
-        for name, series in (("head", res.head[0]), ("t1", res.t1[0])):
+        row = dict(zip(SUMMARY_FIELDS, got[i]))
+        for name, series in (("head", res.head[0]), ("chest", res.chest[0]), ("t1", res.t1[0])):
             x, y = series[:, 0], series[:, 1]
             r = np.sqrt(x * x + y * y)  # the summary's definition of the resultant
             kx, ky, kr = np.argmax(np.abs(x)), np.argmax(np.abs(y)), np.argmax(r)
@@ -101,29 +100,29 @@ def test_summaries_are_the_reduction_of_run_bit_for_bit():
             hy = np.interp(crash[i], res.t, res.head[0, :, 1])
             assert row["head_x_crash"] == pytest.approx(hx, abs=1e-15)
             assert row["head_xy_crash"] == pytest.approx(math.hypot(hx, hy), abs=1e-15)
-    assert got[0, L.R_BELT_PEAK] > 100.0  # the ERR run pulled the belt: the check above is not vacuous
+    assert got[0, Summary.BELT_FORCE_PEAK] > 100.0  # the ERR run pulled the belt: the check above is not vacuous
 
 
 def test_summarize_refuses_a_bad_run_by_its_index():
     st_ = Stepper(load_model_config())
     s = braking(length=1.0, rate=100.0)
     flat = np.concatenate([s, s])
-    flat[len(s) + 3, L.S_AX] = math.nan
+    flat[len(s) + 3, Sample.AX] = math.nan
     n = len(s)
     with pytest.raises(SampleError, match="run 1, sample 3: ax is not a finite number"):
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
-    flat[len(s) + 3, L.S_AX] = 0.0
-    flat[5, L.S_T] = flat[4, L.S_T]
+    flat[len(s) + 3, Sample.AX] = 0.0
+    flat[5, Sample.T] = flat[4, Sample.T]
     with pytest.raises(SampleError, match="run 0, sample 5: time does not increase"):
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
-    flat[5, L.S_T] = flat[4, L.S_T] + 0.01
-    flat[n:, L.S_T] += 50.0  # run 1 starts afresh: its start is no gap, a gap inside it is
+    flat[5, Sample.T] = flat[4, Sample.T] + 0.01
+    flat[n:, Sample.T] += 50.0  # run 1 starts afresh: its start is no gap, a gap inside it is
     st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
-    flat[n + 7:, L.S_T] += 50.0
+    flat[n + 7:, Sample.T] += 50.0
     with pytest.raises(SampleError, match="run 1, sample 7: gap of"):
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
-    flat[n + 7:, L.S_T] -= 50.0
-    flat[n + 2, L.S_YAW_ACC] = math.inf
+    flat[n + 7:, Sample.T] -= 50.0
+    flat[n + 2, Sample.YAW_ACC] = math.inf
     with pytest.raises(SampleError, match="run 1, sample 2: yaw_acc is infinite"):
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
 
@@ -143,14 +142,14 @@ def test_design_cases_depend_only_on_the_design_and_their_index():
     # the lateral share splits the severity between steering and braking
     c = a[1]
     share, sev = c.meta["lateral_share"], c.meta["severity_g"]
-    assert np.max(np.abs(c.samples[:, L.S_AY])) == pytest.approx(share * sev * 9.81, rel=1e-3)
-    assert np.max(np.abs(c.samples[:, L.S_AX])) == pytest.approx((1 - share) * sev * 9.81, rel=1e-3)
+    assert np.max(np.abs(c.samples[:, Sample.AY])) == pytest.approx(share * sev * 9.81, rel=1e-3)
+    assert np.max(np.abs(c.samples[:, Sample.AX])) == pytest.approx((1 - share) * sev * 9.81, rel=1e-3)
 
 
 def test_design_err_time_drives_the_trigger_signal():
     d = parse_design({"fixed": {"manoeuvre": "braking", "err_time": 0.25}, "length": 1.0, "rate": 100.0})
     (c,) = DesignSource(d).batch(0, 1).load()
-    t, err = c.samples[:, L.S_T], c.samples[:, L.S_ERR]
+    t, err = c.samples[:, Sample.T], c.samples[:, Sample.ERR]
     assert np.all(err[t >= 0.25] == 1.0) and np.all(err[t < 0.25] == 0.0)
 
 
@@ -271,10 +270,10 @@ def test_directory_and_long_tables_give_the_same_results(tmp_path):
     d.mkdir()
     for name, s in cases.items():
         _csv(d / f"{name}.csv", s)
-    long = {"case_id": [], **{n: [] for n in L.SAMPLE_FIELDS[:4]}}
+    long = {"case_id": [], **{n: [] for n in SAMPLE_FIELDS[:4]}}
     for name, s in cases.items():
         long["case_id"] += [name] * len(s)
-        for k, n in enumerate(L.SAMPLE_FIELDS[:4]):
+        for k, n in enumerate(SAMPLE_FIELDS[:4]):
             long[n] += list(s[:, k])
     table = pa.table(long)
     pq.write_table(table, tmp_path / "long.parquet", row_group_size=100)

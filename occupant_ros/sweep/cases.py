@@ -24,7 +24,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..errors import InputError, OccupantError
-from ..model.layout import N_SAMPLE, S_ERR, S_T, S_YAW_ACC, SAMPLE_FIELDS
+from ..model import N_SAMPLE, SAMPLE_FIELDS, Sample
 
 # per-case fields that fix one dimension of the variants for that case
 FIXED_FIELDS = ("parameter_set", "occupant", "belt", "drive")
@@ -68,18 +68,18 @@ def sample_problem(s: np.ndarray) -> str | None:
         return f"samples must have shape (T, 6), got {s.shape}"
     if len(s) < 2:
         return "fewer than two samples"
-    core = s[:, :S_YAW_ACC]
+    core = s[:, :Sample.YAW_ACC]
     if not np.all(np.isfinite(core)):
         row, col = np.argwhere(~np.isfinite(core))[0]
         return f"sample {row}: {SAMPLE_FIELDS[col]} is not a finite number"
-    for col in (S_YAW_ACC, S_ERR):
+    for col in (Sample.YAW_ACC, Sample.ERR):
         if np.isinf(s[:, col]).any():
             return f"sample {int(np.argmax(np.isinf(s[:, col])))}: {SAMPLE_FIELDS[col]} is infinite"
-    err = s[:, S_ERR]
+    err = s[:, Sample.ERR]
     bad = ~np.isnan(err) & (err != 0.0) & (err != 1.0)
     if bad.any():
         return f"sample {int(np.argmax(bad))}: err must be 0 or 1"
-    dt = np.diff(s[:, S_T])
+    dt = np.diff(s[:, Sample.T])
     if np.any(dt <= 0.0):
         return f"sample {int(np.argmax(dt <= 0.0)) + 1}: time does not increase"
     return None

@@ -36,7 +36,7 @@ import yaml
 
 from ..config import BELTS, DRIVES, OCCUPANTS
 from ..errors import ConfigError
-from ..model.layout import S_ERR, S_T
+from ..model import Sample
 from ..model.manoeuvres import GENERATORS
 from .cases import FIXED_FIELDS, Case
 
@@ -134,7 +134,7 @@ class Design:
                 kw["severity_g"] = float(sev)
         s = GENERATORS[kind](**kw)
         if "err_time" in f:
-            s[:, S_ERR] = (s[:, S_T] >= float(f["err_time"])).astype(float)
+            s[:, Sample.ERR] = (s[:, Sample.T] >= float(f["err_time"])).astype(float)
         return s
 
     def case(self, index: int, width: int) -> Case:

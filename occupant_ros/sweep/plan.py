@@ -21,8 +21,7 @@ import numpy as np
 from .. import __version__
 from ..config import BELTS, DRIVES, MODELS, OCCUPANTS, load_model_config, load_parameter_sets
 from ..errors import ConfigError
-from ..model import ModelConfig, Stepper
-from ..model.layout import N_SAMPLE, N_SUMMARY, S_T, SUMMARY_FIELDS
+from ..model import N_SAMPLE, N_SUMMARY, SUMMARY_FIELDS, ModelConfig, Sample, Stepper
 from ..paths import config_dir
 from .cases import Case, CaseBatch, CaseSource
 
@@ -206,7 +205,7 @@ def run_partition(part: Partition, parallel: bool = False, cases: list[Case] | N
         total = 0
         for pos in used:
             s = cases[pos].samples
-            dt = np.diff(s[:, S_T])
+            dt = np.diff(s[:, Sample.T])
             if np.any(dt > gap):
                 k = int(np.argmax(dt > gap)) + 1
                 gap_error[pos] = f"sample {k}: gap of {float(dt[k - 1]):.6g} s exceeds numerics.max_sample_gap " \

@@ -16,9 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from ..model.layout import R_DIVERGED, R_HEAD, R_HEAD_XY_CRASH, SUMMARY_FIELDS
+from ..model import SUMMARY_FIELDS, Summary
 
-HEAD_XY_PEAK = R_HEAD + 4
 ID_COLUMNS = ("case_index", "case_id", "parameter_set", "occupant", "belt", "drive", "variant", "model")
 
 
@@ -58,13 +57,13 @@ def results_table(part, rows, summaries: np.ndarray):
     }
     failed = np.array([r.error is not None for r in rows], dtype=bool)
     for k, name in enumerate(SUMMARY_FIELDS):
-        if k == R_DIVERGED:
+        if k == Summary.DIVERGED:
             cols[name] = pa.array(summaries[:, k] == 1.0, mask=failed)
         else:
             cols[name] = summaries[:, k]
-    at_impact = summaries[:, R_HEAD_XY_CRASH]
+    at_impact = summaries[:, Summary.HEAD_XY_CRASH]
     known = np.isfinite(at_impact)
-    cols["head_excursion"] = np.where(known, at_impact, summaries[:, HEAD_XY_PEAK])
+    cols["head_excursion"] = np.where(known, at_impact, summaries[:, Summary.HEAD_XY_PEAK])
     cols["excursion_basis"] = [None if f else ("impact" if k else "peak") for f, k in zip(failed, known)]
     cols["error"] = [r.error for r in rows]
     for name, kind in part.meta_columns:
