@@ -50,16 +50,16 @@ class _Quiet:
         pass
 
 
-def bare_kernel(p: Plan, chunk: int = 500) -> tuple[float, float]:
-    """Seconds of Stepper.summarize alone over every case, and of generating the cases (apart)."""
+def bare_kernel(p: Plan, start: int, stop: int, chunk: int = 500) -> tuple[float, float]:
+    """Seconds of Stepper.summarize alone over cases [start, stop), and of generating them (apart)."""
     from occupant_ros.sweep.plan import _stepper
 
     st = _stepper(p.settings, tuple(p.settings.variants({})))
     total = 0.0
     generate = 0.0
-    for start in range(0, p.n_cases, chunk):
+    for a in range(start, stop, chunk):
         t0 = time.perf_counter()
-        cases = p.source.batch(start, min(start + chunk, p.n_cases)).load()
+        cases = p.source.batch(a, min(a + chunk, stop)).load()
         generate += time.perf_counter() - t0
         flat = np.concatenate([c.samples for c in cases])
         lengths = np.array([len(c.samples) for c in cases])
@@ -79,16 +79,31 @@ def timed_sweep(p: Plan, **kw) -> float:
         return time.perf_counter() - t0
 
 
-def dask_sweep(p: Plan, workers: int) -> float:
-    from distributed import Client, LocalCluster
+def round_plan(n: int, start: int, stop: int, partition: int) -> Plan:
+    """The cases [start, stop) of the n-case design as a plan of their own (same cases, same ids)."""
+    full = plan(n, partition)
 
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address="127.0.0.1:0") as cluster, \
-            Client(cluster) as client:
-        # load the compiled kernel on every worker before the clock starts
-        warm = plan(workers, 1)
-        timed_sweep(warm, client=client)
-        return timed_sweep(p, client=client)
+    class Slice:
+        description = full.source.description
+        meta_columns = full.source.meta_columns
+
+        def __len__(self) -> int:
+            return stop - start
+
+        def case_id(self, i: int) -> str:
+            return full.source.case_id(start + i)
+
+        def batch(self, a: int, b: int):
+            return full.source.batch(start + a, start + b)
+
+        def fingerprint(self) -> str:
+            return f"{full.source.fingerprint()}:{start}:{stop}"
+
+    return Plan(Slice(), full.settings, partition)
+
+
+def median(xs: list[float]) -> float:
+    return float(np.median(xs))
 
 
 def rss_child(n: int) -> None:
@@ -100,6 +115,8 @@ def rss_child(n: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--cases", type=int, default=100_000)
+    ap.add_argument("--rounds", type=int, default=5, help="A/B rounds the cases are split into (noise on a shared "
+                                                           "machine: each round times both sides back to back)")
     ap.add_argument("--partition-size", type=int, default=500)
     ap.add_argument("--rss", type=int, nargs="*", default=[10_000, 100_000])
     ap.add_argument("--skip-dask", action="store_true")
@@ -108,31 +125,68 @@ def main() -> None:
     if args.rss_child:
         rss_child(args.rss_child)
         return
-    print(f"cores: {os.cpu_count()}, load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    cores = os.cpu_count() or 1
+    print(f"cores: {cores}, load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    print(f"{args.cases} cases of 4 s, 1 kHz, one set, partitions of {args.partition_size}, {args.rounds} rounds")
     warm = plan(64, 64)
     timed_sweep(warm)  # compile / load the kernels
-    bare_kernel(warm)
-    p = plan(args.cases, args.partition_size)
-    bare, generate = bare_kernel(p)
-    emb = timed_sweep(p)
-    cores = os.cpu_count() or 1
-    print(f"{args.cases} cases of 4 s, 1 kHz, one set, partitions of {args.partition_size}")
-    print(f"bare batched kernel (summaries, all cores): {bare:.2f} s = {args.cases / bare:.0f} cases/s "
-          f"= {args.cases / bare / cores:.0f} cases per core-second ({bare / args.cases * cores * 1e3:.2f} ms "
-          f"per case per core)")
-    print(f"generating the cases alone (one thread): {generate:.2f} s ({generate / args.cases * 1e3:.2f} ms per case)")
-    print(f"embedded sweep (all cores): {emb:.2f} s = {args.cases / emb:.0f} cases/s; "
-          f"overhead over the bare kernel {100 * (emb / bare - 1):+.1f} % (target <= 10 %)")
+    bare_kernel(warm, 0, 64)
+    edges = np.linspace(0, args.cases, args.rounds + 1).astype(int)
+    rounds = [(int(a), int(b)) for a, b in zip(edges, edges[1:])]
+    bare_t = emb_t = gen_t = 0.0
+    ratios = []
+    for r, (a, b) in enumerate(rounds):
+        def bare_side(a: int = a, b: int = b) -> tuple[float, float]:
+            return bare_kernel(plan(args.cases, args.partition_size), a, b)
+
+        def sweep_side(a: int = a, b: int = b) -> float:
+            return timed_sweep(round_plan(args.cases, a, b, args.partition_size))
+
+        if r % 2 == 0:
+            (kb, kg), ks = bare_side(), sweep_side()
+        else:
+            ks = sweep_side()
+            kb, kg = bare_side()
+        bare_t, emb_t, gen_t = bare_t + kb, emb_t + ks, gen_t + kg
+        ratios.append(ks / kb)
+        print(f"  round {r}: {b - a} cases, bare kernel {kb:.2f} s, embedded sweep {ks:.2f} s "
+              f"({100 * (ks / kb - 1):+.1f} %)")
+    n = args.cases
+    print(f"bare batched kernel (summaries, all cores): {bare_t:.2f} s = {n / bare_t:.0f} cases/s = "
+          f"{n / bare_t / cores:.0f} cases per core-second ({bare_t / n * cores * 1e3:.2f} ms per case per core)")
+    print(f"generating the cases alone (one thread, not in the bare figure): {gen_t:.2f} s "
+          f"({gen_t / n * 1e3:.2f} ms per case)")
+    print(f"embedded sweep (all cores, everything: generation, checks, Parquet, merge, summary): {emb_t:.2f} s = "
+          f"{n / emb_t:.0f} cases/s; overhead over the bare kernel: total {100 * (emb_t / bare_t - 1):+.1f} %, "
+          f"median of rounds {100 * (median(ratios) - 1):+.1f} % (target <= 10 %)")
     if not args.skip_dask:
-        w1 = dask_sweep(p, 1)
-        w2 = dask_sweep(p, 2)
-        print(f"local Dask cluster: 1 worker {w1:.2f} s ({args.cases / w1:.0f} cases/s), 2 workers {w2:.2f} s "
-              f"({args.cases / w2:.0f} cases/s): speed-up {w1 / w2:.2f}x (target >= 1.7x)")
-    for n in args.rss:
-        out = subprocess.run([sys.executable, __file__, "--rss-child", str(n)], capture_output=True, text=True,
+        from distributed import Client, LocalCluster
+
+        w = {}
+        kw = dict(threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0")
+        with LocalCluster(n_workers=1, **kw) as c1, Client(c1) as k1, LocalCluster(n_workers=2, **kw) as c2, \
+                Client(c2) as k2:
+            for client in (k1, k2):
+                timed_sweep(plan(4, 1), client=client)  # load the compiled kernel on every worker
+            ratios = []
+            w = {1: 0.0, 2: 0.0}
+            for r, (a, b) in enumerate(rounds):
+                order = (k1, k2) if r % 2 == 0 else (k2, k1)
+                got = {}
+                for client in order:
+                    got[client] = timed_sweep(round_plan(n, a, b, args.partition_size), client=client)
+                w[1] += got[k1]
+                w[2] += got[k2]
+                ratios.append(got[k1] / got[k2])
+                print(f"  round {r}: 1 worker {got[k1]:.2f} s, 2 workers {got[k2]:.2f} s ({got[k1] / got[k2]:.2f}x)")
+        print(f"local Dask cluster: 1 worker {w[1]:.2f} s ({n / w[1]:.0f} cases/s), 2 workers {w[2]:.2f} s "
+              f"({n / w[2]:.0f} cases/s): speed-up total {w[1] / w[2]:.2f}x, median of rounds "
+              f"{median(ratios):.2f}x (target >= 1.7x)")
+    for m in args.rss:
+        out = subprocess.run([sys.executable, __file__, "--rss-child", str(m)], capture_output=True, text=True,
                              check=True)
-        r = json.loads(out.stdout.strip().splitlines()[-1])
-        print(f"peak RSS, embedded sweep of {r['cases']} cases: {r['max_rss_mb']:.0f} MB ({r['seconds']:.1f} s)")
+        res = json.loads(out.stdout.strip().splitlines()[-1])
+        print(f"peak RSS, embedded sweep of {res['cases']} cases: {res['max_rss_mb']:.0f} MB ({res['seconds']:.1f} s)")
     print(f"load average at the end: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
 
