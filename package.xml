@@ -22,6 +22,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- occupant sweep needs dask[distributed] and pyarrow, which have no rosdep keys:
+       pip install "dask[distributed]" pyarrow (versions as in requirements.txt) -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -108,8 +108,13 @@ def median(xs: list[float]) -> float:
 
 def rss_child(n: int) -> None:
     p = plan(n, 500)
-    t = timed_sweep(p)
-    print(json.dumps({"cases": n, "seconds": t, "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        execute(p, Path(out), progress=Progress(p.n_cases, _Quiet()))
+        t = time.perf_counter() - t0
+        size = (Path(out) / "results.parquet").stat().st_size
+    print(json.dumps({"cases": n, "seconds": t, "results_bytes": size,
+                      "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 
 
 def main() -> None:
@@ -186,7 +191,8 @@ def main() -> None:
         out = subprocess.run([sys.executable, __file__, "--rss-child", str(m)], capture_output=True, text=True,
                              check=True)
         res = json.loads(out.stdout.strip().splitlines()[-1])
-        print(f"peak RSS, embedded sweep of {res['cases']} cases: {res['max_rss_mb']:.0f} MB ({res['seconds']:.1f} s)")
+        print(f"peak RSS, embedded sweep of {res['cases']} cases: {res['max_rss_mb']:.0f} MB ({res['seconds']:.1f} s); "
+              f"results.parquet {res.get('results_bytes', 0) / res['cases']:.0f} bytes per row")
     print(f"load average at the end: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
 

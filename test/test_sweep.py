@@ -399,3 +399,54 @@ def test_progress_bar_on_a_terminal_and_lines_otherwise():
     assert "\r" not in plain.getvalue()
     assert lines[0].startswith("occupant sweep: 1/10 cases") and lines[-1].startswith("occupant sweep: 10/10 cases")
     assert len(lines) == 3  # at 1 s, 6 s (5 s later) and the last
+
+
+_cell = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32), st.integers(-3, 3),
+                  st.sampled_from(["", "x", "nan", "1e400", "-0"]))
+
+
+@given(st.lists(st.tuples(st.sampled_from(["a", "b", "7"]), _cell, _cell, _cell, _cell, _cell), min_size=1,
+                max_size=12),
+       st.booleans())
+def test_any_long_csv_table_gives_cases_or_reasons_never_a_crash(tmp_path_factory, rows, with_err):
+    from occupant_ros.errors import InputError
+    from occupant_ros.sweep import sample_problem
+
+    d = tmp_path_factory.mktemp("long")
+    header = "case_id,t,ax,ay,yaw_rate" + (",err" if with_err else "")
+    lines = [header] + [",".join(str(v) for v in (r if with_err else r[:5])) for r in rows]
+    path = d / "long.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    try:
+        source = open_cases(path, read_samples)
+    except InputError as exc:  # a column that is not numbers: refused whole, one line
+        assert "\n" not in str(exc)
+        return
+    cases = source.batch(0, len(source)).load()
+    assert [c.case_id for c in cases] == sorted({str(r[0]) for r in rows})
+    for c in cases:
+        if c.error is None:
+            assert sample_problem(c.samples) is None and np.all(np.diff(c.samples[:, Sample.T]) > 0)
+        else:
+            assert c.samples is None and "\n" not in c.error
+
+
+@given(st.dictionaries(st.sampled_from(["crash_time", "parameter_set", "occupant", "extra"]),
+                       st.lists(_cell, min_size=2, max_size=2), max_size=3))
+def test_any_case_table_is_read_or_refused_in_one_line(tmp_path_factory, columns):
+    from occupant_ros.errors import InputError
+    from occupant_ros.sweep import read_case_table
+
+    d = tmp_path_factory.mktemp("table")
+    names = ["case_id", *columns]
+    lines = [",".join(names)] + [",".join([f"c{i}"] + [str(columns[n][i]) for n in columns]) for i in range(2)]
+    path = d / "cases.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    try:
+        table = read_case_table(path)
+    except InputError as exc:
+        assert "\n" not in str(exc)
+        return
+    for i in ("c0", "c1"):
+        ct = table.apply(i)["crash_time"]
+        assert isinstance(ct, float) and not math.isinf(ct)

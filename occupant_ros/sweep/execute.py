@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
-from ..errors import InputError
+from ..errors import InputError, OccupantError
 from .plan import Plan, run_partition
 from .results import Totals, merge, partition_done, schema, write_partition, write_summary
 
@@ -199,7 +199,12 @@ def _run_dask(plan: Plan, todo: list[int], client, finished) -> None:
     seq = as_completed(first)
     for fut in seq:
         k = index.pop(fut.key)
-        table = fut.result()
+        try:
+            table = fut.result()
+        except Exception as exc:  # the task's own error, or KilledWorker after the retries
+            raise OccupantError(f"partition {k} failed on the cluster ({type(exc).__name__}: "
+                                f"{' '.join(str(exc).split())[:200]}); finished partitions are kept, rerun to "
+                                f"resume") from None
         fut.release()
         finished(k, table)
         nxt = next(pending, None)
