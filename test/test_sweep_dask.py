@@ -169,3 +169,28 @@ def test_a_worker_killed_mid_sweep_loses_and_duplicates_nothing(tmp_path, embedd
     files = sorted(p.name for p in (out / "partitions").iterdir())
     assert files == [f"part-{k:05d}.parquet" for k in range(4)]  # no temporary left, none twice
     same_bits(embedded, pq.read_table(out / "results.parquet"))
+
+
+def test_csv_cases_on_a_cluster_are_read_by_the_workers_with_the_same_results(tmp_path, cluster):
+    from test_sweep import _cases, _csv
+
+    from occupant_ros.cli.csvio import read_samples
+    from occupant_ros.sweep import open_cases
+
+    d = tmp_path / "cases"
+    d.mkdir()
+    for name, s in _cases().items():
+        _csv(d / f"{name}.csv", s)
+    (d / "broken.csv").write_text("t,ax\n0,0\n", encoding="utf-8")
+    tables = []
+    for where in ("embedded", "cluster"):
+        out = tmp_path / where
+        source = open_cases(d, read_samples)
+        p = Plan(source, settings(), 2)
+        kw = {"scheduler": cluster.scheduler_address} if where == "cluster" else {}
+        outcome = execute(p, out, progress=quiet(4), **kw)
+        assert outcome.failed == 1
+        tables.append(pq.read_table(out / "results.parquet"))
+    same_bits(tables[0], tables[1])
+    broken = [r for r in tables[1].to_pylist() if r["case_id"] == "broken"]
+    assert broken and all("missing column 'ay'" in r["error"] for r in broken)
