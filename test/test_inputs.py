@@ -218,3 +218,13 @@ def test_simulate_cli_writes_the_chest_columns(tmp_path: Path) -> None:
     chest = table[:, [header.index(c) for c in ("chest_x", "chest_y", "chest_z")]]
     np.testing.assert_allclose(chest, expected.chest[0], atol=2e-9)
     assert np.max(chest[:, 0]) > 0.02
+
+
+@pytest.mark.parametrize("key, word", [("neck.reference", "head"), ("belt.lock_sensing", "ball")])
+def test_simulate_cli_refuses_an_unknown_model_option_in_one_line(tmp_path: Path, capsys, key: str, word: str) -> None:
+    out = tmp_path / "out.csv"
+    rc = main(["simulate", "--manoeuvre", "braking", "--set", f"{key}={word}", "--output", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert f"{key}: '{word}' is not one of" in err
+    assert not out.exists()
