@@ -133,10 +133,10 @@ def _seat(p, ps, vs):
     cb, sb = p[Param.SEAT_COS_BETA], p[Param.SEAT_SIN_BETA]
     cg, sg = p[Param.SEAT_COS_GAMMA], p[Param.SEAT_SIN_GAMMA]
     fx, fy, fz = 0.0, 0.0, 0.0
-    for k in range(3):
-        if k == 0:
+    for plane in range(3):
+        if plane == 0:
             nx, ny, nz = sb, 0.0, -cb
-        elif k == 1:
+        elif plane == 1:
             nx, ny, nz = sg * cb, -cg, sg * sb
         else:
             nx, ny, nz = sg * cb, cg, sg * sb
@@ -298,30 +298,30 @@ def rk4_step(x, t, h, frame0, frame1, p, aux):
     frame0/frame1: hip frame tuples (ax, ay, w, wd) at t and t+h, linear in
     between; the retractor and ERR trigger state (aux) are held for the step.
     """
-    fm = (0.5 * (frame0[0] + frame1[0]), 0.5 * (frame0[1] + frame1[1]),
-          0.5 * (frame0[2] + frame1[2]), 0.5 * (frame0[3] + frame1[3]))
+    frame_mid = (0.5 * (frame0[0] + frame1[0]), 0.5 * (frame0[1] + frame1[1]),
+                 0.5 * (frame0[2] + frame1[2]), 0.5 * (frame0[3] + frame1[3]))
     th1, phi, th2 = x[State.THETA1], x[State.PHI], x[State.THETA2]
     th1_rate, phi_rate, th2_rate = x[State.THETA1_RATE], x[State.PHI_RATE], x[State.THETA2_RATE]
-    # stage k: acc_k = qdd at the stage's state, vel_k = qd there (vel_1 = qd)
-    acc1 = _qdd(th1, phi, th2, th1_rate, phi_rate, th2_rate, t,
+    # stage k: qdd<k> = generalized acceleration at the stage's state, qd<k> the velocity there
+    qdd1 = _qdd(th1, phi, th2, th1_rate, phi_rate, th2_rate, t,
                 frame0[0], frame0[1], frame0[2], frame0[3], p, aux)
     hh = 0.5 * h
-    vel2 = (th1_rate + hh * acc1[0], phi_rate + hh * acc1[1], th2_rate + hh * acc1[2])
-    acc2 = _qdd(th1 + hh * th1_rate, phi + hh * phi_rate, th2 + hh * th2_rate,
-                vel2[0], vel2[1], vel2[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
-    vel3 = (th1_rate + hh * acc2[0], phi_rate + hh * acc2[1], th2_rate + hh * acc2[2])
-    acc3 = _qdd(th1 + hh * vel2[0], phi + hh * vel2[1], th2 + hh * vel2[2],
-                vel3[0], vel3[1], vel3[2], t + hh, fm[0], fm[1], fm[2], fm[3], p, aux)
-    vel4 = (th1_rate + h * acc3[0], phi_rate + h * acc3[1], th2_rate + h * acc3[2])
-    acc4 = _qdd(th1 + h * vel3[0], phi + h * vel3[1], th2 + h * vel3[2],
-                vel4[0], vel4[1], vel4[2], t + h, frame1[0], frame1[1], frame1[2], frame1[3], p, aux)
+    qd2 = (th1_rate + hh * qdd1[0], phi_rate + hh * qdd1[1], th2_rate + hh * qdd1[2])
+    qdd2 = _qdd(th1 + hh * th1_rate, phi + hh * phi_rate, th2 + hh * th2_rate,
+                qd2[0], qd2[1], qd2[2], t + hh, frame_mid[0], frame_mid[1], frame_mid[2], frame_mid[3], p, aux)
+    qd3 = (th1_rate + hh * qdd2[0], phi_rate + hh * qdd2[1], th2_rate + hh * qdd2[2])
+    qdd3 = _qdd(th1 + hh * qd2[0], phi + hh * qd2[1], th2 + hh * qd2[2],
+                qd3[0], qd3[1], qd3[2], t + hh, frame_mid[0], frame_mid[1], frame_mid[2], frame_mid[3], p, aux)
+    qd4 = (th1_rate + h * qdd3[0], phi_rate + h * qdd3[1], th2_rate + h * qdd3[2])
+    qdd4 = _qdd(th1 + h * qd3[0], phi + h * qd3[1], th2 + h * qd3[2],
+                qd4[0], qd4[1], qd4[2], t + h, frame1[0], frame1[1], frame1[2], frame1[3], p, aux)
     h6 = h / 6.0
-    x[State.THETA1] = th1 + h6 * (th1_rate + 2.0 * vel2[0] + 2.0 * vel3[0] + vel4[0])
-    x[State.PHI] = phi + h6 * (phi_rate + 2.0 * vel2[1] + 2.0 * vel3[1] + vel4[1])
-    x[State.THETA2] = th2 + h6 * (th2_rate + 2.0 * vel2[2] + 2.0 * vel3[2] + vel4[2])
-    x[State.THETA1_RATE] = th1_rate + h6 * (acc1[0] + 2.0 * acc2[0] + 2.0 * acc3[0] + acc4[0])
-    x[State.PHI_RATE] = phi_rate + h6 * (acc1[1] + 2.0 * acc2[1] + 2.0 * acc3[1] + acc4[1])
-    x[State.THETA2_RATE] = th2_rate + h6 * (acc1[2] + 2.0 * acc2[2] + 2.0 * acc3[2] + acc4[2])
+    x[State.THETA1] = th1 + h6 * (th1_rate + 2.0 * qd2[0] + 2.0 * qd3[0] + qd4[0])
+    x[State.PHI] = phi + h6 * (phi_rate + 2.0 * qd2[1] + 2.0 * qd3[1] + qd4[1])
+    x[State.THETA2] = th2 + h6 * (th2_rate + 2.0 * qd2[2] + 2.0 * qd3[2] + qd4[2])
+    x[State.THETA1_RATE] = th1_rate + h6 * (qdd1[0] + 2.0 * qdd2[0] + 2.0 * qdd3[0] + qdd4[0])
+    x[State.PHI_RATE] = phi_rate + h6 * (qdd1[1] + 2.0 * qdd2[1] + 2.0 * qdd3[1] + qdd4[1])
+    x[State.THETA2_RATE] = th2_rate + h6 * (qdd1[2] + 2.0 * qdd2[2] + 2.0 * qdd3[2] + qdd4[2])
 
 
 @njit(**_JIT)
@@ -473,8 +473,8 @@ def advance_lane(x, aux, p, sample, out):
 @njit(**_JIT)
 def run_lanes_serial(x, aux, p, samples, out):
     """Advance every lane through samples (Ns, T, N_SAMPLE); Ns is 1 (shared) or N."""
-    n = x.shape[0]
-    for i in range(n):
+    n_lanes = x.shape[0]
+    for i in range(n_lanes):
         si = 0 if samples.shape[0] == 1 else i
         pi = 0 if p.shape[0] == 1 else i
         for k in range(samples.shape[1]):
@@ -484,8 +484,8 @@ def run_lanes_serial(x, aux, p, samples, out):
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
 def run_lanes_parallel(x, aux, p, samples, out):
     """Same as run_lanes_serial, lanes spread over the cores (large batches)."""
-    n = x.shape[0]
-    for j in prange(n):
+    n_lanes = x.shape[0]
+    for j in prange(n_lanes):
         i = np.int64(j)  # prange indices may be unsigned; keep index arithmetic signed
         si = i if samples.shape[0] != 1 else np.int64(0)
         pi = i if p.shape[0] != 1 else np.int64(0)
