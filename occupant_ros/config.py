@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from .errors import ConfigError
+from .errors import ConfigError, is_finite_number, quote, shorten
 from .model.params import (
     Arms,
     Belt,
@@ -109,29 +109,29 @@ def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
         elif isinstance(node, Mapping):
             flat.update(_flatten(node, path + "."))
         else:
-            raise ConfigError(f"{path}: expected {{value, unit, source}}, got {node!r}")
+            raise ConfigError(f"{path}: expected {{value, unit, source}}, got {quote(node)}")
     return flat
 
 
 def _coerce(path: str, spec: Spec, value: Any) -> Any:
     def num(v: Any) -> float:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ConfigError(f"{path}: expected a number, got {v!r}")
+            raise ConfigError(f"{path}: expected a number, got {quote(v)}")
         f = float(v)
         if not math.isfinite(f) or not spec.lo <= f <= spec.hi:
-            raise ConfigError(f"{path}: {v!r} {spec.unit} is outside [{spec.lo:g}, {spec.hi:g}]")
+            raise ConfigError(f"{path}: {quote(v)} {spec.unit} is outside [{spec.lo:g}, {spec.hi:g}]")
         return f
 
     if spec.kind == "bool":
         if not isinstance(value, bool):
-            raise ConfigError(f"{path}: expected true or false, got {value!r}")
+            raise ConfigError(f"{path}: expected true or false, got {quote(value)}")
         return value
     if spec.kind == "optional_float":
         return math.nan if value is None else num(value)
     if spec.kind == "float":
         return num(value)
     if not isinstance(value, (list, tuple)):
-        raise ConfigError(f"{path}: expected a list, got {value!r}")
+        raise ConfigError(f"{path}: expected a list, got {quote(value)}")
     if spec.kind == "vec3" and len(value) != 3:
         raise ConfigError(f"{path}: expected 3 numbers [x, y, z], got {len(value)}")
     return tuple(num(v) for v in value)
@@ -161,7 +161,7 @@ def parse_model_yaml(tree: Any, overrides: Mapping[str, Any] | None = None) -> d
         values[path] = _coerce(path, spec, leaf["value"])
     for path, value in (overrides or {}).items():
         if path not in SCHEMA:
-            raise ConfigError(f"{path}: unknown key")
+            raise ConfigError(f"{shorten(path)}: unknown key")
         values[path] = _coerce(path, SCHEMA[path], value)
     xs, fs = values["belt.force_elongation.elongation"], values["belt.force_elongation.force"]
     if len(xs) != len(fs) or not 2 <= len(xs) <= 16:
@@ -211,8 +211,8 @@ def parse_parameter_sets(tree: Any) -> dict[str, dict[str, ParameterSet]]:
                 if key not in values:
                     raise ConfigError(f"{where}.{key}: missing")
                 v = values[key]
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise ConfigError(f"{where}.{key}: expected a number, got {v!r}")
+                if not is_finite_number(v):
+                    raise ConfigError(f"{where}.{key}: expected a number, got {quote(v)}")
                 try:
                     lo, hi = (float(b) for b in bounds[model][key])
                 except (KeyError, TypeError, ValueError):
@@ -343,21 +343,38 @@ def load_model_config(
         current = parameter_set_values(model, ps)
         for key, val in param_over.items():
             if key not in current:
-                raise ConfigError(f"parameters.{key}: unknown key for the {model} pendulum")
-            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val < 0:
-                raise ConfigError(f"parameters.{key}: expected a non-negative number, got {val!r}")
+                raise ConfigError(f"parameters.{shorten(key)}: unknown key for the {model} pendulum")
+            if not is_finite_number(val) or val < 0:
+                raise ConfigError(f"parameters.{key}: expected a non-negative number, got {quote(val)}")
             current[key] = float(val)
         ps = parameter_set_from_values(model, name + "*", current)
     return build_config(values, ps, model=model, occupant=occupant, belt=belt, drive=drive)
 
 
+class _NoAliasLoader(yaml.SafeLoader):
+    """SafeLoader that refuses anchors and aliases while composing, before anything is built.
+
+    An alias repeats a node; nested aliases grow exponentially (a few hundred
+    bytes expand to gigabytes), and an override value never needs one.
+    """
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+            raise ConfigError("YAML anchors and aliases (& and *) are not accepted in a --set value")
+        return super().compose_node(parent, index)
+
+
 def parse_override(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` from the command line; VALUE is YAML (number, true, [x, y, z], null)."""
+    """``KEY=VALUE`` from the command line; VALUE is YAML (number, true, [x, y, z], null), without aliases."""
     if "=" not in text:
-        raise ConfigError(f"--set {text!r}: expected KEY=VALUE")
+        raise ConfigError(f"--set {quote(text)}: expected KEY=VALUE")
     key, raw = text.split("=", 1)
+    key = key.strip()
     try:
-        value = yaml.safe_load(raw)
+        value = yaml.load(raw, Loader=_NoAliasLoader)  # a SafeLoader subclass
+    except ConfigError as exc:
+        raise ConfigError(f"--set {shorten(key)}: {exc}") from None
     except yaml.YAMLError:
-        raise ConfigError(f"--set {key}: cannot parse value {raw!r}") from None
-    return key.strip(), value
+        raise ConfigError(f"--set {shorten(key)}: cannot parse value {quote(raw)}") from None
+    return key, value

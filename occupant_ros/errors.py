@@ -1,4 +1,21 @@
-"""Exception classes shared by the occupant_ros adapters (CLI, node, I/O)."""
+"""The exception classes of occupant_ros and the small rules every error message follows.
+
+One class per kind of failure a caller can act on: bad configuration or options
+(ConfigError), bad input data (InputError), a recording that cannot be read or
+written (RecordingError), a tuning run that cannot start or finish
+(TuningError), an output that must not or cannot be written (OutputError).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+# The most an error message quotes of a value it did not make (characters).
+QUOTE_LIMIT = 200
+# The most one error line holds (characters): a backstop behind QUOTE_LIMIT.
+LINE_LIMIT = 2000
 
 
 class OccupantError(Exception):
@@ -6,7 +23,7 @@ class OccupantError(Exception):
 
 
 class ConfigError(OccupantError):
-    """A configuration file, parameter or override is missing or invalid."""
+    """A configuration file, parameter, option or override is missing or invalid."""
 
 
 class InputError(OccupantError):
@@ -14,8 +31,43 @@ class InputError(OccupantError):
 
 
 class RecordingError(OccupantError):
-    """An MCAP recording cannot be read, written or does not follow the convention."""
+    """An MCAP recording cannot be read, written, replayed or does not follow the convention."""
 
 
 class TuningError(OccupantError):
-    """A tuning run cannot start or finish (bad options, nothing to fit against)."""
+    """A tuning run cannot start or finish (bad options, nothing to fit against, unusable base file)."""
+
+
+class OutputError(OccupantError):
+    """An output file must not be written (special file, link, one of the inputs) or cannot be."""
+
+
+def shorten(text: str, limit: int = QUOTE_LIMIT) -> str:
+    """`text` cut to `limit` characters, an ellipsis marking the cut."""
+    return text if len(text) <= limit else text[: max(limit - 1, 0)] + "…"
+
+
+def quote(value: Any, limit: int = QUOTE_LIMIT) -> str:
+    """repr(value) for an error message, at most `limit` characters.
+
+    Large containers are cut before repr, so quoting a huge value costs little.
+    """
+    if isinstance(value, (list, tuple)) and len(value) > limit:
+        value = type(value)(value[:limit])
+    elif isinstance(value, dict) and len(value) > limit:
+        value = dict(list(value.items())[:limit])
+    elif isinstance(value, (str, bytes)) and len(value) > limit:
+        return shorten(repr(value[:limit]), limit)
+    return shorten(repr(value), limit)
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of `exc` on one line (whitespace runs collapsed), at most LINE_LIMIT characters."""
+    text = " ".join(str(exc)[: 4 * LINE_LIMIT].split()) or type(exc).__name__
+    return shorten(text, LINE_LIMIT)
+
+
+def is_finite_number(value: Any) -> bool:
+    """True for a real, finite number that is not a bool (bool is an int in Python)."""
+    return (not isinstance(value, bool) and isinstance(value, numbers.Real)
+            and math.isfinite(value))

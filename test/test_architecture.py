@@ -17,13 +17,14 @@ PACKAGE = Path(__file__).resolve().parents[1] / "occupant_ros"
 ALLOWED = {
     "errors": set(),
     "paths": {"errors"},
+    "outputs": {"errors"},
     "model": {"errors"},
     "config": {"errors", "model", "paths"},
-    "recording": {"errors"},
+    "recording": {"errors", "outputs"},
     "evaluation": {"errors", "config", "model", "recording"},
-    "tuning": {"errors", "config", "model", "recording", "evaluation", "paths", "__init__"},
+    "tuning": {"errors", "config", "model", "recording", "evaluation", "paths", "outputs", "__init__"},
     "node": {"errors", "config", "model", "paths"},
-    "cli": {"errors", "config", "model", "recording", "evaluation", "tuning", "paths", "__init__"},
+    "cli": {"errors", "config", "model", "recording", "evaluation", "tuning", "paths", "outputs", "__init__"},
 }
 # the only places that may import rclpy or ROS message packages
 ROS_USERS = ("node", "cli/play.py")

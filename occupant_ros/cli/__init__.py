@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from ..errors import OccupantError
+from ..errors import OccupantError, one_line
 
 COMMANDS = {
     "simulate": ("occupant_ros.cli.simulate", "simulate a CSV manoeuvre"),
@@ -44,7 +44,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(_load(COMMANDS[args.command][0]).run(args))
     except OccupantError as exc:
-        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"{prog}: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
@@ -53,8 +53,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _load(module: str):
     return importlib.import_module(module)
-
-
-def _one_line(exc: BaseException) -> str:
-    return " ".join(str(exc).split()) or type(exc).__name__
 

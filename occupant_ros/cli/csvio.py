@@ -3,23 +3,21 @@
 Input columns: ``t`` [s], ``ax``, ``ay`` [m/s^2, vehicle frame at the sensor,
 braking negative], ``yaw_rate`` [rad/s]; optional ``yaw_acc`` [rad/s^2] and
 ``err`` (0/1). Other columns are ignored. Every problem is refused with the
-file line and column named.
+file and line named (and the column, where one is at fault).
 """
 
 from __future__ import annotations
 
 import csv
 import math
-import os
-import tempfile
+from collections import Counter
 from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, quote, shorten
 from ..model.layout import N_SAMPLE, S_AX, S_AY, S_ERR, S_T, S_YAW_ACC, S_YAW_RATE
 from ..model.stepper import SimulationResult
 
@@ -31,10 +29,14 @@ OUTPUT_COLUMNS = (
 )
 
 
-def read_samples(path: Path, chunk: int = 10000) -> Iterator[np.ndarray]:
-    """Yield validated sample blocks (n <= chunk, 6) from a manoeuvre CSV."""
+def read_samples(path: Path, chunk: int = 10000, max_gap: float = math.inf) -> Iterator[np.ndarray]:
+    """Yield validated sample blocks (n <= chunk, 6) from a manoeuvre CSV.
+
+    A UTF-8 byte-order mark is skipped. Times must increase, by at most
+    `max_gap` [s] between rows; every refusal names the file and its line.
+    """
     try:
-        fh = open(path, newline="", encoding="utf-8")
+        fh = open(path, newline="", encoding="utf-8-sig")
     except OSError as exc:
         raise InputError(f"{path}: cannot read ({exc.strerror})") from None
     with fh:
@@ -44,22 +46,25 @@ def read_samples(path: Path, chunk: int = 10000) -> Iterator[np.ndarray]:
         except StopIteration:
             raise InputError(f"{path}: empty file, expected a header line") from None
         except (csv.Error, UnicodeDecodeError) as exc:
-            raise InputError(f"{path}: line 1: not CSV text ({exc})") from None
+            raise InputError(f"{path}: line 1: not CSV text ({shorten(str(exc))})") from None
         header = [h.strip() for h in header]
+        known = {**REQUIRED, **OPTIONAL}
         missing = [c for c in REQUIRED if c not in header]
         if missing:
-            raise InputError(f"{path}: missing column {missing[0]!r} (have: {', '.join(header)})")
-        dup = {h for h in header if header.count(h) > 1 and h in {**REQUIRED, **OPTIONAL}}
+            have = shorten(", ".join(header))
+            raise InputError(f"{path}: missing column {missing[0]!r} (have: {have})")
+        counts = Counter(h for h in header if h in known)
+        dup = sorted(h for h, k in counts.items() if k > 1)
         if dup:
-            raise InputError(f"{path}: column {sorted(dup)[0]!r} appears twice")
-        cols = [(header.index(n), i, n) for n, i in {**REQUIRED, **OPTIONAL}.items() if n in header]
+            raise InputError(f"{path}: column {dup[0]!r} appears twice")
+        cols = [(header.index(n), i, n) for n, i in known.items() if n in header]
         block = np.full((chunk, N_SAMPLE), math.nan)
         n = 0
         t_prev = -math.inf
         line = 1
         try:
             for row in reader:
-                line += 1
+                line = reader.line_num
                 if not row or all(not c.strip() for c in row):
                     continue
                 if len(row) != len(header):
@@ -69,24 +74,29 @@ def read_samples(path: Path, chunk: int = 10000) -> Iterator[np.ndarray]:
                     try:
                         v = float(text)
                     except ValueError:
-                        raise InputError(f"{path}: line {line}, column {name!r}: {text!r} is not a number") from None
+                        raise InputError(f"{path}: line {line}, column {name!r}: {quote(text)} is not a number") \
+                            from None
                     if not math.isfinite(v):
-                        raise InputError(f"{path}: line {line}, column {name!r}: {text!r} is not a finite number")
+                        raise InputError(f"{path}: line {line}, column {name!r}: {quote(text)} is not a finite number")
                     if name == "err" and v not in (0.0, 1.0):
-                        raise InputError(f"{path}: line {line}, column 'err': {text!r} must be 0 or 1")
+                        raise InputError(f"{path}: line {line}, column 'err': {quote(text)} must be 0 or 1")
                     block[n, dst] = v
-                if block[n, S_T] <= t_prev:
-                    raise InputError(f"{path}: line {line}, column 't': time {float(block[n, S_T])!r} does not increase")
-                t_prev = block[n, S_T]
+                t = float(block[n, S_T])
+                if t <= t_prev:
+                    raise InputError(f"{path}: line {line}, column 't': time {t!r} does not increase")
+                if t_prev != -math.inf and t - t_prev > max_gap:
+                    raise InputError(f"{path}: line {line}, column 't': gap of {t - t_prev:.6g} s since the "
+                                     f"previous row exceeds numerics.max_sample_gap ({max_gap:g} s)")
+                t_prev = t
                 n += 1
                 if n == chunk:
                     yield block.copy()
                     block[:] = math.nan
                     n = 0
         except csv.Error as exc:
-            raise InputError(f"{path}: line {line}: malformed CSV ({exc})") from None
+            raise InputError(f"{path}: line {reader.line_num}: malformed CSV ({shorten(str(exc))})") from None
         except UnicodeDecodeError:
-            raise InputError(f"{path}: line {line}: not UTF-8 text") from None
+            raise InputError(f"{path}: line {line + 1}: not UTF-8 text") from None
         if n:
             yield block[:n].copy()
         elif t_prev == -math.inf:
@@ -100,31 +110,3 @@ def write_rows(fh: IO[str], res: SimulationResult, lane: int = 0) -> None:
         res.locked[lane].astype(float), res.q[lane],
     ])
     np.savetxt(fh, table, delimiter=",", fmt="%.9g")
-
-
-@contextmanager
-def atomic_output(path: Path) -> Iterator[IO[str]]:
-    """Write to a temporary file beside path; replace path only on success."""
-    path = Path(path)
-    directory = path.parent if str(path.parent) else Path(".")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write ({exc.strerror})") from None
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
-            fh.write(",".join(OUTPUT_COLUMNS) + "\n")
-            yield fh
-        os.replace(tmp, path)
-    except BaseException:
-        with _suppress():
-            os.unlink(tmp)
-        raise
-
-
-@contextmanager
-def _suppress() -> Iterator[None]:
-    try:
-        yield
-    except OSError:
-        pass

@@ -8,8 +8,9 @@ import time
 from pathlib import Path
 
 from ..config import load_model_config
-from ..errors import OccupantError
+from ..errors import OccupantError, OutputError, one_line
 from ..evaluation import RecordingReplay, parameter_set_names, replay_recording
+from ..outputs import check_output_path
 from .options import add_drive_option, add_model_option, add_override_option, add_set_options, overrides_from_args
 
 # A progress line on stderr at most this often during one recording [s wall time].
@@ -36,16 +37,24 @@ def run(args: argparse.Namespace) -> int:
     overrides = overrides_from_args(args)
     # Bad options fail once, before any recording is read.
     load_model_config(model=args.model, parameter_set=sets[0], drive=args.drive, overrides=overrides)
+    # An output that may not be written fails before any recording is read, too.
+    if args.report.exists() and not args.report.is_dir():
+        raise OutputError(f"--report {args.report}: exists and is not a directory")
+    out_bags = [_output_bag_path(args.output_bag, path, len(args.bags)) for path in args.bags]
+    for out_bag in out_bags:
+        if out_bag is not None:
+            check_output_path(out_bag, inputs=args.bags)
+    if len({str(b.resolve()) for b in out_bags if b is not None}) < sum(b is not None for b in out_bags):
+        raise OutputError("--output-bag: two recordings would write the same output bag (give them different names)")
     results: list[RecordingReplay] = []
     failures: list[tuple[Path, str]] = []
-    for i, path in enumerate(args.bags, 1):
-        out_bag = _output_bag_path(args.output_bag, path, len(args.bags))
+    for i, (path, out_bag) in enumerate(zip(args.bags, out_bags), 1):
         started = time.monotonic()
         try:
             result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
                                       output_bag=out_bag, progress=_progress_printer(path))
         except OccupantError as exc:
-            text = " ".join(str(exc).split())
+            text = one_line(exc)
             print(f"occupant replay: error: {text}", file=sys.stderr)
             failures.append((path, text))
             continue

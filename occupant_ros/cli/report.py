@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from ..errors import OccupantError
+from ..errors import OutputError
 from ..evaluation import OUTPUT_COLUMNS, RecordingReplay
+from ..outputs import atomic_output, check_output_path, write_text_atomic
 
 REFERENCE_BANNER = (
     "**Reference data: reconstructed from published figures — values marked assumed are not measured.**"
@@ -23,10 +23,6 @@ BACK_ANGLE_NOTE = (
 # Plot groups: figure name -> channel base names, y label, scale to plot units.
 _BODIES = {"head": ("head displacement", "mm", 1000.0), "t1": ("T1 displacement", "mm", 1000.0),
            "belt_force": ("belt force", "N", 1.0)}
-
-
-class ReportError(OccupantError):
-    """The report directory cannot be written."""
 
 
 def _fmt(value: float | None, scale: float = 1.0, digits: int = 1) -> str:
@@ -152,8 +148,11 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
         axes[0, 0].legend(fontsize=7, ncol=4, loc="best")
         fig.tight_layout()
         path = directory / f"{rec.name}_{body}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        try:
+            with atomic_output(path, binary=True) as fh:
+                fig.savefig(fh, format="png", dpi=110)
+        finally:
+            plt.close(fig)
         written.append(path)
     return written
 
@@ -233,9 +232,11 @@ def write_report(directory: Path, results: list[RecordingReplay], failures: list
     directory = Path(directory)
     try:
         directory.mkdir(parents=True, exist_ok=True)
+        for name in ("metrics.json", "report.md"):
+            check_output_path(directory / name)  # refused before any plot is written
         plots = {rec.name: plot_recording(rec, directory) for rec in results}
         doc = _json_safe(metrics_document(results, failures))
-        _atomic_write(directory / "metrics.json", json.dumps(doc, indent=2, allow_nan=False) + "\n")
+        write_text_atomic(directory / "metrics.json", json.dumps(doc, indent=2, allow_nan=False) + "\n")
         md = ["# Replay report", "", REFERENCE_BANNER, "",
               f"occupant_ros {__version__}, objective-rating-metrics {_version('objective_rating_metrics')}. "
               "Metric definitions: docs/replay.md. Evaluation window: manoeuvre onset to the end of each reference.",
@@ -246,15 +247,9 @@ def write_report(directory: Path, results: list[RecordingReplay], failures: list
             md.append("")
         for rec in results:
             md += _recording_markdown(rec, plots[rec.name])
-        _atomic_write(directory / "report.md", "\n".join(md))
+        write_text_atomic(directory / "report.md", "\n".join(md))
     except OSError as exc:
-        raise ReportError(f"cannot write the report to {directory}: {exc.strerror or exc}") from None
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".partial")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+        raise OutputError(f"cannot write the report to {directory}: {exc.strerror or exc}") from None
 
 
 __all__ = ["REFERENCE_BANNER", "metrics_document", "plot_recording", "write_report"]

@@ -14,7 +14,8 @@ from ..errors import InputError
 from ..model import Stepper
 from ..model.layout import S_ERR
 from ..model.manoeuvres import GENERATORS
-from .csvio import atomic_output, read_samples, write_rows
+from ..outputs import atomic_output, check_output_path
+from .csvio import OUTPUT_COLUMNS, read_samples, write_rows
 from .options import add_model_options, config_from_args
 
 
@@ -48,11 +49,14 @@ def run(args: argparse.Namespace) -> int:
         if not all(math.isfinite(v) and v >= 0 for v in kw.values() if isinstance(v, float)) or args.rate <= 0:
             raise InputError("--onset, --duration, --severity and --rate must be finite and non-negative")
         blocks = iter([GENERATORS[args.manoeuvre](**kw)])
-    else:
-        blocks = read_samples(args.input)
+    inputs = [] if args.input is None else [args.input]
+    check_output_path(args.output, inputs)  # refused before any work
     stepper = Stepper(cfg)
+    if args.input is not None:
+        blocks = read_samples(args.input, max_gap=stepper.max_sample_gap)
     err_signal = False
-    with atomic_output(args.output) as fh:
+    with atomic_output(args.output, inputs=inputs) as fh:
+        fh.write(",".join(OUTPUT_COLUMNS) + "\n")
         for block in blocks:
             err_signal |= bool(np.isfinite(block[:, S_ERR]).any())
             res = stepper.run(block)

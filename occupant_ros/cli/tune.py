@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import TuningError
+from ..outputs import check_output_path
 from ..paths import config_dir
 from ..tuning import (
     TARGETS,
@@ -41,11 +42,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     settings = _settings(args.particles, args.iterations, args.vmax_fraction)
-    out = Path(args.output)
-    if not out.parent.is_dir():
-        raise TuningError(f"--output {out}: directory {out.parent} does not exist")
-    if out.is_dir():
-        raise TuningError(f"--output {out}: is a directory")
+    out = check_output_path(args.output, inputs=args.bags)  # refused before the search, not after it
 
     def log(msg: str) -> None:
         print(f"occupant tune: {msg}", file=sys.stderr, flush=True)

@@ -227,7 +227,7 @@ class _BagCopier:
         self._types = self._rec.topics()
         self._source = self._rec.messages(sorted(copied))
         self._pending: tuple[str, int, Any] | None = None
-        self._writer = RecordingWriter(out, meta)
+        self._writer = RecordingWriter(out, meta, inputs=(source,))
         stack.callback(self._writer.abort)  # no-op after a successful finish()
         self._t0 = t0
         prefix = ["/occupant"] if len(sets) == 1 else [f"/occupant/{name}" for name in sets]

@@ -1,8 +1,9 @@
 """Write recordings that follow the convention (MCAP, ROS 2 CDR, `dataset` metadata record).
 
-The file is written to `<path>.partial` and renamed over `path` only by a
-successful close(), so a failed or interrupted write never replaces an existing
-recording and never leaves a half file under the final name.
+The file is written to a temporary beside `path` (occupant_ros.outputs) and
+renamed over `path` only by a successful close(), so a failed or interrupted
+write never replaces an existing recording and never leaves a half file under
+the final name; `path` itself must be a regular file or a new name.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+from collections.abc import Iterable
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -18,7 +20,8 @@ from mcap.records import Schema
 from mcap.writer import CompressionType
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
-from occupant_ros.errors import RecordingError
+from occupant_ros.errors import OutputError, RecordingError
+from occupant_ros.outputs import AtomicFile
 from occupant_ros.recording import convention as cv
 
 # Small chunks keep readers streaming: a reader decompresses one chunk at a time.
@@ -36,15 +39,17 @@ def _stamp(t: float) -> tuple[int, dict[str, int]]:
 class RecordingWriter:
     """Writes one recording. Write messages in non-decreasing time so chunks do not overlap."""
 
-    def __init__(self, path: str | os.PathLike[str], metadata: cv.DatasetMetadata) -> None:
+    def __init__(self, path: str | os.PathLike[str], metadata: cv.DatasetMetadata,
+                 inputs: Iterable[str | os.PathLike[str]] = ()) -> None:
+        """`inputs`: files this recording is made from; `path` naming one of them is refused."""
         if not isinstance(metadata, cv.DatasetMetadata):
             raise RecordingError(f"{path}: metadata must be a DatasetMetadata, not {type(metadata).__name__}")
         self.path = Path(path)
-        self._partial = self.path.with_name(self.path.name + ".partial")
         try:
-            self._stream = open(self._partial, "wb")
-        except OSError as exc:
-            raise RecordingError(f"{self.path}: cannot write: {exc.strerror}") from None
+            self._file = AtomicFile(self.path, binary=True, inputs=inputs)
+        except OutputError as exc:
+            raise RecordingError(str(exc)) from None
+        self._stream = self._file.stream
         self._writer = Ros2McapWriter(
             self._stream, chunk_size=CHUNK_SIZE_BYTES, compression=CompressionType.ZSTD
         )
@@ -129,17 +134,22 @@ class RecordingWriter:
         self._closed = True
         try:
             self._writer.finish()
-            self._stream.close()
-            os.replace(self._partial, self.path)
         except OSError as exc:
-            self._discard()
+            self._file.discard()
             raise RecordingError(f"{self.path}: cannot write: {exc.strerror}") from None
+        except BaseException:
+            self._file.discard()
+            raise
+        try:
+            self._file.commit()
+        except OutputError as exc:
+            raise RecordingError(str(exc)) from None
 
     def abort(self) -> None:
         """Drop the partial file; an existing file at `path` stays as it was."""
         if not self._closed:
             self._closed = True
-            self._discard()
+            self._file.discard()
 
     def __enter__(self) -> RecordingWriter:
         return self
@@ -153,12 +163,6 @@ class RecordingWriter:
             self.abort()
 
     # ------------------------------------------------------------------ internals
-    def _discard(self) -> None:
-        try:
-            self._stream.close()
-        finally:
-            self._partial.unlink(missing_ok=True)
-
     def _header(self, t: float, frame_id: str) -> dict[str, Any]:
         return {"stamp": _stamp(t)[1], "frame_id": frame_id}
 

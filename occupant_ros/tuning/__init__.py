@@ -14,12 +14,12 @@ from .search import (
     simulate_on_grid,
     tune,
 )
-from .sets_file import ParameterSetsFileError, merged_tree, read_base, render_parameter_sets, write_parameter_sets
+from .sets_file import merged_tree, read_base, render_parameter_sets, write_parameter_sets
 from .swarm import Swarm, SwarmSettings
 
 __all__ = [
     "CHANNELS", "FAMILY_SIZE", "TARGETS", "THESIS_WEIGHTS", "ObjectiveError", "ObjectiveValue",
-    "ParameterSetsFileError", "Swarm", "SwarmSettings", "Target", "TunedSet", "TuningRecording",
+    "Swarm", "SwarmSettings", "Target", "TunedSet", "TuningRecording",
     "TuningResult", "build_targets", "corridor_fraction_traces", "evaluate", "load_recording", "merged_tree",
     "read_base", "render_parameter_sets", "search_bounds", "select_family", "simulate_on_grid", "tune",
     "write_parameter_sets",

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import copy
 import datetime as _dt
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -19,13 +17,10 @@ import yaml
 
 from .. import __version__
 from ..config import MODELS, parse_parameter_sets
-from ..errors import OccupantError
+from ..errors import OutputError, TuningError
+from ..outputs import write_text_atomic
 from .objective import WINDOW_BEFORE_ONSET_S
 from .result import TuningResult
-
-
-class ParameterSetsFileError(OccupantError):
-    """The base parameter-set file cannot be read or the output cannot be written."""
 
 
 def read_base(path: Path) -> dict[str, Any]:
@@ -33,9 +28,9 @@ def read_base(path: Path) -> dict[str, Any]:
         with open(path, encoding="utf-8") as fh:
             tree = yaml.safe_load(fh)
     except OSError as exc:
-        raise ParameterSetsFileError(f"{path}: cannot read ({exc.strerror})") from None
+        raise TuningError(f"{path}: cannot read ({exc.strerror})") from None
     except yaml.YAMLError:
-        raise ParameterSetsFileError(f"{path}: not valid YAML") from None
+        raise TuningError(f"{path}: not valid YAML") from None
     parse_parameter_sets(tree)  # the base must itself be valid (ConfigError naming the key otherwise)
     return tree
 
@@ -137,21 +132,10 @@ def render_parameter_sets(tree: dict[str, Any]) -> str:
 
 
 def write_parameter_sets(path: Path, tree: dict[str, Any]) -> None:
-    """Validate, then atomically replace `path` (temp file in the same directory + rename)."""
+    """Validate, then atomically replace `path` (occupant_ros.outputs: never a link or special file)."""
     text = render_parameter_sets(tree)
     parse_parameter_sets(yaml.safe_load(text))  # the file we write must load; ConfigError otherwise
-    path = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
-    except OSError as exc:
-        raise ParameterSetsFileError(f"--output {path}: cannot write ({exc.strerror})") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a config file is as readable as any other
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise ParameterSetsFileError(f"--output {path}: cannot write ({exc.strerror})") from None
+        write_text_atomic(path, text)
+    except OutputError as exc:
+        raise OutputError(f"--output {exc}") from None
