@@ -309,7 +309,7 @@ def test_writer_refuses_bad_values_and_keeps_existing_file(tmp_path: Path) -> No
             writer.write_imu(0.0, 1.0, 0.0, 0.0)
             writer.write_imu(math.nan, 1.0, 0.0, 0.0)
     assert path.read_bytes() == before  # the failed write replaced nothing
-    assert not list(tmp_path.glob("*.partial"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.mcap"]  # no temporary left
     with RecordingWriter(tmp_path / "x.mcap", _metadata()) as writer:
         with pytest.raises(RecordingError, match="must be a finite number"):
             writer.write_imu(0.0, math.inf, 0.0, 0.0)
