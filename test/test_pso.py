@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from occupant_ros.errors import OccupantError
-from occupant_ros.tuning.swarm import PSOError, Swarm, SwarmSettings, constriction_factor, minimise
+from occupant_ros.errors import OccupantError, TuningError
+from occupant_ros.tuning.swarm import Swarm, SwarmSettings, constriction_factor, minimise
 
 
 def booth(x: np.ndarray) -> np.ndarray:
@@ -24,7 +24,7 @@ LO, HI = np.array([-10.0, -10.0]), np.array([10.0, 10.0])  # S 2.6.4 search spac
 def test_constriction_factor_is_clercs_value() -> None:
     assert constriction_factor(2.05, 2.05) == pytest.approx(0.72984, abs=1e-5)
     assert SwarmSettings().chi == pytest.approx(0.72984, abs=1e-5)
-    with pytest.raises(PSOError):
+    with pytest.raises(TuningError):
         constriction_factor(2.0, 2.0)  # phi = 4: no real constriction
 
 
@@ -106,11 +106,11 @@ def test_bad_settings_are_refused(kw: dict) -> None:
 
 
 def test_bad_bounds_and_values_are_refused() -> None:
-    with pytest.raises(PSOError):
+    with pytest.raises(TuningError):
         Swarm(np.array([1.0]), np.array([1.0]), SwarmSettings())
     sw = Swarm(LO, HI, SwarmSettings(particles=3, iterations=1), rng=0)
-    with pytest.raises(PSOError):
+    with pytest.raises(TuningError):
         sw.tell(np.zeros(4))
     sw.tell(np.zeros(3))
-    with pytest.raises(PSOError):
+    with pytest.raises(TuningError):
         sw.tell(np.zeros(3))  # done

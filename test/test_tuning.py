@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from occupant_ros import __version__, tuning
 from occupant_ros.cli import main
 from occupant_ros.config import PARAMETER_KEYS, parse_parameter_sets
+from occupant_ros.errors import TuningError
 from occupant_ros.paths import config_dir
 from occupant_ros.recording import RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from occupant_ros.recording import convention as cv
@@ -23,7 +24,6 @@ from occupant_ros.tuning.objective import (
     SPECTRUM,
     THESIS_WEIGHTS,
     TIME,
-    ObjectiveError,
     evaluate,
     renormalised_weights,
     spectrum,
@@ -237,7 +237,7 @@ def test_objective_never_crashes_on_random_weights_and_nan_channels(weights, nan
         model[ch][np.array(nan_lanes)] = np.nan
     try:
         val = evaluate(model, ref, weights)
-    except ObjectiveError:
+    except TuningError:
         return  # a refused weight or nothing left to compare: a clear error, not a crash
     assert val.total.shape == (lanes,)
     assert np.all((val.total >= 0) | np.isinf(val.total))

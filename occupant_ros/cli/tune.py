@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from ..errors import TuningError
+from ..errors import TuningError, is_finite_number
 from ..outputs import check_output_path
 from ..paths import config_dir
 from ..tuning import (
@@ -63,6 +62,6 @@ def _settings(particles: Any, iterations: Any, vmax_fraction: Any) -> SwarmSetti
         raise TuningError(f"--particles must be at least 2, got {particles!r}")
     if not isinstance(iterations, int) or iterations < 1:
         raise TuningError(f"--iterations must be at least 1, got {iterations!r}")
-    if not (isinstance(vmax_fraction, float) and math.isfinite(vmax_fraction) and 0 < vmax_fraction <= 1):
+    if not (is_finite_number(vmax_fraction) and 0 < vmax_fraction <= 1):
         raise TuningError(f"--vmax-fraction must be in (0, 1], got {vmax_fraction!r}")
     return SwarmSettings(particles=particles, iterations=iterations, vmax_fraction=vmax_fraction)

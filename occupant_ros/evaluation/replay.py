@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..config import DEFAULT_DRIVE
-from ..errors import OccupantError, RecordingError
+from ..errors import RecordingError
 from ..model import Stepper
 from ..recording import DatasetMetadata, RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from ..recording import convention as cv
@@ -31,10 +31,6 @@ CHUNK_SAMPLES = 1000
 PLOT_STEP_S = 0.001
 PLOT_MAX_POINTS = 10001
 
-
-
-class ReplayError(OccupantError):
-    """A recording cannot be replayed (no reference channels, nothing to compare)."""
 
 
 @dataclass
@@ -145,7 +141,7 @@ def replay_recording(
         t0 = float(first[0])
         channels = reference_channels(raw_refs, t0)
         if not channels:
-            raise ReplayError(f"{path}: the reference topics hold no finite values to compare with")
+            raise RecordingError(f"{path}: the reference topics hold no finite values to compare with")
         ref_lo = min(float(c.t[0]) for c in channels)
         ref_hi = max(float(c.t[-1]) for c in channels)
         # a whole number of PLOT_STEP_S steps, so the grid contains every ms (and so 100 Hz / 1 kHz sample times)

@@ -1,6 +1,6 @@
 """Tuning parameter sets by particle swarm optimisation [S 3.4]: search, swarm, objective, output file."""
 
-from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveError, ObjectiveValue, evaluate
+from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate
 from .recordings import TuningRecording, load_recording
 from .result import TunedSet, TuningResult
 from .search import (
@@ -18,7 +18,7 @@ from .sets_file import merged_tree, read_base, render_parameter_sets, write_para
 from .swarm import Swarm, SwarmSettings
 
 __all__ = [
-    "CHANNELS", "FAMILY_SIZE", "TARGETS", "THESIS_WEIGHTS", "ObjectiveError", "ObjectiveValue",
+    "CHANNELS", "FAMILY_SIZE", "TARGETS", "THESIS_WEIGHTS", "ObjectiveValue",
     "Swarm", "SwarmSettings", "Target", "TunedSet", "TuningRecording",
     "TuningResult", "build_targets", "corridor_fraction_traces", "evaluate", "load_recording", "merged_tree",
     "read_base", "render_parameter_sets", "search_bounds", "select_family", "simulate_on_grid", "tune",

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import OccupantError
+from ..errors import TuningError, is_finite_number
 
 CHANNELS = ("head_x", "head_y", "t1_x", "t1_y", "belt_force")
 UNITS = {"head_x": "m", "head_y": "m", "t1_x": "m", "t1_y": "m", "belt_force": "N"}
@@ -50,10 +50,6 @@ THESIS_WEIGHTS: dict[str, dict[tuple[str, str], float]] = {
         ("t1_y", SPECTRUM): 0.08, ("belt_force", SPECTRUM): 0.12,
     },
 }
-
-
-class ObjectiveError(OccupantError):
-    """The objective cannot be formed (bad weights, no channel left to compare)."""
 
 
 @dataclass(frozen=True)
@@ -81,16 +77,16 @@ def rmse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def renormalised_weights(
     weights: Mapping[tuple[str, str], float], available: set[str]
 ) -> dict[tuple[str, str], float]:
-    """Weights of the available channels, scaled to sum 1; ObjectiveError if nothing with weight is left."""
+    """Weights of the available channels, scaled to sum 1; TuningError if nothing with weight is left."""
     for key, w in weights.items():
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
-            raise ObjectiveError(f"weight {key[0]} {key[1]}: expected a finite number >= 0, got {w!r}")
+        if not is_finite_number(w) or w < 0:
+            raise TuningError(f"weight {key[0]} {key[1]}: expected a finite number >= 0, got {w!r}")
         if key[0] not in CHANNELS or key[1] not in (TIME, SPECTRUM):
-            raise ObjectiveError(f"weight {key!r}: unknown channel or term")
+            raise TuningError(f"weight {key!r}: unknown channel or term")
     kept = {k: float(w) for k, w in weights.items() if k[0] in available and w > 0}
     total = math.fsum(kept.values())
     if not kept or not total > 0:
-        raise ObjectiveError("no weighted channel has a reference to compare with")
+        raise TuningError("no weighted channel has a reference to compare with")
     return {k: w / total for k, w in kept.items()}
 
 
@@ -118,9 +114,9 @@ def evaluate(
             continue
         m = np.asarray(m, dtype=float)
         if m.ndim != 2 or m.shape[1] != r.size:
-            raise ObjectiveError(f"{ch}: model traces have shape {m.shape}, expected (N, {r.size})")
+            raise TuningError(f"{ch}: model traces have shape {m.shape}, expected (N, {r.size})")
         if n_lanes is not None and m.shape[0] != n_lanes:
-            raise ObjectiveError(f"{ch}: {m.shape[0]} model lanes, other channels have {n_lanes}")
+            raise TuningError(f"{ch}: {m.shape[0]} model lanes, other channels have {n_lanes}")
         n_lanes = m.shape[0]
         refs[ch] = r
     used = renormalised_weights(weights, set(refs))

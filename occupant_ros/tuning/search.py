@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..config import MODELS, PARAMETER_KEYS, parameter_set_from_values
-from ..errors import ConfigError, OccupantError, TuningError
+from ..errors import ConfigError, OccupantError, TuningError, is_finite_number
 from ..model import EquilibriumError, ModelConfig, Stepper
 from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate, renormalised_weights
 from .recordings import TuningRecording
@@ -149,8 +149,7 @@ def search_bounds(tree: Any, model: str) -> dict[str, tuple[float, float]]:
     out: dict[str, tuple[float, float]] = {}
     for key in PARAMETER_KEYS[model]:
         b = raw.get(key)
-        if not (isinstance(b, list) and len(b) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                          and math.isfinite(v) for v in b) and 0 <= b[0] < b[1]):
+        if not (isinstance(b, list) and len(b) == 2 and all(is_finite_number(v) for v in b) and 0 <= b[0] < b[1]):
             raise ConfigError(f"parameter sets: bounds.{model}.{key}: expected [min, max] with 0 <= min < max")
         out[key] = (float(b[0]), float(b[1]))
     return out

@@ -32,15 +32,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import OccupantError
+from ..errors import TuningError
 
 C1_CONSTRICTION = 2.05  # [S 2.6.3]: c1 = c2 = 2.05 with Clerc's constriction factor
 C2_CONSTRICTION = 2.05
 VMAX_FRACTION = 0.2  # [S 2.6.2]: Vmax is usually 10-20 % of the dynamic range
-
-
-class PSOError(OccupantError):
-    """Invalid swarm settings or bounds."""
 
 
 def constriction_factor(c1: float = C1_CONSTRICTION, c2: float = C2_CONSTRICTION) -> float:
@@ -51,7 +47,7 @@ def constriction_factor(c1: float = C1_CONSTRICTION, c2: float = C2_CONSTRICTION
     """
     phi = c1 + c2
     if not (math.isfinite(phi) and phi > 4.0):
-        raise PSOError(f"constriction needs c1 + c2 > 4, got {phi!r}")
+        raise TuningError(f"constriction needs c1 + c2 > 4, got {phi!r}")
     return 2.0 / abs(2.0 - phi - math.sqrt(phi * phi - 4.0 * phi))
 
 
@@ -65,11 +61,11 @@ class SwarmSettings:
 
     def __post_init__(self) -> None:
         if isinstance(self.particles, bool) or not isinstance(self.particles, int) or self.particles < 2:
-            raise PSOError(f"particles must be an integer >= 2, got {self.particles!r}")
+            raise TuningError(f"particles must be an integer >= 2, got {self.particles!r}")
         if isinstance(self.iterations, bool) or not isinstance(self.iterations, int) or self.iterations < 1:
-            raise PSOError(f"iterations must be an integer >= 1, got {self.iterations!r}")
+            raise TuningError(f"iterations must be an integer >= 1, got {self.iterations!r}")
         if not (math.isfinite(self.vmax_fraction) and 0.0 < self.vmax_fraction <= 1.0):
-            raise PSOError(f"vmax_fraction must be in (0, 1], got {self.vmax_fraction!r}")
+            raise TuningError(f"vmax_fraction must be in (0, 1], got {self.vmax_fraction!r}")
         constriction_factor(self.c1, self.c2)
 
     @property
@@ -91,9 +87,9 @@ def _bounds(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarra
     lo = np.asarray(lower, dtype=float).ravel()
     hi = np.asarray(upper, dtype=float).ravel()
     if lo.shape != hi.shape or lo.size == 0:
-        raise PSOError("lower and upper bounds need the same, non-zero length")
+        raise TuningError("lower and upper bounds need the same, non-zero length")
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
-        raise PSOError("bounds must be finite with upper > lower in every dimension")
+        raise TuningError("bounds must be finite with upper > lower in every dimension")
     return lo, hi
 
 
@@ -125,10 +121,10 @@ class Swarm:
     def tell(self, values: np.ndarray) -> None:
         """Record the objective at the current positions, then move the swarm (unless done)."""
         if self.done:
-            raise PSOError("the swarm has used all its iterations")
+            raise TuningError("the swarm has used all its iterations")
         v = np.asarray(values, dtype=float).reshape(-1)
         if v.shape != (self.settings.particles,):
-            raise PSOError(f"expected {self.settings.particles} objective values, got {v.size}")
+            raise TuningError(f"expected {self.settings.particles} objective values, got {v.size}")
         v = np.where(np.isfinite(v), v, np.inf)
         # steps 3-4: personal and global bests
         better = v < self.pbest_values
