@@ -9,10 +9,10 @@ from .inputs import (
     reference_channels,
 )
 from .metrics import ChannelMetrics, IsoRating, MetricsError, compare_channel, corridor_share, iso18571
-from .replay import RecordingReplay, StreamingResampler, replay_recording
+from .replay import RecordingReplay, StreamingResampler, interpolate, replay_recording
 
 __all__ = [
     "OUTPUT_COLUMNS", "ChannelMetrics", "IsoRating", "MetricsError", "RecordingReplay", "ReferenceChannel",
-    "StreamingResampler", "compare_channel", "corridor_share", "iso18571", "parameter_set_names",
+    "StreamingResampler", "compare_channel", "corridor_share", "interpolate", "iso18571", "parameter_set_names",
     "recording_configs", "recording_overrides", "reference_channels", "replay_recording",
 ]

@@ -58,7 +58,25 @@ class RecordingReplay:
         return self.path.stem
 
 
-# --------------------------------------------------------------------------- streaming
+# --------------------------------------------------------------------------- resampling
+def interpolate(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray) -> np.ndarray:
+    """Linear interpolation along axis 1: values (N, T, ...) sampled at t_src (T,) -> (N, len(t_dst), ...).
+
+    t_src must increase. Outside [t_src[0], t_src[-1]] the end segments extend
+    linearly; callers that must not extrapolate select their targets first.
+    With one source sample every target gets that sample.
+    """
+    t_src = np.asarray(t_src, dtype=float)
+    t_dst = np.asarray(t_dst, dtype=float)
+    values = np.asarray(values, dtype=float)
+    if t_src.size == 1:
+        return np.repeat(values[:, :1], t_dst.size, axis=1)
+    idx = np.clip(np.searchsorted(t_src, t_dst, side="right") - 1, 0, t_src.size - 2)
+    w = (t_dst - t_src[idx]) / (t_src[idx + 1] - t_src[idx])
+    w = w.reshape((1, -1) + (1,) * (values.ndim - 2))
+    return values[:, idx] * (1.0 - w) + values[:, idx + 1] * w
+
+
 class StreamingResampler:
     """Linear interpolation of a chunked model output onto fixed target times, chunk by chunk.
 
@@ -85,9 +103,7 @@ class StreamingResampler:
         valid = sel >= t[0]  # targets before the first sample stay NaN
         if valid.any():
             idx = np.arange(self._next, end)[valid]
-            for lane in range(v.shape[0]):
-                for col in range(v.shape[2]):
-                    self.values[lane, idx, col] = np.interp(sel[valid], t, v[lane, :, col])
+            self.values[:, idx, :] = interpolate(t, v, sel[valid])
         self._next = end
         self._last_t = float(t[-1])
         self._last_v = v[:, -1, :].copy()

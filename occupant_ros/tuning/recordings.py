@@ -12,7 +12,7 @@ import numpy as np
 
 from ..config import MODELS, load_model_config
 from ..errors import RecordingError, TuningError
-from ..evaluation import recording_overrides, reference_channels
+from ..evaluation import interpolate, recording_overrides, reference_channels
 from ..model import ModelConfig
 from ..recording import convention as cv
 from ..recording import open_recording, read_reference_channels, read_vehicle_samples
@@ -59,7 +59,7 @@ def _on_grid(t: np.ndarray, v: np.ndarray, grid: np.ndarray) -> np.ndarray | Non
     step = grid[1] - grid[0] if grid.size > 1 else 0.0
     if t[0] > grid[0] + 0.5 * step or t[-1] < grid[-1] - 0.5 * step:
         return None  # no extrapolation: the reference does not span the window
-    return np.interp(grid, t, v)
+    return interpolate(t, v[None], grid)[0]
 
 
 def load_recording(path: Path) -> TuningRecording:

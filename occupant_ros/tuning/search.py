@@ -28,6 +28,7 @@ import numpy as np
 
 from ..config import MODELS, PARAMETER_KEYS, parameter_set_from_values
 from ..errors import ConfigError, OccupantError, TuningError, is_finite_number
+from ..evaluation import interpolate
 from ..model import EquilibriumError, ModelConfig, Stepper
 from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate, renormalised_weights
 from .recordings import TuningRecording
@@ -93,13 +94,6 @@ def _batched_stepper(configs: list[ModelConfig]) -> tuple[Stepper | None, np.nda
     return (Stepper(good) if good else None), ok
 
 
-def _resample(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray) -> np.ndarray:
-    """Linear interpolation of (N, T) lanes sampled at t_src onto t_dst, all lanes at once."""
-    idx = np.clip(np.searchsorted(t_src, t_dst, side="right") - 1, 0, t_src.size - 2)
-    w = (t_dst - t_src[idx]) / (t_src[idx + 1] - t_src[idx])
-    return values[:, idx] * (1.0 - w) + values[:, idx + 1] * w
-
-
 def simulate_on_grid(rec: TuningRecording, model: str, keys: tuple[str, ...], positions: np.ndarray,
                      ) -> dict[str, np.ndarray]:
     """Run all positions (L, D) through the recording in one batched Stepper; channel -> (L, n) on rec.grid.
@@ -124,7 +118,7 @@ def simulate_on_grid(rec: TuningRecording, model: str, keys: tuple[str, ...], po
         "belt_force": res.belt_force,
     }
     for ch, v in traces.items():
-        g = _resample(res.t, v, rec.grid)
+        g = interpolate(res.t, v, rec.grid)
         g[bad] = np.nan
         out[ch][ok] = g
     return out
