@@ -171,10 +171,16 @@ class AtomicFile:
 @contextmanager
 def atomic_output(path: str | os.PathLike[str], binary: bool = False,
                   inputs: Iterable[str | os.PathLike[str]] = ()) -> Iterator[IO[Any]]:
-    """`with atomic_output(p) as fh:` write fh; `p` is replaced only if the block finishes."""
+    """`with atomic_output(p) as fh:` write fh; `p` is replaced only if the block finishes.
+
+    An OSError inside the block is taken as a failed write and becomes an OutputError.
+    """
     out = AtomicFile(path, binary=binary, inputs=inputs)
     try:
         yield out.stream
+    except OSError as exc:  # the block's writes failed (disk full, I/O error): one line, nothing replaced
+        out.discard()
+        raise OutputError(f"{out.path}: cannot write ({exc.strerror or exc})") from None
     except BaseException:
         out.discard()
         raise

@@ -264,3 +264,19 @@ def _metadata() -> DatasetMetadata:
     from test_replay import metadata
 
     return metadata()
+
+
+def test_a_full_disk_is_one_line_and_keeps_the_old_output(tmp_path: Path, csv_in: Path, monkeypatch) -> None:
+    import errno
+
+    from occupant_ros.cli import simulate
+
+    def full(*_args, **_kw):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(simulate, "write_rows", full)
+    out = tmp_path / "out.csv"
+    out.write_text("previous result\n")
+    code, err = run_cli(["simulate", "--input", str(csv_in), "--output", str(out)])
+    assert code == 2 and "cannot write (No space left on device)" in one_error_line(err)
+    assert out.read_text() == "previous result\n" and not temporaries(tmp_path)

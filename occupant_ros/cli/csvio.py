@@ -96,7 +96,9 @@ def read_samples(path: Path, chunk: int = 10000, max_gap: float = math.inf) -> I
         except csv.Error as exc:
             raise InputError(f"{path}: line {reader.line_num}: malformed CSV ({shorten(str(exc))})") from None
         except UnicodeDecodeError:
-            raise InputError(f"{path}: line {line + 1}: not UTF-8 text") from None
+            raise InputError(f"{path}: near line {line + 1}: not UTF-8 text") from None
+        except OSError as exc:
+            raise InputError(f"{path}: cannot read after line {line} ({exc.strerror or exc})") from None
         if n:
             yield block[:n].copy()
         elif t_prev == -math.inf:
