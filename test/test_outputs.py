@@ -226,6 +226,12 @@ def test_a_later_run_removes_stale_temporaries_of_dead_processes_only(tmp_path: 
         alive.communicate(b"")
 
 
+def _default_signals() -> None:
+    # A job started in the background of a shell inherits SIGINT ignored; the test needs what a user gets.
+    for signum in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT):
+        signal.signal(signum, signal.SIG_DFL)
+
+
 def _start_blocked_simulate(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     """`occupant simulate` reading a FIFO nobody writes: it has its temporary and waits for input forever."""
     fifo = tmp_path / "endless.csv"
@@ -233,7 +239,8 @@ def _start_blocked_simulate(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     out = tmp_path / "out.csv"
     env = dict(os.environ, PYTHONPATH=str(REPO))
     proc = subprocess.Popen([sys.executable, "-m", "occupant_ros.cli", "simulate", "--input", str(fifo),
-                             "--output", str(out)], env=env, stderr=subprocess.PIPE, text=True)
+                             "--output", str(out)], env=env, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_signals)
     while not temporaries(tmp_path):  # a condition, not a time: the temporary exists
         if proc.poll() is not None:
             raise AssertionError(f"simulate ended early: {proc.stderr.read()}")
