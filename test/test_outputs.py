@@ -287,3 +287,62 @@ def test_a_full_disk_is_one_line_and_keeps_the_old_output(tmp_path: Path, csv_in
     code, err = run_cli(["simulate", "--input", str(csv_in), "--output", str(out)])
     assert code == 2 and "cannot write (No space left on device)" in one_error_line(err)
     assert out.read_text() == "previous result\n" and not temporaries(tmp_path)
+
+
+# --------------------------------------------------------------------------- generated output paths
+KINDS = ("new", "regular", "directory", "fifo", "link_to_file", "dangling_link", "missing_dir", "the_input")
+
+
+def _make(kind: str, where: Path, source: Path) -> Path:
+    path = where / "out"
+    if kind == "regular":
+        path.write_text("previous\n")
+    elif kind == "directory":
+        path.mkdir()
+    elif kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "link_to_file":
+        (where / "victim").write_text("victim\n")
+        path.symlink_to(where / "victim")
+    elif kind == "dangling_link":
+        path.symlink_to(where / "nothing-here")
+    elif kind == "missing_dir":
+        path = where / "no" / "out"
+    elif kind == "the_input":
+        path = source
+    return path
+
+
+def _snapshot(where: Path) -> dict[str, tuple[int, bytes | str | None]]:
+    out: dict[str, tuple[int, bytes | str | None]] = {}
+    for p in sorted(where.rglob("*")):
+        st = os.lstat(p)
+        body = os.readlink(p) if p.is_symlink() else p.read_bytes() if stat.S_ISREG(st.st_mode) else None
+        out[str(p)] = (stat.S_IFMT(st.st_mode), body)
+    return out
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("command", ["simulate", "replay"])
+def test_every_kind_of_output_path(tmp_path: Path, kind: str, command: str) -> None:
+    if command == "simulate":
+        source = tmp_path / "in.csv"
+        source.write_text(GOOD_CSV)
+    else:
+        source = tmp_path / "in.mcap"
+        shutil.copy(bags_dir() / "safer_longitudinal_braking_standard.mcap", source)
+    out = _make(kind, tmp_path, source)
+    before = _snapshot(tmp_path)
+    if command == "simulate":
+        argv = ["simulate", "--input", str(source), "--output", str(out)]
+    else:
+        argv = ["replay", str(source), "--report", str(tmp_path / "report"), "--output-bag", str(out)]
+    code, err = run_cli(argv)
+    assert "Traceback" not in err
+    if kind in ("new", "regular"):
+        assert code == 0, err
+        assert out.is_file() and not out.is_symlink() and out.read_bytes() != b"previous\n"
+    else:
+        assert code == 2
+        one_error_line(err)
+        assert _snapshot(tmp_path) == before  # nothing written, nothing replaced, no temporary
