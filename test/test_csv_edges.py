@@ -143,3 +143,22 @@ def test_truncated_and_bit_flipped_csv_never_gives_a_traceback(tmp_path: Path, c
     else:
         assert out.read_text().startswith("t,head_x")
     assert not [p for p in os.listdir(tmp_path) if p.startswith(TEMP_PREFIX)]
+
+
+def test_a_huge_bad_option_value_is_echoed_capped(tmp_path: Path) -> None:
+    code, err = run_cli(["simulate", "--manoeuvre", "braking", "--output", str(tmp_path / "o.csv"),
+                         "--model", "q" * 1_000_000])
+    assert code == 2 and err.count("\n") == 1 and len(err) <= 2100 and "invalid choice" in err
+
+
+@settings(max_examples=80, deadline=None)
+@given(key=st.sampled_from(["seat.stiffness", "belt.force_elongation.force", "err.activation_time",
+                            "parameters.k_theta1", "numerics.dt", "nonsense"]),
+       value=st.one_of(st.text(max_size=400),
+                       st.text(alphabet="[]{}&*!,: -.0123456789aeEn|>'\"", max_size=400)))
+def test_generated_set_values_give_one_capped_line_or_a_config(key: str, value: str) -> None:
+    code, err = run_cli(["simulate", "--print-config", "--set", f"{key}={value}"])
+    assert "Traceback" not in err
+    assert code in (0, 2), (code, err)
+    if code == 2:
+        assert err.count("\n") == 1 and len(err) <= 2100, err

@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from ..errors import OccupantError, one_line
+from ..errors import LINE_LIMIT, OccupantError, one_line, shorten
 
 COMMANDS = {
     "simulate": ("occupant_ros.cli.simulate", "simulate a CSV manoeuvre"),
@@ -25,7 +25,7 @@ COMMANDS = {
 class _Parser(argparse.ArgumentParser):
     # argparse exits with 2 and one usage line: keep that, drop the usage dump
     def error(self, message: str) -> None:
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {shorten(' '.join(message.split()), LINE_LIMIT)}\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
