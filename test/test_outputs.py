@@ -346,3 +346,13 @@ def test_every_kind_of_output_path(tmp_path: Path, kind: str, command: str) -> N
         assert code == 2
         one_error_line(err)
         assert _snapshot(tmp_path) == before  # nothing written, nothing replaced, no temporary
+
+
+def test_the_temporary_of_a_killed_simulate_is_removed_by_the_next_run(tmp_path: Path, csv_in: Path) -> None:
+    proc, out = _start_blocked_simulate(tmp_path)
+    left = temporaries(tmp_path)
+    proc.kill()  # SIGKILL cannot be caught: the temporary stays for now
+    proc.communicate(timeout=120)
+    assert temporaries(tmp_path) == left and len(left) == 1
+    assert run_cli(["simulate", "--input", str(csv_in), "--output", str(out)])[0] == 0
+    assert not temporaries(tmp_path) and out.is_file()
