@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from ..errors import TuningError
+from ..errors import TuningError, is_finite_number
+from ..outputs import check_output_path
 from ..paths import config_dir
 from ..tuning import (
     TARGETS,
@@ -41,11 +41,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     settings = _settings(args.particles, args.iterations, args.vmax_fraction)
-    out = Path(args.output)
-    if not out.parent.is_dir():
-        raise TuningError(f"--output {out}: directory {out.parent} does not exist")
-    if out.is_dir():
-        raise TuningError(f"--output {out}: is a directory")
+    out = check_output_path(args.output, inputs=args.bags)  # refused before the search, not after it
 
     def log(msg: str) -> None:
         print(f"occupant tune: {msg}", file=sys.stderr, flush=True)
@@ -66,6 +62,6 @@ def _settings(particles: Any, iterations: Any, vmax_fraction: Any) -> SwarmSetti
         raise TuningError(f"--particles must be at least 2, got {particles!r}")
     if not isinstance(iterations, int) or iterations < 1:
         raise TuningError(f"--iterations must be at least 1, got {iterations!r}")
-    if not (isinstance(vmax_fraction, float) and math.isfinite(vmax_fraction) and 0 < vmax_fraction <= 1):
+    if not (is_finite_number(vmax_fraction) and 0 < vmax_fraction <= 1):
         raise TuningError(f"--vmax-fraction must be in (0, 1], got {vmax_fraction!r}")
     return SwarmSettings(particles=particles, iterations=iterations, vmax_fraction=vmax_fraction)
