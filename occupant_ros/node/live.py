@@ -10,8 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import SampleError, StepOutput, Stepper
-from ..model import layout as L
+from ..model import N_SAMPLE, Sample, SampleError, StepOutput, Stepper
 from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
 from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
 
@@ -64,7 +63,7 @@ class LiveModel:
         self._yaw_rate = 0.0
         self._yaw_acc_prev = 0.0
         self._t_prev = 0.0
-        self._sample = np.empty(L.N_SAMPLE)
+        self._sample = np.empty(N_SAMPLE)
 
     # -- state changes ---------------------------------------------------
     def restart(self, reason: str) -> None:
@@ -104,14 +103,14 @@ class LiveModel:
             self.restart(adm.restart)
             self.window.messages.append(f"{adm.restart}: state reset at stamp {t_ns} ns")
         s = self._sample
-        s[0], s[1], s[2] = adm.t, ax, ay
+        s[Sample.T], s[Sample.AX], s[Sample.AY] = adm.t, ax, ay
         if self.input_kind == "accel":
             first = self.gate.last_ns is None or adm.restart is not None
             yaw_rate = 0.0 if first else self._yaw_rate + 0.5 * (self._yaw_acc_prev + third) * (adm.t - self._t_prev)
-            s[3], s[4] = yaw_rate, third
+            s[Sample.YAW_RATE], s[Sample.YAW_ACC] = yaw_rate, third
         else:
-            s[3], s[4] = third, math.nan
-        s[5] = self.err_signal
+            s[Sample.YAW_RATE], s[Sample.YAW_ACC] = third, math.nan
+        s[Sample.ERR] = self.err_signal
         try:
             out = self.stepper.step(s)
         except SampleError as exc:
@@ -119,7 +118,7 @@ class LiveModel:
             raise MessageRejected(REJECT_MODEL, str(exc)) from None
         self.gate.commit(adm)
         if self.input_kind == "accel":
-            self._yaw_rate, self._yaw_acc_prev, self._t_prev = s[3], third, adm.t
+            self._yaw_rate, self._yaw_acc_prev, self._t_prev = s[Sample.YAW_RATE], third, adm.t
         if out.diverged.any() or not (np.isfinite(out.head).all() and np.isfinite(out.t1).all()
                                       and np.isfinite(out.belt_force).all() and np.isfinite(out.q).all()):
             self.diverged_since_report = True
