@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -133,7 +134,7 @@ def as_tree(msg: Any) -> Any:
 def test_rosbags_reads_every_message_kind_the_writer_has(tmp_path: Path) -> None:
     """Including Vector3Stamped (belt force) and volunteer topics, which no bundled bag carries."""
     with open_recording(BUNDLED[0]) as rec:
-        meta = rec.metadata
+        meta = replace(rec.metadata, onset_s=0.1)  # inside the 0.19 s written here
     path = tmp_path / "all_kinds.mcap"
     with RecordingWriter(path, meta) as w:
         for k in range(20):

@@ -54,7 +54,7 @@ def _metadata(**changes: object) -> DatasetMetadata:
         sensor_to_hip_m=(-0.1, -0.37, 0.25),
         subjects=Subjects(11, 9),
         corridor_definition="mean_sd",
-        onset_s=1.0,
+        onset_s=0.0,  # inside even a one-sample file
         sources=("S", "O13"),
         provenance=provenance,
         reconstruction=True,

@@ -2,23 +2,29 @@
 
 from occupant_ros.recording.convention import DatasetMetadata, ErrSettings, Provenance, Subjects
 from occupant_ros.recording.reader import (
-    VEHICLE_SAMPLE_FIELDS,
+    McapFile,
     Recording,
+    TopicInfo,
+    open_mcap,
     open_recording,
     read_reference_channels,
     read_vehicle_samples,
+    verify_integrity,
 )
 from occupant_ros.recording.writer import RecordingWriter
 
 __all__ = [
-    "VEHICLE_SAMPLE_FIELDS",
     "DatasetMetadata",
     "ErrSettings",
+    "McapFile",
     "Provenance",
     "Recording",
     "RecordingWriter",
     "Subjects",
+    "TopicInfo",
+    "open_mcap",
     "open_recording",
     "read_reference_channels",
     "read_vehicle_samples",
+    "verify_integrity",
 ]

@@ -13,12 +13,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
+
 from occupant_ros.errors import RecordingError
 
 # --------------------------------------------------------------------------- MCAP profile
-PROFILE = "ros2"
-SCHEMA_ENCODING = "ros2msg"
-MESSAGE_ENCODING = "cdr"
+# As rosbag2's MCAP storage plugin writes them (rosbag2_storage_mcap, Jazzy).
+PROFILE = Profile.ROS2
+SCHEMA_ENCODING = SchemaEncoding.ROS2  # "ros2msg": concatenated .msg text
+MESSAGE_ENCODING = MessageEncoding.CDR
 METADATA_NAME = "dataset"
 
 # --------------------------------------------------------------------------- frames
@@ -46,8 +49,6 @@ REFERENCE_DISPLACEMENT_TOPICS: dict[tuple[str, str], str] = {
     (body, bound): f"/reference/{body}_displacement/{bound}" for body in BODIES for bound in CORRIDOR_BOUNDS
 }
 BELT_FORCE_TOPICS: dict[str, str] = {bound: f"/reference/belt_force/{bound}" for bound in CORRIDOR_BOUNDS}
-# Predicted topics written by `occupant replay --output-bag`.
-PREDICTED_DISPLACEMENT_TOPICS: dict[str, str] = {body: f"/occupant/{body}_displacement" for body in BODIES}
 
 _VOLUNTEER_ID = re.compile(r"^[A-Za-z0-9_]+$")
 
@@ -132,25 +133,131 @@ def _compose_definition(full_name: str) -> str:
 IMU_DEFINITION = _compose_definition(IMU_TYPE)
 ACCEL_DEFINITION = _compose_definition(ACCEL_TYPE)
 BOOL_DEFINITION = _compose_definition(BOOL_TYPE)
-POINT_DEFINITION = _compose_definition(POINT_TYPE)
-VECTOR_DEFINITION = _compose_definition(VECTOR_TYPE)
 
+# The message types a recording may carry, with their schema text.
 MESSAGE_DEFINITIONS: dict[str, str] = {
-    IMU_TYPE: IMU_DEFINITION,
-    ACCEL_TYPE: ACCEL_DEFINITION,
-    BOOL_TYPE: BOOL_DEFINITION,
-    POINT_TYPE: POINT_DEFINITION,
-    VECTOR_TYPE: VECTOR_DEFINITION,
+    name: _compose_definition(name) for name in (IMU_TYPE, ACCEL_TYPE, BOOL_TYPE, POINT_TYPE, VECTOR_TYPE)
 }
 
-# Topic -> type for the fixed topics; reference/volunteer topics are matched by prefix.
-FIXED_TOPIC_TYPES: dict[str, str] = {
-    IMU_TOPIC: IMU_TYPE,
-    ACCEL_TOPIC: ACCEL_TYPE,
-    ERR_TOPIC: BOOL_TYPE,
-    **{topic: POINT_TYPE for topic in REFERENCE_DISPLACEMENT_TOPICS.values()},
-    **{topic: VECTOR_TYPE for topic in BELT_FORCE_TOPICS.values()},
+# ROS 2 type description hashes (REP 2011, "RIHS01_" + SHA-256) of those types as Jazzy ships them
+# (share/<pkg>/msg/<Type>.json); rosbag2 stores them as the channel's `topic_type_hash`.
+# test_type_hashes_match_installed_packages checks them against the installed packages.
+TYPE_HASHES: dict[str, str] = {
+    IMU_TYPE: "RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b",
+    ACCEL_TYPE: "RIHS01_ef1df9eabae0a708cc049a061ebcddc4e2a5f745730100ba680e086a9698b165",
+    BOOL_TYPE: "RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9",
+    POINT_TYPE: "RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897",
+    VECTOR_TYPE: "RIHS01_d4829622288cbb443886e7ea94ea5671a3b1be6bab4ad04224432a65f7d7887a",
 }
+
+# --------------------------------------------------------------------------- rosbag2 channel and bag metadata
+# rosbag2 (Jazzy) keeps, per channel, the QoS profiles the recorded publishers offered, as the
+# YAML text yaml-cpp dumps (bag metadata version 9: policy names, durations as sec/nsec). The
+# recordings here were not recorded from a live publisher; they declare the offer rosbag2 records
+# for a default reliable, volatile publisher (history and depth are not discoverable: unknown, 0).
+# `ros2 bag play` and `occupant play` publish with the recorded reliability and durability.
+ROSBAG2_METADATA_NAME = "rosbag2"
+ROSBAG2_METADATA_VERSION = 9
+ROS_DISTRO = "jazzy"
+_RMW_DURATION_INFINITE = (9223372036, 854775807)  # RMW_DURATION_INFINITE as {sec, nsec}
+OFFERED_QOS: dict[str, Any] = {
+    "history": "unknown",
+    "depth": 0,
+    "reliability": "reliable",
+    "durability": "volatile",
+    "deadline": {"sec": _RMW_DURATION_INFINITE[0], "nsec": _RMW_DURATION_INFINITE[1]},
+    "lifespan": {"sec": _RMW_DURATION_INFINITE[0], "nsec": _RMW_DURATION_INFINITE[1]},
+    "liveliness": "automatic",
+    "liveliness_lease_duration": {"sec": _RMW_DURATION_INFINITE[0], "nsec": _RMW_DURATION_INFINITE[1]},
+    "avoid_ros_namespace_conventions": False,
+}
+
+
+def _yaml_block(value: Any, indent: int) -> list[str]:
+    """yaml-cpp's block style for the small maps, lists and scalars of rosbag2 metadata."""
+    pad = " " * indent
+    if isinstance(value, dict):
+        lines = []
+        for key, item in value.items():
+            if isinstance(item, (dict, list)) and item:
+                lines.append(f"{pad}{key}:")
+                lines += _yaml_block(item, indent + 2)
+            else:
+                lines.append(f"{pad}{key}: {_yaml_scalar(item)}")
+        return lines
+    if isinstance(value, list):
+        lines = []
+        for item in value:
+            inner = _yaml_block(item, indent + 2)
+            lines.append(f"{pad}- {inner[0].lstrip()}")
+            lines += inner[1:]
+        return lines
+    return [pad + _yaml_scalar(value)]
+
+
+def _yaml_scalar(value: Any) -> str:
+    if value is None:
+        return "~"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, (list, dict)):
+        return "[]" if isinstance(value, list) else "{}"
+    text = str(value)
+    plain = re.fullmatch(r"[A-Za-z_/][A-Za-z0-9_/.\-]*", text) and text.lower() not in _YAML_WORDS
+    return text if plain else json.dumps(text)  # a JSON string is a YAML double-quoted scalar
+
+
+_YAML_WORDS = frozenset("true false yes no on off null y n".split())
+
+
+def offered_qos_profiles_yaml(profiles: list[dict[str, Any]] | None = None) -> str:
+    """The `offered_qos_profiles` channel metadata value, as rosbag2 writes it (no final newline)."""
+    return "\n".join(_yaml_block([OFFERED_QOS] if profiles is None else profiles, 0))
+
+
+def rosbag2_serialized_metadata(
+    file_name: str, start_ns: int, end_ns: int, topics: list[tuple[str, str, int]]
+) -> str:
+    """rosbag2's BagMetadata (version 9) as the `serialized_metadata` of a `rosbag2` metadata record.
+
+    topics: (name, type, message count) in channel order. rosbag2 reads this record back
+    (`ros2 bag info` shows the ROS distribution from it); it must hold every field its
+    decoder requires for the version, so none is left out here.
+    """
+    count = sum(n for _, _, n in topics)
+    if count == 0:
+        start_ns, end_ns = 2**63 - 1, 2**63 - 1  # rosbag2's "no message yet" start
+    duration = {"nanoseconds": end_ns - start_ns}
+    starting = {"nanoseconds_since_epoch": start_ns}
+    bag = {
+        "version": ROSBAG2_METADATA_VERSION,
+        "storage_identifier": "mcap",
+        "duration": duration,
+        "starting_time": starting,
+        "message_count": count,
+        "topics_with_message_count": [
+            {
+                "topic_metadata": {
+                    "name": name,
+                    "type": type_name,
+                    "serialization_format": MESSAGE_ENCODING,
+                    "offered_qos_profiles": [OFFERED_QOS],
+                    "type_description_hash": TYPE_HASHES.get(type_name, ""),
+                },
+                "message_count": n,
+            }
+            for name, type_name, n in topics
+        ],
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": [file_name],
+        "files": [{"path": file_name, "starting_time": starting, "duration": duration, "message_count": count}],
+        "custom_data": None,
+        "ros_distro": ROS_DISTRO,
+    }
+    return "\n".join(_yaml_block(bag, 0))
 
 # --------------------------------------------------------------------------- dataset metadata
 MANOEUVRES = ("braking", "lane_change", "combined")

@@ -1,5 +1,11 @@
 """Write recordings that follow the convention (MCAP, ROS 2 CDR, `dataset` metadata record).
 
+The file is laid out as rosbag2's MCAP storage plugin (Jazzy) writes one: profile
+`ros2`, `ros2msg` schemas, `cdr` channels carrying `offered_qos_profiles` and
+`topic_type_hash` metadata, and a `rosbag2` metadata record with the bag
+metadata, next to the convention's `dataset` record. Chunk, data-section and
+summary CRCs are all written, so a reader can detect any changed byte.
+
 The file is written to `<path>.partial` and renamed over `path` only by a
 successful close(), so a failed or interrupted write never replaces an existing
 recording and never leaves a half file under the final name.
@@ -14,9 +20,12 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from mcap.records import Schema
-from mcap.writer import CompressionType
-from mcap_ros2.writer import Writer as Ros2McapWriter
+from mcap.writer import LIBRARY_IDENTIFIER, CompressionType
+from mcap.writer import Writer as McapWriter
+
+# The CDR encoder that mcap_ros2.writer.Writer uses; that Writer cannot attach channel metadata.
+from mcap_ros2 import __version__ as _MCAP_ROS2_VERSION
+from mcap_ros2._dynamic import EncoderFunction, serialize_dynamic
 
 from occupant_ros.errors import RecordingError
 from occupant_ros.recording import convention as cv
@@ -45,11 +54,16 @@ class RecordingWriter:
             self._stream = open(self._partial, "wb")
         except OSError as exc:
             raise RecordingError(f"{self.path}: cannot write: {exc.strerror}") from None
-        self._writer = Ros2McapWriter(
-            self._stream, chunk_size=CHUNK_SIZE_BYTES, compression=CompressionType.ZSTD
+        self._writer = McapWriter(
+            self._stream, chunk_size=CHUNK_SIZE_BYTES, compression=CompressionType.ZSTD,
+            enable_crcs=True, enable_data_crcs=True,
         )
-        self._schemas: dict[str, Schema] = {}
-        self._topic_types: dict[str, str] = {}
+        self._writer.start(profile=cv.PROFILE, library=f"{LIBRARY_IDENTIFIER} mcap-ros2-support/{_MCAP_ROS2_VERSION}")
+        self._schemas: dict[str, int] = {}  # type -> schema id
+        self._encoders: dict[str, EncoderFunction] = {}  # type -> CDR encoder
+        self._channels: dict[str, tuple[int, str]] = {}  # topic -> (channel id, type), in creation order
+        self._counts: dict[str, int] = {}
+        self._time_range: tuple[int, int] | None = None
         self._closed = False
         self._writer.add_metadata(cv.METADATA_NAME, metadata.to_record())
 
@@ -128,6 +142,10 @@ class RecordingWriter:
             return
         self._closed = True
         try:
+            start, end = self._time_range or (0, 0)
+            topics = [(topic, type_name, self._counts[topic]) for topic, (_, type_name) in self._channels.items()]
+            bag = cv.rosbag2_serialized_metadata(self.path.name, start, end, topics)
+            self._writer.add_metadata(cv.ROSBAG2_METADATA_NAME, {"serialized_metadata": bag})
             self._writer.finish()
             self._stream.close()
             os.replace(self._partial, self.path)
@@ -182,11 +200,33 @@ class RecordingWriter:
         self._write_ns(topic, type_name, _stamp(t)[0], message)
 
     def _write_ns(self, topic: str, type_name: str, log_time: int, message: Any) -> None:
-        known = self._topic_types.setdefault(topic, type_name)
-        if known != type_name:
-            raise RecordingError(f"{self.path}: topic {topic} already carries {known}, not {type_name}")
-        schema = self._schemas.get(type_name)
-        if schema is None:
-            schema = self._writer.register_msgdef(type_name, cv.MESSAGE_DEFINITIONS[type_name])
-            self._schemas[type_name] = schema
-        self._writer.write_message(topic, schema, message, log_time=log_time, publish_time=log_time)
+        known = self._channels.get(topic)
+        if known is not None and known[1] != type_name:
+            raise RecordingError(f"{self.path}: topic {topic} already carries {known[1]}, not {type_name}")
+        encoder = self._encoders.get(type_name)
+        if encoder is None:
+            definition = cv.MESSAGE_DEFINITIONS[type_name]
+            encoder = serialize_dynamic(type_name, definition)[type_name]
+            self._schemas[type_name] = self._writer.register_schema(
+                type_name, cv.SCHEMA_ENCODING, definition.encode()
+            )
+            self._encoders[type_name] = encoder
+        try:
+            data = encoder(message)
+        except Exception as exc:  # the dynamic encoder raises assorted types on a wrong field
+            raise RecordingError(f"{self.path}: {topic}: cannot encode as {type_name} ({' '.join(str(exc).split())})") from None
+        if known is None:
+            channel_id = self._writer.register_channel(
+                topic=topic, message_encoding=cv.MESSAGE_ENCODING, schema_id=self._schemas[type_name],
+                metadata={
+                    "offered_qos_profiles": cv.offered_qos_profiles_yaml(),
+                    "topic_type_hash": cv.TYPE_HASHES.get(type_name, ""),
+                },
+            )
+            known = self._channels[topic] = (channel_id, type_name)
+            self._counts[topic] = 0
+        # sequence 0 and publish time = log time, as rosbag2 writes a message it recorded
+        self._writer.add_message(known[0], log_time=log_time, data=data, publish_time=log_time, sequence=0)
+        self._counts[topic] += 1
+        lo, hi = self._time_range or (log_time, log_time)
+        self._time_range = (min(lo, log_time), max(hi, log_time))
