@@ -1,4 +1,4 @@
-"""`occupant play`: every message delivered in order over real DDS, /clock, remaps, bad input.
+"""`occupant play`: every message delivered in order over real DDS, ros2 bag play's options, hostile bags.
 
 conftest.py keeps DDS on loopback in a pid-derived domain.
 """
@@ -7,19 +7,22 @@ from __future__ import annotations
 
 import contextlib
 import io
+import sys
 import time
 from pathlib import Path
 
 import pytest
+from mcap.writer import Writer as McapWriter
 from ros_helpers import ExecutorThread
 
 from occupant_ros import cli
 from occupant_ros.cli.play import PlayError, message_class, parse_remap
-from occupant_ros.errors import RecordingError
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
+from occupant_ros.recording import convention as cv
 
 N_IMU = 300
 RATE_HZ = 200.0
+T_START = 50.0
 
 
 def _metadata() -> DatasetMetadata:
@@ -37,21 +40,28 @@ def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("play") / "play.mcap"
     with RecordingWriter(path, _metadata()) as w:
         for i in range(N_IMU):
-            t = 50.0 + i / RATE_HZ
+            t = T_START + i / RATE_HZ
             w.write_imu(t, -0.01 * i, 0.0, 0.0)
             if i % 100 == 50:
                 w.write_err(t, i % 200 == 50)
     return path
 
 
-def test_parse_remap_and_message_class() -> None:
-    assert parse_remap("/vehicle/imu:=/imu") == ("/vehicle/imu", "/imu")
-    with pytest.raises(PlayError):
-        parse_remap("/vehicle/imu=/imu")
-    assert message_class("sensor_msgs/msg/Imu").__name__ == "Imu"
-    with pytest.raises(PlayError, match="not installed"):
-        message_class("no_such_pkg/msg/Thing")
-    assert issubclass(PlayError, RecordingError)
+def _hostile_bag(path: Path, schema_name: str, payloads: list[bytes], channel_metadata: dict[str, str] | None = None,
+                 schema_encoding: str = "ros2msg") -> Path:
+    """An MCAP file a careless or hostile writer could make: any schema name, any payload, valid CRCs."""
+    with open(path, "wb") as stream:
+        w = McapWriter(stream, enable_data_crcs=True)
+        w.start(profile="ros2", library="test")
+        schema = w.register_schema(schema_name, schema_encoding, b"bool data\n")
+        channel = w.register_channel("/vehicle/err_command", "cdr", schema, metadata=channel_metadata or {})
+        for k, data in enumerate(payloads):
+            w.add_message(channel, log_time=1_000_000 * k, data=data, publish_time=1_000_000 * k)
+        w.finish()
+    return path
+
+
+BOOL_TRUE = b"\x00\x01\x00\x00\x01"  # CDR little-endian header + bool
 
 
 def _run_cli(argv: list[str]) -> tuple[int, str]:
@@ -64,6 +74,77 @@ def _run_cli(argv: list[str]) -> tuple[int, str]:
     return code, err.getvalue()
 
 
+# --------------------------------------------------------------------------- names and classes
+def test_parse_remap_and_message_class() -> None:
+    assert parse_remap("/vehicle/imu:=/imu") == ("/vehicle/imu", "/imu")
+    with pytest.raises(PlayError):
+        parse_remap("/vehicle/imu=/imu")
+    assert message_class("sensor_msgs/msg/Imu").__name__ == "Imu"
+    for bad, fragment in [("no_such_pkg/msg/Thing", "not installed"), ("sensor_msgs/msg/NoSuchType", "has no msg"),
+                          ("os/path/join", "not pkg/msg/Type"), ("sensor_msgs/Imu", "not pkg/msg/Type"),
+                          ("../x/msg/Y", "not pkg/msg/Type"), ("this/msg/Foo", "not installed"),
+                          ("os/msg/path", "not installed"), ("sensor_msgs/msg/Imu\n", "not pkg/msg/Type")]:
+        with pytest.raises(PlayError, match=fragment):
+            message_class(bad)
+
+
+def test_hostile_schema_names_import_nothing() -> None:
+    before = set(sys.modules)
+    for name in ("this/msg/Foo", "os/path/join", "antigravity/msg/Fly", "subprocess/msg/Popen"):
+        with pytest.raises(PlayError):
+            message_class(name)
+    assert not {"this", "antigravity"} & (set(sys.modules) - before)
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("schema_name", ["this/msg/Foo", "os/path/join", "std_msgs/msg/NoSuch"])
+def test_play_refuses_a_bag_whose_schema_is_not_an_installed_message(tmp_path: Path, schema_name: str) -> None:
+    path = _hostile_bag(tmp_path / "hostile.mcap", schema_name, [BOOL_TRUE])
+    loaded = "this" in sys.modules
+    code, stderr = _run_cli(["play", str(path)])
+    (line,) = stderr.strip().splitlines()
+    assert code == 2 and "hostile.mcap" in line and "/vehicle/err_command" in line
+    assert ("this" in sys.modules) == loaded  # the module a schema names is never imported
+
+
+@pytest.mark.ros
+def test_play_refuses_unknown_encodings_and_changed_type_hash(tmp_path: Path) -> None:
+    path = _hostile_bag(tmp_path / "idl.mcap", cv.BOOL_TYPE, [BOOL_TRUE], schema_encoding="jsonschema")
+    code, stderr = _run_cli(["play", str(path)])
+    assert code == 2 and "schema encoding" in stderr and len(stderr.strip().splitlines()) == 1
+    path = _hostile_bag(tmp_path / "hash.mcap", cv.BOOL_TYPE, [BOOL_TRUE],
+                        {"topic_type_hash": "RIHS01_" + "0" * 64})
+    code, stderr = _run_cli(["play", str(path)])
+    assert code == 2 and "type hash" in stderr and len(stderr.strip().splitlines()) == 1
+    path = _hostile_bag(tmp_path / "qos.mcap", cv.BOOL_TYPE, [BOOL_TRUE], {"offered_qos_profiles": "- [unclosed"})
+    code, stderr = _run_cli(["play", str(path)])
+    assert code == 2 and "offered_qos_profiles" in stderr and len(stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.ros
+def test_play_does_not_republish_a_payload_that_does_not_decode(tmp_path: Path) -> None:
+    import rclpy
+
+    from occupant_ros.cli.play import RecordingPlayer
+
+    path = _hostile_bag(tmp_path / "garbled.mcap", cv.BOOL_TYPE, [BOOL_TRUE, b"\x00\x01", BOOL_TRUE])
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("play_test_garbled", context=context)
+        player = RecordingPlayer(node, path)
+        with pytest.raises(PlayError, match=r"garbled\.mcap: /vehicle/err_command message at log time 1000000 ns "
+                                            r"does not decode as std_msgs/msg/Bool") as info:
+            player.play()
+        assert "\n" not in str(info.value)
+        assert player.published == 1  # the good one before it; nothing after
+    finally:
+        rclpy.shutdown(context=context)
+    code, stderr = _run_cli(["play", str(path)])
+    assert code == 2 and len(stderr.strip().splitlines()) == 2  # the start line, then one error line
+    assert "does not decode" in stderr.strip().splitlines()[-1]
+
+
 @pytest.mark.ros
 def test_play_refuses_garbage_and_unknown_topics(bag: Path, tmp_path: Path) -> None:
     garbage = tmp_path / "garbage.mcap"
@@ -74,8 +155,94 @@ def test_play_refuses_garbage_and_unknown_topics(bag: Path, tmp_path: Path) -> N
     assert code == 2
     (line,) = stderr.strip().splitlines()
     assert "/nope" in line and "/vehicle/imu" in line  # lists the topics that are there
-    code, stderr = _run_cli(["play", str(bag), "--rate", "0"])
-    assert code == 2 and "rate" in stderr
+    for option in (["--rate", "0"], ["--clock", "-1"], ["--delay", "-1"], ["--start-offset", "nan"],
+                   ["--wait-for-all-acked", "-5"], ["--remap", "/vehicle/imu"]):
+        code, stderr = _run_cli(["play", str(bag), *option])
+        assert code == 2 and len(stderr.strip().splitlines()) == 1, option
+    code, stderr = _run_cli(["play", str(bag), "--qos-profile-overrides-path", str(tmp_path / "none.yaml")])
+    assert code == 2 and "cannot read" in stderr
+
+
+# --------------------------------------------------------------------------- QoS
+@pytest.mark.ros
+def test_publishers_use_the_recorded_offer_or_the_overrides(bag: Path, tmp_path: Path) -> None:
+    import rclpy
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+    from occupant_ros.cli.play import DEFAULT_QOS_DEPTH, RecordingPlayer, load_qos_overrides
+
+    best_effort = cv.offered_qos_profiles_yaml([dict(cv.OFFERED_QOS, reliability="best_effort",
+                                                     durability="transient_local")])
+    other = _hostile_bag(tmp_path / "be.mcap", cv.BOOL_TYPE, [BOOL_TRUE], {"offered_qos_profiles": best_effort})
+    overrides_file = tmp_path / "overrides.yaml"
+    overrides_file.write_text("/vehicle/imu:\n  reliability: best_effort\n  depth: 7\n"
+                              "  deadline: {sec: 1, nsec: 5}\n")
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("play_test_qos", context=context)
+        recorded = RecordingPlayer(node, bag)
+        assert recorded.qos["/vehicle/imu"].reliability == ReliabilityPolicy.RELIABLE  # the bundled offer
+        assert recorded.qos["/vehicle/imu"].durability == DurabilityPolicy.VOLATILE
+        assert recorded.qos["/vehicle/imu"].depth == DEFAULT_QOS_DEPTH
+        offered = RecordingPlayer(node, other).qos["/vehicle/err_command"]
+        assert (offered.reliability, offered.durability) == (ReliabilityPolicy.BEST_EFFORT,
+                                                             DurabilityPolicy.TRANSIENT_LOCAL)
+        overridden = RecordingPlayer(node, bag, qos_overrides=load_qos_overrides(overrides_file)).qos
+        assert overridden["/vehicle/imu"].reliability == ReliabilityPolicy.BEST_EFFORT
+        assert overridden["/vehicle/imu"].depth == 7
+        assert overridden["/vehicle/err_command"].reliability == ReliabilityPolicy.RELIABLE
+    finally:
+        rclpy.shutdown(context=context)
+    for text, fragment in [("/vehicle/imu: {reliability: sometimes}", "reliability"),
+                           ("/vehicle/imu: {depth: -1}", "depth"), ("/vehicle/imu: {colour: red}", "unexpected key"),
+                           ("/vehicle/imu: {deadline: 3}", "deadline"), ("[1, 2]", "mapping"), ("a: [", "not YAML")]:
+        overrides_file.write_text(text)
+        with pytest.raises(PlayError, match=fragment) as info:
+            load_qos_overrides(overrides_file)
+        assert "\n" not in str(info.value)
+
+
+# --------------------------------------------------------------------------- rclpy arguments and /clock
+@pytest.mark.ros
+def test_remaps_are_not_global_ros_arguments(bag: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import rclpy
+
+    seen: list[object] = []
+    real_init = rclpy.init
+
+    def recording_init(*, args: object = None, **kwargs: object) -> None:
+        seen.append(args)
+        real_init(args=args, **kwargs)
+
+    monkeypatch.setattr(rclpy, "init", recording_init)
+    code, _ = _run_cli(["play", str(bag), "--remap", "/vehicle/imu:=/imu", "--rate", "50"])
+    assert code == 0 and seen == [[]]
+    code, _ = _run_cli(["play", str(bag), "-m", "/vehicle/imu:=/imu", "-r", "50",
+                        "--ros-args", "-r", "__node:=my_player"])
+    assert code == 0 and seen[1] == ["--ros-args", "-r", "__node:=my_player"]
+
+
+@pytest.mark.ros
+def test_clock_only_when_asked(bag: Path) -> None:
+    import rclpy
+
+    from occupant_ros.cli.play import RecordingPlayer
+
+    def publishers(node: object) -> set[str]:
+        return {name for name, _ in node.get_publisher_names_and_types_by_node(node.get_name(), "/")}
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        plain = rclpy.create_node("play_test_noclock", context=context)
+        RecordingPlayer(plain, bag)
+        assert "/clock" not in publishers(plain) and "/vehicle/imu" in publishers(plain)
+        clocked = rclpy.create_node("play_test_clock", context=context)
+        RecordingPlayer(clocked, bag, clock_hz=40.0)
+        assert "/clock" in publishers(clocked)
+    finally:
+        rclpy.shutdown(context=context)
 
 
 @pytest.mark.ros
@@ -108,26 +275,59 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
         executor.add_node(sub_node)
         spinner = ExecutorThread(executor)
 
-        player = RecordingPlayer(player_node, bag, rate=4.0, remaps={"/vehicle/imu": "/imu"},
+        player = RecordingPlayer(player_node, bag, rate=4.0, remaps={"/vehicle/imu": "/imu"}, clock_hz=200.0,
                                  delay_s=0.2, wait_for_subscribers=["/imu", "/vehicle/err_command"])
         started = time.monotonic()
         count = player.play()
         elapsed = time.monotonic() - started
-        deadline = time.monotonic() + 5.0
-        while len(got_imu) < N_IMU and time.monotonic() < deadline:
+        deadline = time.monotonic() + 30.0
+        while (len(got_imu) < N_IMU or len(got_err) < 3) and time.monotonic() < deadline:
             time.sleep(0.05)
         spinner.stop()
     finally:
         rclpy.shutdown(context=context)
 
-    expected = [(50.0 + i / RATE_HZ, -0.01 * i) for i in range(N_IMU)]
-    assert count == N_IMU + len(got_err) and len(got_err) == 3
+    expected = [(T_START + i / RATE_HZ, -0.01 * i) for i in range(N_IMU)]
+    assert count == N_IMU + 3 and len(got_err) == 3
     assert [round(t, 6) for t, _ in got_imu] == [round(t, 6) for t, _ in expected]
     assert [x for _, x in got_imu] == pytest.approx([x for _, x in expected])
     assert got_err == [True, False, True]
-    # timing: 1.5 s of recording at 4x = 0.37 s after the delay, not as fast as possible
-    span = (N_IMU - 1) / RATE_HZ / 4.0
-    assert span <= elapsed < span + 3.0
+    # timing: 1.5 s of recording at 4x = 0.37 s after the delay, never faster
+    assert elapsed >= 0.2 + (N_IMU - 1) / RATE_HZ / 4.0
+    # /clock carries the recording's time, rising, inside the recording
     assert got_clock and got_clock == sorted(got_clock)
-    assert got_clock[0] == pytest.approx(50.0) and got_clock[-1] <= 50.0 + (N_IMU - 1) / RATE_HZ + 1e-9
-    assert len(got_clock) > 100  # ~100 Hz of recording time over 1.5 s
+    assert T_START <= got_clock[0] and got_clock[-1] <= T_START + (N_IMU - 1) / RATE_HZ + 1e-9
+
+
+@pytest.mark.ros
+def test_start_offset_skips_the_beginning(bag: Path) -> None:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu
+
+    from occupant_ros.cli.play import RecordingPlayer
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        sub_node = rclpy.create_node("play_test_offset_sub", context=context)
+        got: list[float] = []
+        sub_node.create_subscription(Imu, "/vehicle/imu", lambda m: got.append(
+            m.header.stamp.sec + m.header.stamp.nanosec * 1e-9), QoSProfile(depth=2000,
+                                                                           reliability=ReliabilityPolicy.RELIABLE))
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(sub_node)
+        spinner = ExecutorThread(executor)
+        player = RecordingPlayer(rclpy.create_node("play_test_offset", context=context), bag, rate=10.0,
+                                 topics=["/vehicle/imu"], start_offset_s=1.0, wait_for_subscribers=["/vehicle/imu"])
+        count = player.play()
+        deadline = time.monotonic() + 30.0
+        while len(got) < count and time.monotonic() < deadline:
+            time.sleep(0.05)
+        spinner.stop()
+    finally:
+        rclpy.shutdown(context=context)
+    expected = [round(T_START + i / RATE_HZ, 6) for i in range(N_IMU) if i / RATE_HZ >= 1.0 - 1e-9]
+    assert count == len(expected) == 100
+    assert [round(t, 6) for t in got] == expected

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+import json
 import math
 import os
 import re
@@ -12,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
@@ -398,3 +401,178 @@ def test_write_copy_refuses_with_one_line_and_writes_nothing(tmp_path: Path, top
         assert "\n" not in str(exc.value)
     with open_recording(path) as rec:
         assert list(rec.messages()) == []
+
+
+# --------------------------------------------------------------------------- integrity (CRCs)
+def _metadata_record_span(path: Path, name: str) -> tuple[int, int]:
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    (index,) = [m for m in summary.metadata_indexes if m.name == name]
+    return index.offset, index.offset + index.length
+
+
+def test_a_flipped_byte_in_the_dataset_record_is_detected(tmp_path: Path) -> None:
+    path = tmp_path / "flip.mcap"
+    _write_sample_file(path, n=30)
+    raw = bytearray(path.read_bytes())
+    start, end = _metadata_record_span(path, cv.METADATA_NAME)
+    at = raw.index(b'"assumed"', start, end) + 1  # inside the provenance JSON
+    raw[at] ^= 0x20  # "assumed" -> "Assumed": still valid JSON, a different provenance status
+    path.write_bytes(bytes(raw))
+    with pytest.raises(RecordingError, match="data section CRC mismatch") as info:
+        _read_everything(path)
+    assert "\n" not in str(info.value) and str(path) in str(info.value)
+
+
+def test_a_flipped_byte_in_the_summary_is_detected(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+
+    path = tmp_path / "summary.mcap"
+    _write_sample_file(path, n=30)
+    raw = bytearray(path.read_bytes())
+    with open(path, "rb") as f:
+        make_reader(f).get_summary()
+        f.seek(-8 - 29, os.SEEK_END)
+        footer = f.read(29)
+    summary_start = int.from_bytes(footer[9:17], "little")
+    raw[summary_start + 20] ^= 0x01
+    path.write_bytes(bytes(raw))
+    with pytest.raises(RecordingError, match="summary CRC mismatch"):
+        _read_everything(path)
+
+
+def test_files_without_crcs_are_read_and_their_changes_go_unseen(tmp_path: Path) -> None:
+    """The documented limit: CRC 0 means 'not written', so nothing can be checked."""
+    from mcap.writer import Writer as McapWriter
+
+    path = tmp_path / "nocrc.mcap"
+    with open(path, "wb") as f:
+        w = McapWriter(f, enable_crcs=False, enable_data_crcs=False)
+        w.start(profile="ros2", library="test")
+        record = _metadata(onset_s=0.0).to_record()
+        w.add_metadata(cv.METADATA_NAME, record)
+        w.finish()
+    with open_recording(path) as rec:
+        assert rec.metadata == _metadata(onset_s=0.0)
+
+
+def test_bundled_and_written_files_carry_every_crc() -> None:
+    from mcap.reader import make_reader
+    from mcap.records import DataEnd
+    from mcap.stream_reader import StreamReader
+
+    for path in sorted((Path(__file__).resolve().parents[1] / "bags").glob("*.mcap")):
+        with open(path, "rb") as f:
+            records = list(StreamReader(f, validate_crcs=True).records)
+            f.seek(0)
+            summary = make_reader(f).get_summary()
+        (data_end,) = [r for r in records if isinstance(r, DataEnd)]
+        assert data_end.data_section_crc != 0, path.name
+        footer = records[-1]
+        assert footer.summary_crc != 0 and summary.chunk_indexes, path.name
+
+
+# --------------------------------------------------------------------------- onset
+def test_onset_after_the_recording_is_refused(tmp_path: Path) -> None:
+    from occupant_ros.cli import main as cli_main
+
+    path = tmp_path / "late.mcap"
+    with RecordingWriter(path, _metadata(onset_s=1e300)) as writer:
+        for i in range(20):
+            writer.write_imu(0.01 * i, 0.0, 0.0, 0.0)
+    with pytest.raises(RecordingError, match="onset_s 1e\\+300 s lies after the end of the recording"):
+        _read_everything(path)
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = cli_main(["replay", str(path), "--report", str(tmp_path / "report")])
+    (line,) = err.getvalue().strip().splitlines()
+    assert code == 2 and "onset_s" in line and str(path) in line
+    assert not (tmp_path / "report").exists()
+
+
+def test_onset_after_the_last_imu_sample_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "late_imu.mcap"
+    with RecordingWriter(path, _metadata(onset_s=0.5)) as writer:
+        for i in range(20):  # IMU over 0.19 s, a reference over 1 s: the onset is inside the file only
+            writer.write_imu(0.01 * i, 0.0, 0.0, 0.0)
+        for i in range(11):
+            writer.write_point(HEAD_MEAN, 0.1 * i, 0.0, 0.0, 0.0)
+    with open_recording(path) as rec:
+        with pytest.raises(RecordingError, match=r"onset_s 0.5 s lies after the last /vehicle/imu sample"):
+            list(read_vehicle_samples(rec))
+
+
+# --------------------------------------------------------------------------- generated corruption of bundled bags
+BUNDLED = sorted((Path(__file__).resolve().parents[1] / "bags").glob("*.mcap"))
+
+
+def _replay(paths: list[Path], report: Path) -> tuple[int, str]:
+    from occupant_ros.cli import main as cli_main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = cli_main(["replay", *map(str, paths), "--report", str(report)])
+    return code, err.getvalue()
+
+
+def _provenance_view(metrics: dict) -> dict[str, object]:
+    """What a report says about each recording's provenance: its metadata and the assumed reference values."""
+    view: dict[str, object] = {rec["recording"]: rec["metadata"] for rec in metrics["recordings"]}
+    for entry in metrics["results"]:
+        view[f"{entry['recording']}/{entry['channel']}"] = entry["assumed_reference_values"]
+    return view
+
+
+@pytest.fixture(scope="module")
+def original_provenance(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
+    report = tmp_path_factory.mktemp("original") / "report"
+    code, stderr = _replay(BUNDLED, report)
+    assert code == 0, stderr
+    return _provenance_view(json.loads((report / "metrics.json").read_text()))
+
+
+def _play_scan(path: Path) -> None:
+    """Everything `occupant play` reads before and while publishing, without a ROS context."""
+    from rclpy.serialization import deserialize_message
+
+    from occupant_ros.cli.play import topic_class, topic_qos
+    from occupant_ros.recording import open_mcap
+
+    with open_mcap(path) as source:
+        classes = {t: topic_class(path, info) for t, info in source.topic_info.items()}
+        for info in source.topic_info.values():
+            topic_qos(path, info)
+        for topic, _, data in source.raw_messages():
+            deserialize_message(data, classes[topic])
+
+
+@pytest.mark.parametrize("bag", BUNDLED, ids=[p.stem for p in BUNDLED])
+@settings(max_examples=25)
+@given(data=st.data())
+def test_corrupted_bundled_bags_are_refused_or_read_unchanged(
+    bag: Path, data: st.DataObject, original_provenance: dict[str, object]
+) -> None:
+    raw = bytearray(bag.read_bytes())
+    if data.draw(st.booleans(), label="truncate"):
+        raw = raw[: data.draw(st.integers(0, len(raw) - 1), label="length")]
+    else:
+        for _ in range(data.draw(st.integers(1, 3), label="flips")):
+            raw[data.draw(st.integers(0, len(raw) - 1), label="at")] ^= 1 << data.draw(st.integers(0, 7), label="bit")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / bag.name
+        path.write_bytes(bytes(raw))
+        code, stderr = _replay([path], Path(tmp) / "report")
+        lines = stderr.strip().splitlines()
+        assert "Traceback" not in stderr
+        if code == 0:  # accepted: the report must say exactly what the original's says
+            view = _provenance_view(json.loads((Path(tmp) / "report" / "metrics.json").read_text()))
+            assert view == {k: v for k, v in original_provenance.items() if k.split("/")[0] == bag.stem}
+        else:
+            errors = [line for line in lines if ": error: " in line]
+            assert code == 2 and len(errors) == 1 and str(path) in errors[0]
+        try:
+            _play_scan(path)
+        except RecordingError as exc:
+            assert "\n" not in str(exc) and str(path) in str(exc)

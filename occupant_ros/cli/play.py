@@ -1,135 +1,257 @@
 """`occupant play`: publish a recording's messages on live ROS topics with their recorded timing.
 
-Like `ros2 bag play --clock`: messages go out in log-time order, spaced by
-their log times divided by --rate, and /clock (rosgraph_msgs/Clock) carries
-the recording's time for nodes with use_sim_time. The stored CDR bytes are
-published as they are (rclpy publishes `bytes` raw), so nothing is decoded
-or re-encoded.
+Like `ros2 bag play` (same option names and defaults where an option exists in
+both): messages go out in log-time order, spaced by their log times divided by
+--rate, under the recorded QoS offer; /clock (rosgraph_msgs/Clock) carries the
+recording's time only with --clock. The stored CDR bytes are published as they
+are (rclpy publishes `bytes` raw), after checking that they decode as the
+installed message type.
+
+A recording is untrusted input: message classes come only from installed ROS
+interface packages (the ament index's `rosidl_interfaces` resource), never from
+an arbitrary module its schema names, and every failure is one RecordingError.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
+import json
 import math
+import re
 import sys
 import threading
 import time
-from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from contextlib import ExitStack
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
 from ..errors import RecordingError
+from ..recording import TopicInfo, open_mcap
 
 CLOCK_TOPIC = "/clock"
-DEFAULT_QOS_DEPTH = 1000  # reliable history deep enough that a 1 kHz stream is not dropped
-DEFAULT_CLOCK_RATE_HZ = 100.0
-DEFAULT_DELAY_S = 0.5  # lets DDS discovery match subscribers before the first message
+DEFAULT_QOS_DEPTH = 1000  # KEEP_LAST depth of every publisher: a 1 kHz stream is not dropped
+DEFAULT_CLOCK_HZ = 40.0  # `--clock` without a value, as ros2 bag play
 SUBSCRIBER_WAIT_S = 10.0
-ACK_WAIT_S = 2.0
+_MAX_QOS_TEXT = 64 * 1024  # an offered_qos_profiles value longer than this is not rosbag2's
+_TYPE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*/msg/[A-Za-z][A-Za-z0-9_]*$")
+_ROS2_SCHEMA_ENCODINGS = ("ros2msg", "ros2idl")
 
 
 class PlayError(RecordingError):
     """A recording cannot be played (unreadable, unknown message type, bad option)."""
 
 
-@dataclass(frozen=True)
-class TopicInfo:
-    topic: str  # as recorded
-    type_name: str  # e.g. sensor_msgs/msg/Imu
-    message_encoding: str
+def _quote(text: str, limit: int = 80) -> str:
+    return repr(text if len(text) <= limit else text[:limit] + "...")
 
 
 def parse_remap(text: str) -> tuple[str, str]:
     """OLD:=NEW from the command line."""
     old, sep, new = text.partition(":=")
     if not sep or not old.strip() or not new.strip():
-        raise PlayError(f"--remap {text!r}: expected OLD:=NEW")
+        raise PlayError(f"--remap {_quote(text)}: expected OLD:=NEW")
     return old.strip(), new.strip()
 
 
 def message_class(type_name: str) -> Any:
-    """The Python message class of 'pkg/msg/Type' (PlayError if that package is not installed)."""
-    parts = type_name.split("/")
-    if len(parts) == 2:
-        parts = [parts[0], "msg", parts[1]]
-    if len(parts) != 3 or not all(parts):
-        raise PlayError(f"message type {type_name!r} is not pkg/msg/Type")
+    """The Python class of 'pkg/msg/Type', only from an installed ROS interface package.
+
+    Like rosidl_runtime_py's get_message, with the name checked first and the
+    package looked up in the ament index (resource `rosidl_interfaces`, which
+    lists `msg/<Type>.idl`), so no module a recording names is imported unless
+    it is a ROS message package that declares that type.
+    """
+    from ament_index_python.resources import get_resource
+
+    if not isinstance(type_name, str) or not _TYPE_NAME.fullmatch(type_name):
+        raise PlayError(f"message type {_quote(str(type_name))} is not pkg/msg/Type")
+    pkg, _, name = type_name.split("/")
     try:
-        return getattr(importlib.import_module(f"{parts[0]}.{parts[1]}"), parts[2])
+        content, _ = get_resource("rosidl_interfaces", pkg)
+    except LookupError:
+        raise PlayError(f"message type {type_name} is not installed (no ROS interface package {pkg!r})") from None
+    declared = {line.strip() for line in content.splitlines()}
+    if not ({f"msg/{name}.idl", f"msg/{name}.msg"} & declared):
+        raise PlayError(f"message type {type_name} is not installed (package {pkg} has no msg/{name})")
+    import importlib
+
+    try:
+        cls = getattr(importlib.import_module(f"{pkg}.msg"), name)
     except (ImportError, AttributeError):
-        raise PlayError(f"message type {type_name} is not installed") from None
+        raise PlayError(f"message type {type_name} is not installed (no Python module {pkg}.msg.{name})") from None
+    if not (isinstance(cls, type) and hasattr(cls, "_TYPE_SUPPORT")):
+        raise PlayError(f"{pkg}.msg.{name} is not a ROS message class")
+    return cls
 
 
-class _Source:
-    """Raw (undecoded) messages of an MCAP file, with the same 'one error naming the file' rule as the reader."""
+def installed_type_hash(type_name: str) -> str | None:
+    """RIHS01 type hash of an installed message type (share/<pkg>/msg/<Type>.json), None if unknown."""
+    from ament_index_python.resources import get_resource
 
-    def __init__(self, path: Path) -> None:
-        from mcap.reader import make_reader
+    pkg, _, name = type_name.split("/")
+    try:
+        _, prefix = get_resource("rosidl_interfaces", pkg)
+        description = json.loads((Path(prefix) / "share" / pkg / "msg" / f"{name}.json").read_text())
+        return next(h["hash_string"] for h in description["type_hashes"] if h["type_name"] == type_name)
+    except (LookupError, OSError, ValueError, KeyError, TypeError, StopIteration):
+        return None
 
-        self.path = path
+
+# --------------------------------------------------------------------------- QoS
+def _policy(kind: Any, value: Any, legacy: Mapping[int, str], what: str) -> Any:
+    """A QoS policy from rosbag2's YAML: a short name (version 9) or the rmw enum number (version <= 8)."""
+    if isinstance(value, bool):
+        raise ValueError(f"{what} {value!r}")
+    if isinstance(value, int):
+        value = legacy.get(value, "unknown")
+    if not isinstance(value, str):
+        raise ValueError(f"{what} {value!r}")
+    try:
+        return kind.get_from_short_key(value)
+    except (KeyError, AttributeError):
+        raise ValueError(f"{what} {_quote(value, 40)}") from None
+
+
+def recorded_qos(info: TopicInfo) -> tuple[Any, Any] | None:
+    """(reliability, durability) the recorded publishers offered, as ros2 bag play adapts them.
+
+    None when the channel records no offer or its publishers offered different
+    policies (ros2 bag play then uses its default: reliable, volatile).
+    """
+    import yaml
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+    text = info.metadata.get("offered_qos_profiles", "")
+    if not text.strip():
+        return None
+    if len(text) > _MAX_QOS_TEXT:
+        raise ValueError(f"{len(text)} characters")
+    try:
+        profiles = yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise ValueError("not YAML") from None
+    if not isinstance(profiles, list) or not all(isinstance(p, dict) for p in profiles):
+        raise ValueError("not a list of profiles")
+    offers = set()
+    for p in profiles:
+        reliability = _policy(ReliabilityPolicy, p.get("reliability"), {0: "system_default", 1: "reliable",
+                                                                       2: "best_effort"}, "reliability")
+        durability = _policy(DurabilityPolicy, p.get("durability"), {0: "system_default", 1: "transient_local",
+                                                                    2: "volatile"}, "durability")
+        offers.add((reliability, durability))
+    if len(offers) != 1:
+        return None
+    return next(iter(offers))
+
+
+def load_qos_overrides(path: Path) -> dict[str, Any]:
+    """`--qos-profile-overrides-path`: {topic: {history, depth, reliability, ...}} as ros2 bag play reads it."""
+    import yaml
+    from rclpy.duration import Duration
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
+
+    where = f"--qos-profile-overrides-path {path}"
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PlayError(f"{where}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise PlayError(f"{where}: not YAML ({' '.join(str(exc).split())[:120]})") from None
+    if not isinstance(data, dict):
+        raise PlayError(f"{where}: expected a mapping topic -> QoS profile")
+    policies = {"history": HistoryPolicy, "reliability": ReliabilityPolicy, "durability": DurabilityPolicy,
+                "liveliness": LivelinessPolicy}
+    out: dict[str, Any] = {}
+    for topic, profile in data.items():
+        if not isinstance(topic, str) or not isinstance(profile, dict):
+            raise PlayError(f"{where}: {_quote(str(topic))} must map to a QoS profile")
+        kwargs: dict[str, Any] = {}
+        for key, value in profile.items():
+            bad = f"{where}: {topic}: {key} {_quote(str(value), 40)} is not valid"
+            if key in policies:
+                try:
+                    kwargs[key] = policies[key].get_from_short_key(str(value))
+                except (KeyError, AttributeError):
+                    raise PlayError(bad) from None
+            elif key in ("deadline", "lifespan", "liveliness_lease_duration"):
+                ok = isinstance(value, dict) and set(value) == {"sec", "nsec"} and all(
+                    isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value.values())
+                if not ok:
+                    raise PlayError(f"{bad} (expected {{sec, nsec}}, non-negative integers)")
+                kwargs[key] = Duration(seconds=value["sec"], nanoseconds=value["nsec"])
+            elif key == "depth":
+                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                    raise PlayError(bad)
+                kwargs[key] = value
+            elif key == "avoid_ros_namespace_conventions":
+                if not isinstance(value, bool):
+                    raise PlayError(bad)
+                kwargs[key] = value
+            else:
+                raise PlayError(f"{where}: {topic}: unexpected key {_quote(str(key), 40)}")
+        kwargs.setdefault("history", HistoryPolicy.KEEP_LAST)
+        kwargs.setdefault("depth", DEFAULT_QOS_DEPTH)
         try:
-            self._stream: BinaryIO = open(path, "rb")
-        except OSError as exc:
-            raise PlayError(f"{path}: cannot open: {exc.strerror or exc}") from None
-        try:
-            self._reader = make_reader(self._stream, validate_crcs=True)
-            self.topics = self._read_topics()
-        except PlayError:
-            self.close()
-            raise
-        except Exception as exc:  # untrusted bytes through third-party parsers: any failure = unreadable
-            self.close()
-            raise PlayError(f"{path}: not a readable MCAP file ({_describe(exc)})") from None
-
-    def _read_topics(self) -> dict[str, TopicInfo]:
-        summary = self._reader.get_summary()
-        if summary is not None:
-            return {
-                ch.topic: TopicInfo(ch.topic, summary.schemas[ch.schema_id].name if ch.schema_id in summary.schemas
-                                    else "", ch.message_encoding)
-                for ch in summary.channels.values()
-            }
-        from mcap.records import Channel, Schema
-        from mcap.stream_reader import StreamReader
-
-        self._stream.seek(0)
-        schemas: dict[int, str] = {}
-        found: dict[str, TopicInfo] = {}
-        for record in StreamReader(self._stream, skip_magic=False).records:
-            if isinstance(record, Schema):
-                schemas[record.id] = record.name
-            elif isinstance(record, Channel):
-                found[record.topic] = TopicInfo(record.topic, schemas.get(record.schema_id, ""), record.message_encoding)
-        self._stream.seek(0)
-        return found
-
-    def messages(self, topics: Iterable[str]) -> Iterator[tuple[str, int, bytes]]:
-        iterator = self._reader.iter_messages(topics=list(topics), log_time_order=True)
-        while True:
-            try:
-                _, channel, message = next(iterator)
-            except StopIteration:
-                return
-            except Exception as exc:  # see __init__
-                raise PlayError(f"{self.path}: corrupt message data ({_describe(exc)})") from None
-            yield channel.topic, message.log_time, bytes(message.data)
-
-    def close(self) -> None:
-        self._stream.close()
+            out[topic] = QoSProfile(**kwargs)
+        except Exception as exc:  # rclpy's own check of the combination
+            raise PlayError(f"{where}: {topic}: {' '.join(str(exc).split())[:120]}") from None
+    return out
 
 
-def _describe(exc: BaseException) -> str:
-    text = " ".join(str(exc).split()) or type(exc).__name__
-    return text if len(text) <= 160 else text[:157] + "..."
+# --------------------------------------------------------------------------- player
+def topic_class(path: Path, info: TopicInfo) -> Any:
+    """The installed message class for a recorded topic, after checking its encodings and type hash."""
+    where = f"{path}: topic {info.topic}"
+    if info.message_encoding != "cdr":
+        raise PlayError(f"{where} is {_quote(info.message_encoding, 40)}, not ROS 2 CDR")
+    if info.schema_encoding not in _ROS2_SCHEMA_ENCODINGS:
+        raise PlayError(f"{where}: schema encoding {_quote(info.schema_encoding, 40)} is not a ROS 2 one")
+    try:
+        cls = message_class(info.type_name)
+    except PlayError as exc:
+        raise PlayError(f"{where}: {exc}") from None
+    recorded = info.metadata.get("topic_type_hash", "")
+    installed = installed_type_hash(info.type_name) if recorded else None
+    if recorded and installed and recorded != installed:
+        raise PlayError(f"{where}: recorded type hash {_quote(recorded, 80)} differs from the installed "
+                        f"{info.type_name} ({installed}): the message definition changed")
+    return cls
+
+
+def topic_qos(path: Path, info: TopicInfo, overrides: Mapping[str, Any] | None = None) -> Any:
+    """The publisher QoS of a recorded topic: an override, else the recorded offer (KEEP_LAST DEFAULT_QOS_DEPTH)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    if overrides and info.topic in overrides:
+        return overrides[info.topic]
+    try:
+        offer = recorded_qos(info)
+    except ValueError as exc:
+        raise PlayError(f"{path}: topic {info.topic}: offered_qos_profiles is not valid ({exc})") from None
+    reliability, durability = offer or (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEFAULT_QOS_DEPTH,
+                      reliability=reliability, durability=durability)
+
+
+def _non_negative(value: Any, option: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+        raise PlayError(f"{option} must be a number >= 0, not {value!r}")
+    return float(value)
 
 
 class RecordingPlayer:
     """Publishes one recording through `node`'s publishers; call play() (blocking) from any thread.
 
     topics: recorded topic names to play (None = all with a ROS 2 CDR encoding).
-    remaps: recorded name -> published name. stop: set it to end play early.
+    remaps: recorded name -> published name. clock_hz: publish /clock at this
+    wall-clock rate (0 = no /clock). delay_s: wait before each pass.
+    start_offset_s: start this far into the recording. qos_overrides:
+    recorded name -> QoSProfile. wait_acked_timeout_s: after the last message,
+    wait this long for reliable acknowledgements (None = do not wait, 0 = forever).
+    stop: set it to end play early.
     """
 
     def __init__(
@@ -138,33 +260,34 @@ class RecordingPlayer:
         path: str | Path,
         rate: float = 1.0,
         topics: Sequence[str] | None = None,
-        remaps: dict[str, str] | None = None,
+        remaps: Mapping[str, str] | None = None,
         loop: bool = False,
-        clock: bool = True,
-        clock_rate_hz: float = DEFAULT_CLOCK_RATE_HZ,
-        delay_s: float = DEFAULT_DELAY_S,
+        clock_hz: float = 0.0,
+        delay_s: float = 0.0,
+        start_offset_s: float = 0.0,
+        qos_overrides: Mapping[str, Any] | None = None,
+        wait_acked_timeout_s: float | None = None,
         wait_for_subscribers: Sequence[str] = (),
-        qos_depth: int = DEFAULT_QOS_DEPTH,
     ) -> None:
-        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-        if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
+        if isinstance(rate, bool) or not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
             raise PlayError(f"--rate must be a positive number, not {rate!r}")
-        if not (math.isfinite(clock_rate_hz) and clock_rate_hz > 0):
-            raise PlayError(f"--clock-rate must be a positive number, not {clock_rate_hz!r}")
-        if not (math.isfinite(delay_s) and delay_s >= 0):
-            raise PlayError(f"--delay must be >= 0, not {delay_s!r}")
+        self.clock_hz = _non_negative(clock_hz, "--clock")
+        self.delay_s = _non_negative(delay_s, "--delay")
+        self.start_offset_ns = round(_non_negative(start_offset_s, "--start-offset") * 1e9)
+        if wait_acked_timeout_s is not None:
+            _non_negative(wait_acked_timeout_s, "--wait-for-all-acked")
         self.path = Path(path)
         self.node = node
         self.rate = float(rate)
         self.loop = loop
-        self.delay_s = delay_s
-        self.clock_period_ns = int(1e9 / clock_rate_hz)
+        self.wait_acked_timeout_s = wait_acked_timeout_s
         self.stop = threading.Event()
         self.published = 0
-        self._source = _Source(self.path)
+        self._next_clock = -math.inf
+        self._stack = ExitStack()
         try:
-            available = self._source.topics
+            self._source = self._stack.enter_context(open_mcap(self.path))
+            available = self._source.topic_info
             if topics is not None:
                 missing = [t for t in topics if t not in available]
                 if missing:
@@ -173,23 +296,22 @@ class RecordingPlayer:
                 chosen = list(dict.fromkeys(topics))
             else:
                 chosen = sorted(t for t, info in available.items() if info.message_encoding == "cdr")
+            if self.clock_hz > 0:  # as ros2 bag play: the recording's own /clock is not replayed with --clock
+                chosen = [t for t in chosen if t != CLOCK_TOPIC]
             if not chosen:
                 raise PlayError(f"{self.path}: no ROS 2 (CDR) topics to play")
             remaps = dict(remaps or {})
             unknown = [old for old in remaps if old not in chosen]
             if unknown:
                 raise PlayError(f"--remap {', '.join(unknown)}: not among the played topics ({', '.join(chosen)})")
-            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=qos_depth,
-                             reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
             self.topics = chosen
             self.output_names = {t: remaps.get(t, t) for t in chosen}
-            for t in chosen:
-                if available[t].message_encoding != "cdr":
-                    raise PlayError(f"{self.path}: topic {t} is {available[t].message_encoding!r}, not ROS 2 CDR")
-            classes = {t: message_class(available[t].type_name) for t in chosen}
-            self._publishers = {t: node.create_publisher(classes[t], self.output_names[t], qos) for t in chosen}
+            self._classes = {t: topic_class(self.path, available[t]) for t in chosen}
+            self.qos = {t: topic_qos(self.path, available[t], qos_overrides) for t in chosen}
+            self._publishers = {t: node.create_publisher(self._classes[t], self.output_names[t], self.qos[t])
+                                for t in chosen}
             self._clock_pub = None
-            if clock:
+            if self.clock_hz > 0:
                 from rosgraph_msgs.msg import Clock
 
                 self._clock_cls = Clock
@@ -200,26 +322,34 @@ class RecordingPlayer:
             if bad:
                 raise PlayError(f"--wait-for-subscriber {', '.join(bad)}: not a played topic")
             self._wait_pubs = [self._publishers[by_output[w]] for w in self._wait_for]
+            span = self._source.time_range_ns()
+            self._bag_start_ns = None if span is None else span[0]
         except BaseException:
-            self._source.close()
+            self._stack.close()
             raise
 
     def _publish_clock(self, log_time_ns: int) -> None:
-        if self._clock_pub is None:
-            return
         from builtin_interfaces.msg import Time
 
         msg = self._clock_cls()
         msg.clock = Time(sec=log_time_ns // 1_000_000_000, nanosec=log_time_ns % 1_000_000_000)
         self._clock_pub.publish(msg)
 
-    def _wait_until(self, deadline: float) -> bool:
-        """Sleep until the monotonic deadline; False if stopped."""
+    def _wait_until(self, deadline: float, clock_at: Any = None) -> bool:
+        """Sleep until the monotonic deadline, publishing /clock on its period; False if stopped."""
+        period = 1.0 / self.clock_hz if self._clock_pub is not None else math.inf
         while True:
-            left = deadline - time.monotonic()
+            now = time.monotonic()
+            if clock_at is not None and now >= self._next_clock:
+                self._publish_clock(clock_at(now))
+                self._next_clock += period
+                if self._next_clock <= now:  # late (or the first tick): the next one a period from now
+                    self._next_clock = now + period
+            left = deadline - now
             if left <= 0:
                 return not self.stop.is_set()
-            if self.stop.wait(min(left, 0.05)):
+            step = min(left, 0.05, max(self._next_clock - now, 0.0) if clock_at is not None else left)
+            if self.stop.wait(step):
                 return False
 
     def _wait_for_subscribers(self) -> None:
@@ -235,63 +365,128 @@ class RecordingPlayer:
         """Publish until the end (or forever with loop, until stop is set); returns the messages published."""
         try:
             self._wait_for_subscribers()
-            if self.delay_s and not self._wait_until(time.monotonic() + self.delay_s):
-                return self.published
             while not self.stop.is_set():
+                if self.delay_s and not self._wait_until(time.monotonic() + self.delay_s):
+                    break
                 self._play_once()
                 if not self.loop:
                     break
-            for pub in self._publishers.values():
+            if self.wait_acked_timeout_s is not None:
                 from rclpy.duration import Duration
 
-                pub.wait_for_all_acked(Duration(seconds=ACK_WAIT_S))
+                timeout = Duration(seconds=self.wait_acked_timeout_s) if self.wait_acked_timeout_s else Duration(
+                    seconds=-1)
+                for pub in self._publishers.values():
+                    pub.wait_for_all_acked(timeout)
             return self.published
         finally:
-            self._source.close()
+            self._stack.close()
 
     def _play_once(self) -> None:
+        from rclpy.serialization import deserialize_message
+
         start_wall: float | None = None
         start_log = 0
-        last_clock: int | None = None
-        for topic, log_time, data in self._source.messages(self.topics):
+        self._next_clock = -math.inf
+        rate = self.rate
+
+        def clock_at(now: float) -> int:
+            return start_log + round((now - start_wall) * rate * 1e9)
+
+        for topic, log_time, data in self._source.raw_messages(self.topics):
             if start_wall is None:
-                start_wall, start_log = time.monotonic(), log_time
-            elif not self._wait_until(start_wall + (log_time - start_log) * 1e-9 / self.rate):
+                origin = log_time if self._bag_start_ns is None else min(self._bag_start_ns, log_time)
+                start_log = origin + self.start_offset_ns
+                start_wall = time.monotonic()
+            if log_time < start_log:
+                continue
+            # /clock runs on the wall clock but never ahead of the message it waits for
+            clock = None if self._clock_pub is None else (lambda now, limit=log_time: min(clock_at(now), limit))
+            if not self._wait_until(start_wall + (log_time - start_log) * 1e-9 / rate, clock):
                 return
-            if last_clock is None or log_time - last_clock >= self.clock_period_ns:
-                self._publish_clock(log_time)
-                last_clock = log_time
+            try:  # never republish what a subscriber could not decode
+                deserialize_message(data, self._classes[topic])
+            except Exception as exc:
+                raise PlayError(f"{self.path}: {topic} message at log time {log_time} ns does not decode as "
+                                f"{self._source.topic_info[topic].type_name} ({' '.join(str(exc).split())[:120]})"
+                                ) from None
             self._publishers[topic].publish(data)
             self.published += 1
 
 
 # --------------------------------------------------------------------------- CLI
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return value
+
+
+def _not_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
+def _not_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("bag", type=Path, metavar="BAG", help="MCAP recording (ROS 2 CDR messages)")
-    p.add_argument("--rate", type=float, default=1.0, help="playback speed factor (default 1)")
-    p.add_argument("--loop", action="store_true", help="start over at the end, until Ctrl-C")
+    p.add_argument("-r", "--rate", type=_positive, default=1.0, help="playback speed factor, > 0 (default 1)")
     p.add_argument("--topics", nargs="+", metavar="TOPIC", help="play only these recorded topics")
-    p.add_argument("--remap", action="append", default=[], metavar="OLD:=NEW",
-                   help="publish recorded topic OLD as NEW, e.g. /vehicle/imu:=/imu; repeatable")
-    p.add_argument("--no-clock", action="store_true", help="do not publish /clock")
-    p.add_argument("--clock-rate", type=float, default=DEFAULT_CLOCK_RATE_HZ,
-                   help="most /clock messages per second of recording time (default %(default)g)")
-    p.add_argument("--delay", type=float, default=DEFAULT_DELAY_S,
-                   help="wait this long [s] before the first message, for discovery (default %(default)g)")
+    p.add_argument("-l", "--loop", action="store_true", help="start over at the end, until Ctrl-C")
+    p.add_argument("-m", "--remap", nargs="+", action="extend", default=[], metavar="OLD:=NEW",
+                   help="publish recorded topic OLD as NEW, e.g. /vehicle/imu:=/imu")
+    p.add_argument("--clock", type=_positive, nargs="?", const=DEFAULT_CLOCK_HZ, default=0.0, metavar="HZ",
+                   help=f"publish /clock at HZ (default {DEFAULT_CLOCK_HZ:g} when given without a value); "
+                        "off by default")
+    p.add_argument("-d", "--delay", type=_not_negative, default=0.0, metavar="S",
+                   help="sleep this long [s] before play (each loop) (default 0)")
+    p.add_argument("--start-offset", type=_not_negative, default=0.0, metavar="S",
+                   help="start this many seconds into the recording (default 0)")
+    p.add_argument("--qos-profile-overrides-path", type=Path, metavar="FILE",
+                   help="YAML file: recorded topic -> QoS profile (history, depth, reliability, ...)")
+    p.add_argument("--wait-for-all-acked", type=_not_negative_int, default=None, metavar="TIMEOUT",
+                   help="at the end, wait up to TIMEOUT ms for reliable subscribers to acknowledge (0 = forever)")
     p.add_argument("--wait-for-subscriber", action="append", default=[], metavar="TOPIC",
                    help="start only once TOPIC (published name) has a subscriber; repeatable")
+    p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, metavar="ARGS",
+                   help="the rest of the command line goes to rclpy as --ros-args ARGS")
 
 
 def run(args: argparse.Namespace) -> int:
     import rclpy
 
     remaps = dict(parse_remap(text) for text in args.remap)
-    rclpy.init()
+    overrides = load_qos_overrides(args.qos_profile_overrides_path) if args.qos_profile_overrides_path else None
+    # Only what the user gave after --ros-args reaches rcl: the remaps above are applied by the
+    # player, not handed to rcl as global remap rules.
+    ros_args = ["--ros-args", *args.ros_args] if args.ros_args is not None else []
+    try:
+        rclpy.init(args=ros_args)
+    except Exception as exc:  # rcl's argument parser
+        raise PlayError(f"--ros-args: {' '.join(str(exc).split())[:160]}") from None
     try:
         node = rclpy.create_node("occupant_player")
         player = RecordingPlayer(
             node, args.bag, rate=args.rate, topics=args.topics, remaps=remaps, loop=args.loop,
-            clock=not args.no_clock, clock_rate_hz=args.clock_rate, delay_s=args.delay,
+            clock_hz=args.clock, delay_s=args.delay, start_offset_s=args.start_offset, qos_overrides=overrides,
+            wait_acked_timeout_s=None if args.wait_for_all_acked is None else args.wait_for_all_acked / 1000.0,
             wait_for_subscribers=args.wait_for_subscriber,
         )
         print(f"occupant play: {args.bag.name}: {len(player.topics)} topic(s) at rate {args.rate:g}", file=sys.stderr)
