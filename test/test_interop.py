@@ -147,3 +147,91 @@ def test_rosbags_reads_every_message_kind_the_writer_has(tmp_path: Path) -> None
     assert {"std_msgs/msg/Bool", "geometry_msgs/msg/Vector3Stamped"} <= set(ours(path)[0].values())
     assert assert_rosbags_reads_the_same(path) > 100
 
+
+
+# --------------------------------------------------------------------------- rosbag2 metadata
+def _mcap_view(path: Path) -> tuple[list[tuple[str, str, dict[str, str]]], dict[str, Any]]:
+    """(topic, type, channel metadata) in channel order and the parsed `rosbag2` serialized_metadata."""
+    import yaml
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        channels = [(c.topic, summary.schemas[c.schema_id].name, dict(c.metadata))
+                    for c in sorted(summary.channels.values(), key=lambda c: c.id)]
+        (record,) = [m for m in reader.iter_metadata() if m.name == cv.ROSBAG2_METADATA_NAME]
+    return channels, yaml.safe_load(record.metadata["serialized_metadata"])
+
+
+@pytest.mark.parametrize("path", BUNDLED, ids=[p.stem for p in BUNDLED])
+def test_rosbags_sees_the_recorded_qos_offer(path: Path) -> None:
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+
+    infinite = QosTime(9223372036, 854775807)
+    offer = Qos(QosHistory.UNKNOWN, 0, QosReliability.RELIABLE, QosDurability.VOLATILE, infinite, infinite,
+                QosLiveliness.AUTOMATIC, infinite, avoid_ros_namespace_conventions=False)
+    with AnyReader([path]) as reader:
+        assert reader.connections
+        for conn in reader.connections:
+            assert conn.ext.serialization_format == "cdr"
+            assert conn.ext.offered_qos_profiles == [offer], conn.topic
+
+
+def test_type_hashes_agree_with_rosbags_and_the_installed_packages() -> None:
+    """RIHS01 hashes three ways: our constants, rosbags' own computation, the installed .json files."""
+    import json
+    import os
+    import sys
+
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    share = [Path(p) / "share" for p in os.environ.get("AMENT_PREFIX_PATH", sys.prefix).split(os.pathsep)]
+    assert set(cv.TYPE_HASHES) == set(cv.MESSAGE_DEFINITIONS)
+    for type_name, digest in cv.TYPE_HASHES.items():
+        assert store.hash_rihs01(type_name) == digest, type_name
+        pkg, _, name = type_name.split("/")
+        for root in share:
+            described = root / pkg / "msg" / f"{name}.json"
+            if described.is_file():
+                hashes = {h["type_name"]: h["hash_string"] for h in json.loads(described.read_text())["type_hashes"]}
+                assert hashes[type_name] == digest, type_name
+                break
+
+
+def test_rosbag2_records_match_what_rosbags_writes(tmp_path: Path) -> None:
+    """The same messages through rosbags' rosbag2 MCAP writer give the same channel and bag metadata."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    source = BUNDLED[-1]
+    theirs_dir = tmp_path / "theirs"
+    with AnyReader([source]) as reader:
+        connections = sorted(reader.connections, key=lambda c: c.id)
+        with Writer(theirs_dir, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+            out = {c.id: writer.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data,
+                                               rihs01=cv.TYPE_HASHES[c.msgtype],
+                                               offered_qos_profiles=c.ext.offered_qos_profiles)
+                   for c in connections}
+            for conn, t_ns, raw in reader.messages():
+                writer.write(out[conn.id], t_ns, raw)
+    (theirs_file,) = theirs_dir.glob("*.mcap")
+    our_channels, our_bag = _mcap_view(source)
+    their_channels, their_bag = _mcap_view(theirs_file)
+
+    import yaml
+
+    assert [(t, ty) for t, ty, _ in our_channels] == [(t, ty) for t, ty, _ in their_channels]
+    for (_, type_name, ours_meta), (_, _, theirs_meta) in zip(our_channels, their_channels):
+        assert yaml.safe_load(ours_meta["offered_qos_profiles"]) == yaml.safe_load(theirs_meta["offered_qos_profiles"])
+        assert ours_meta["topic_type_hash"] == cv.TYPE_HASHES[type_name]  # rosbag2 writes it; rosbags does not
+    # everything but the file names and the distribution agrees
+    for bag, name in ((our_bag, source.name), (their_bag, theirs_file.name)):
+        assert bag.pop("relative_file_paths") == [name]
+        assert [f.pop("path") for f in bag["files"]] == [name]
+        bag.pop("ros_distro")
+    assert our_bag == their_bag
+    assert our_bag["message_count"] > 1000 and our_bag["version"] == 9
+    with open_recording(source) as rec:
+        counts = {info.topic: info.message_count for info in rec.topic_info.values()}
+    assert {t["topic_metadata"]["name"]: t["message_count"] for t in our_bag["topics_with_message_count"]} == counts
