@@ -75,7 +75,6 @@ def main(argv: list[str] | None = None) -> int:
     ]
     if meta.err_settings is not None:
         node_cmd += ["-p", f"err_peak_force:={float(meta.err_settings.force_N)!r}"]
-    # OCCUPANT_NODE_EXECUTOR (events|single) passes through to the node with the rest of the environment.
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")])))
     print(f"demo_play: ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, starting occupant_node", file=sys.stderr)
     node_proc = subprocess.Popen(node_cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
