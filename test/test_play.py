@@ -7,11 +7,14 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from mcap.writer import Writer as McapWriter
 from ros_helpers import ExecutorThread
 
@@ -331,3 +334,64 @@ def test_start_offset_skips_the_beginning(bag: Path) -> None:
     expected = [round(T_START + i / RATE_HZ, 6) for i in range(N_IMU) if i / RATE_HZ >= 1.0 - 1e-9]
     assert count == len(expected) == 100
     assert [round(t, 6) for t in got] == expected
+
+
+# --------------------------------------------------------------------------- generated bad input
+_yaml_text = st.one_of(
+    st.text(max_size=200),
+    st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=10),
+                 lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=10), inner, max_size=4),
+                 max_leaves=12).map(json.dumps),
+)
+
+
+@given(name=st.one_of(st.text(max_size=60), st.from_regex(r"[a-z_]{1,12}/msg/[A-Za-z]{1,12}", fullmatch=True)))
+def test_generated_type_names_give_a_class_or_one_line(name: str) -> None:
+    before = set(sys.modules)
+    try:
+        cls = message_class(name)
+    except PlayError as exc:
+        assert "\n" not in str(exc)
+        assert not {m for m in set(sys.modules) - before if not m.startswith(("ament_index_python", "yaml"))}
+    else:
+        assert cls.__name__ == name.rsplit("/", 1)[1]
+
+
+@given(qos=_yaml_text, type_hash=st.text(max_size=80))
+def test_generated_channel_metadata_gives_a_profile_or_one_line(qos: str, type_hash: str) -> None:
+    from occupant_ros.cli.play import topic_class, topic_qos
+    from occupant_ros.recording import TopicInfo
+
+    info = TopicInfo("/vehicle/err_command", cv.BOOL_TYPE, "cdr", "ros2msg",
+                     {"offered_qos_profiles": qos, "topic_type_hash": type_hash})
+    for check in (topic_class, topic_qos):
+        try:
+            check(Path("x.mcap"), info)
+        except PlayError as exc:
+            assert "\n" not in str(exc) and "x.mcap" in str(exc)
+
+
+_scalar = st.one_of(st.none(), st.booleans(), st.integers(-2, 2**70), st.text(max_size=12),
+                    st.sampled_from(["keep_last", "keep_all", "reliable", "best_effort", "volatile",
+                                     "transient_local", "automatic", "manual_by_topic", "system_default"]))
+_duration = st.fixed_dictionaries({"sec": st.integers(-1, 2**70), "nsec": st.integers(-1, 2**70)})
+_profile = st.dictionaries(
+    st.sampled_from(["history", "depth", "reliability", "durability", "deadline", "lifespan", "liveliness",
+                     "liveliness_lease_duration", "avoid_ros_namespace_conventions", "colour"]),
+    st.one_of(_scalar, _duration), max_size=6)
+_override_files = st.one_of(_yaml_text, st.dictionaries(st.text(max_size=12), _profile, max_size=3).map(json.dumps))
+
+
+@given(text=_override_files)
+def test_generated_qos_override_files_give_profiles_or_one_line(text: str) -> None:
+    import tempfile
+
+    from occupant_ros.cli.play import load_qos_overrides
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "overrides.yaml"
+        path.write_text(text, encoding="utf-8")
+        try:
+            load_qos_overrides(path)
+        except PlayError as exc:
+            assert "\n" not in str(exc)

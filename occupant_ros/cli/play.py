@@ -170,7 +170,7 @@ def load_qos_overrides(path: Path) -> dict[str, Any]:
             raise PlayError(f"{where}: {_quote(str(topic))} must map to a QoS profile")
         kwargs: dict[str, Any] = {}
         for key, value in profile.items():
-            bad = f"{where}: {topic}: {key} {_quote(str(value), 40)} is not valid"
+            bad = f"{where}: {_quote(topic)}: {_quote(str(key), 40)} {_quote(str(value), 40)} is not valid"
             if key in policies:
                 try:
                     kwargs[key] = policies[key].get_from_short_key(str(value))
@@ -181,7 +181,10 @@ def load_qos_overrides(path: Path) -> dict[str, Any]:
                     isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value.values())
                 if not ok:
                     raise PlayError(f"{bad} (expected {{sec, nsec}}, non-negative integers)")
-                kwargs[key] = Duration(seconds=value["sec"], nanoseconds=value["nsec"])
+                try:
+                    kwargs[key] = Duration(seconds=value["sec"], nanoseconds=value["nsec"])
+                except (OverflowError, ValueError):
+                    raise PlayError(f"{bad} (too long)") from None
             elif key == "depth":
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise PlayError(bad)
@@ -191,13 +194,13 @@ def load_qos_overrides(path: Path) -> dict[str, Any]:
                     raise PlayError(bad)
                 kwargs[key] = value
             else:
-                raise PlayError(f"{where}: {topic}: unexpected key {_quote(str(key), 40)}")
+                raise PlayError(f"{where}: {_quote(topic)}: unexpected key {_quote(str(key), 40)}")
         kwargs.setdefault("history", HistoryPolicy.KEEP_LAST)
         kwargs.setdefault("depth", DEFAULT_QOS_DEPTH)
         try:
             out[topic] = QoSProfile(**kwargs)
         except Exception as exc:  # rclpy's own check of the combination
-            raise PlayError(f"{where}: {topic}: {' '.join(str(exc).split())[:120]}") from None
+            raise PlayError(f"{where}: {_quote(topic)}: {' '.join(str(exc).split())[:120]}") from None
     return out
 
 
