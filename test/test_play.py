@@ -10,6 +10,7 @@ import io
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -395,3 +396,47 @@ def test_generated_qos_override_files_give_profiles_or_one_line(text: str) -> No
             load_qos_overrides(path)
         except PlayError as exc:
             assert "\n" not in str(exc)
+
+
+@pytest.mark.ros
+def test_loop_replays_until_stopped_with_the_delay_before_each_pass(tmp_path: Path) -> None:
+    import threading
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu
+
+    from occupant_ros.cli.play import RecordingPlayer
+
+    path = tmp_path / "short.mcap"
+    with RecordingWriter(path, replace(_metadata(), onset_s=0.0)) as w:
+        for i in range(20):
+            w.write_imu(T_START + i / RATE_HZ, float(i), 0.0, 0.0)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        sub_node = rclpy.create_node("play_test_loop_sub", context=context)
+        got: list[float] = []
+        sub_node.create_subscription(Imu, "/vehicle/imu", lambda m: got.append(m.linear_acceleration.x),
+                                     QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE))
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(sub_node)
+        spinner = ExecutorThread(executor)
+        player = RecordingPlayer(rclpy.create_node("play_test_loop", context=context), path, rate=20.0, loop=True,
+                                 delay_s=0.05, wait_for_subscribers=["/vehicle/imu"])
+        started = time.monotonic()
+        thread = threading.Thread(target=player.play)
+        thread.start()
+        deadline = time.monotonic() + 60.0
+        while len(got) < 60 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        elapsed = time.monotonic() - started
+        player.stop.set()
+        thread.join(timeout=30.0)
+        spinner.stop()
+    finally:
+        rclpy.shutdown(context=context)
+    assert not thread.is_alive() and player.published >= 60
+    assert got[:60] == [float(i) for i in range(20)] * 3  # three whole passes, each in order
+    assert elapsed >= 3 * 0.05  # the delay came before each pass
