@@ -163,6 +163,20 @@ def test_play_refuses_garbage_and_unknown_topics(bag: Path, tmp_path: Path) -> N
                    ["--wait-for-all-acked", "-5"], ["--remap", "/vehicle/imu"]):
         code, stderr = _run_cli(["play", str(bag), *option])
         assert code == 2 and len(stderr.strip().splitlines()) == 1, option
+    for ros_args in (["-r", "__node:=not a name"], ["--no-such-flag"], ["-p", "x"]):
+        code, stderr = _run_cli(["play", str(bag), "--ros-args", *ros_args])
+        assert code == 2 and len(stderr.strip().splitlines()) == 1 and "--ros-args" in stderr, ros_args
+    code, stderr = _run_cli(["play", str(bag), "--remap", "/vehicle/imu:=/not a name"])
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and "cannot publish" in stderr
+    spaced = tmp_path / "spaced.mcap"
+    with open(spaced, "wb") as stream:  # a topic name ROS refuses, straight from the file
+        w = McapWriter(stream, enable_data_crcs=True)
+        w.start(profile="ros2", library="test")
+        w.add_message(w.register_channel("/a b", "cdr", w.register_schema(cv.BOOL_TYPE, "ros2msg", b"bool data")),
+                      log_time=0, data=BOOL_TRUE, publish_time=0)
+        w.finish()
+    code, stderr = _run_cli(["play", str(spaced)])
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and "cannot publish" in stderr
     code, stderr = _run_cli(["play", str(bag), "--qos-profile-overrides-path", str(tmp_path / "none.yaml")])
     assert code == 2 and "cannot read" in stderr
 

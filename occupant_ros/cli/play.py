@@ -311,8 +311,13 @@ class RecordingPlayer:
             self.output_names = {t: remaps.get(t, t) for t in chosen}
             self._classes = {t: topic_class(self.path, available[t]) for t in chosen}
             self.qos = {t: topic_qos(self.path, available[t], qos_overrides) for t in chosen}
-            self._publishers = {t: node.create_publisher(self._classes[t], self.output_names[t], self.qos[t])
-                                for t in chosen}
+            self._publishers = {}
+            for t in chosen:
+                try:
+                    self._publishers[t] = node.create_publisher(self._classes[t], self.output_names[t], self.qos[t])
+                except Exception as exc:  # rclpy's name and QoS checks raise their own types
+                    raise PlayError(f"cannot publish {_quote(t)} as {_quote(self.output_names[t])}: "
+                                    f"{' '.join(str(exc).split())[:160]}") from None
             self._clock_pub = None
             if self.clock_hz > 0:
                 from rosgraph_msgs.msg import Clock
@@ -485,7 +490,10 @@ def run(args: argparse.Namespace) -> int:
     except Exception as exc:  # rcl's argument parser
         raise PlayError(f"--ros-args: {' '.join(str(exc).split())[:160]}") from None
     try:
-        node = rclpy.create_node("occupant_player")
+        try:
+            node = rclpy.create_node("occupant_player")
+        except Exception as exc:  # a bad node name or namespace from --ros-args
+            raise PlayError(f"--ros-args: {' '.join(str(exc).split())[:160]}") from None
         player = RecordingPlayer(
             node, args.bag, rate=args.rate, topics=args.topics, remaps=remaps, loop=args.loop,
             clock_hz=args.clock, delay_s=args.delay, start_offset_s=args.start_offset, qos_overrides=overrides,
