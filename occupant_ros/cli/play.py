@@ -26,6 +26,8 @@ from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
+from mcap.well_known import MessageEncoding, SchemaEncoding
+
 from ..errors import RecordingError
 from ..recording import TopicInfo, open_mcap
 
@@ -35,7 +37,7 @@ DEFAULT_CLOCK_HZ = 40.0  # `--clock` without a value, as ros2 bag play
 SUBSCRIBER_WAIT_S = 10.0
 _MAX_QOS_TEXT = 64 * 1024  # an offered_qos_profiles value longer than this is not rosbag2's
 _TYPE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*/msg/[A-Za-z][A-Za-z0-9_]*$")
-_ROS2_SCHEMA_ENCODINGS = ("ros2msg", "ros2idl")
+_ROS2_SCHEMA_ENCODINGS = (SchemaEncoding.ROS2, SchemaEncoding.ROS2IDL)
 
 
 class PlayError(RecordingError):
@@ -208,7 +210,7 @@ def load_qos_overrides(path: Path) -> dict[str, Any]:
 def topic_class(path: Path, info: TopicInfo) -> Any:
     """The installed message class for a recorded topic, after checking its encodings and type hash."""
     where = f"{path}: topic {info.topic}"
-    if info.message_encoding != "cdr":
+    if info.message_encoding != MessageEncoding.CDR:
         raise PlayError(f"{where} is {_quote(info.message_encoding, 40)}, not ROS 2 CDR")
     if info.schema_encoding not in _ROS2_SCHEMA_ENCODINGS:
         raise PlayError(f"{where}: schema encoding {_quote(info.schema_encoding, 40)} is not a ROS 2 one")
@@ -298,7 +300,7 @@ class RecordingPlayer:
                     raise PlayError(f"{self.path}: no topic {', '.join(missing)} (topics present: {present})")
                 chosen = list(dict.fromkeys(topics))
             else:
-                chosen = sorted(t for t, info in available.items() if info.message_encoding == "cdr")
+                chosen = sorted(t for t, info in available.items() if info.message_encoding == MessageEncoding.CDR)
             if self.clock_hz > 0:  # as ros2 bag play: the recording's own /clock is not replayed with --clock
                 chosen = [t for t in chosen if t != CLOCK_TOPIC]
             if not chosen:
