@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from ..errors import OccupantError
+from ..errors import LINE_LIMIT, OccupantError, one_line, shorten
 
 COMMANDS = {
     "simulate": ("occupant_ros.cli.simulate", "simulate a CSV manoeuvre"),
@@ -26,7 +26,7 @@ COMMANDS = {
 class _Parser(argparse.ArgumentParser):
     # argparse exits with 2 and one usage line: keep that, drop the usage dump
     def error(self, message: str) -> None:
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {shorten(' '.join(message.split()), LINE_LIMIT)}\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -45,7 +45,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(_load(COMMANDS[args.command][0]).run(args))
     except OccupantError as exc:
-        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"{prog}: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
@@ -54,8 +54,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _load(module: str):
     return importlib.import_module(module)
-
-
-def _one_line(exc: BaseException) -> str:
-    return " ".join(str(exc).split()) or type(exc).__name__
 

@@ -14,7 +14,8 @@ from pathlib import Path
 
 from ..config import BELTS, DEFAULT_BELT, DEFAULT_DRIVE, DEFAULT_OCCUPANT, DRIVES, OCCUPANTS
 from ..errors import InputError
-from .csvio import atomic_output, read_samples, write_rows
+from ..outputs import atomic_output
+from .csvio import OUTPUT_COLUMNS, read_samples, write_rows
 from .options import add_model_option, add_override_option, overrides_from_args
 
 
@@ -124,6 +125,7 @@ def _write_trajectories(plan, out_dir: Path, threshold: float) -> None:
         name = "__".join(_safe(x) for x in (row["case_id"], row["parameter_set"], row["occupant"], row["belt"],
                                               row["drive"]))
         with atomic_output(folder / f"{name}.csv") as fh:
+            fh.write(",".join(OUTPUT_COLUMNS) + "\n")
             write_rows(fh, res)
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import IO
 
 from ..errors import InputError, OccupantError
+from ..outputs import write_text_atomic
 from .plan import Plan, run_partition
 from .results import Totals, merge, partition_done, schema, write_partition, write_summary
 
@@ -97,10 +98,7 @@ def _check_manifest(out_dir: Path, plan: Plan) -> None:
         return
     if (out_dir / "partitions").exists() and any((out_dir / "partitions").iterdir()):
         raise InputError(f"{out_dir}: has partition files but no {MANIFEST}; choose another --output")
-    from .results import atomic_path
-
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(describe, indent=2) + "\n", encoding="utf-8")
+    write_text_atomic(path, json.dumps(describe, indent=2) + "\n")
 
 
 def prepare(out_dir: Path, plan: Plan) -> None:

@@ -1,22 +1,21 @@
 """Result tables: one row per case x parameter set x variant; partition files, the merge, flags, summary.
 
-Every file is written to a temporary name beside its target and renamed into
-place, so a file that exists is complete.
+Every file goes through outputs.AtomicFile: written to a temporary beside its
+target and renamed into place, so a file that exists is complete.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
 from ..model import SUMMARY_FIELDS, Summary
+from ..outputs import atomic_output, write_text_atomic
 
 ID_COLUMNS = ("case_index", "case_id", "parameter_set", "occupant", "belt", "drive", "variant", "model")
 
@@ -75,20 +74,10 @@ def results_table(part, rows, summaries: np.ndarray):
 
 
 @contextmanager
-def atomic_path(path: Path) -> Iterator[Path]:
-    """A temporary path beside `path`, renamed to it when the block succeeds."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+def atomic_binary(path: Path) -> Iterator[IO[bytes]]:
+    """A binary stream whose file replaces `path` only when the block succeeds (outputs.AtomicFile)."""
+    with atomic_output(path, binary=True) as fh:
+        yield fh
 
 
 def partition_path(out_dir: Path, k: int) -> Path:
@@ -100,8 +89,8 @@ def write_partition(out_dir: Path, k: int, table) -> Path:
 
     path = partition_path(out_dir, k)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        pq.write_table(table, tmp)
+    with atomic_binary(path) as fh:
+        pq.write_table(table, fh)
     return path
 
 
@@ -162,8 +151,8 @@ def merge(out_dir: Path, n_partitions: int, sch, threshold: float) -> Totals:
 
     out_dir = Path(out_dir)
     totals = Totals(threshold)
-    with atomic_path(out_dir / "results.parquet") as tmp_res, atomic_path(out_dir / "flagged.csv") as tmp_flag:
-        writer = pq.ParquetWriter(tmp_res, sch)
+    with atomic_binary(out_dir / "results.parquet") as res_fh, atomic_binary(out_dir / "flagged.csv") as flag_fh:
+        writer = pq.ParquetWriter(res_fh, sch)
         flag_writer = None
         try:
             for k in range(n_partitions):
@@ -172,7 +161,7 @@ def merge(out_dir: Path, n_partitions: int, sch, threshold: float) -> Totals:
                 totals.add(table)
                 flagged = table.filter(flagged_mask(table, threshold)).select(list(FLAGGED_COLUMNS))
                 if flag_writer is None:
-                    flag_writer = pacsv.CSVWriter(str(tmp_flag), flagged.schema)
+                    flag_writer = pacsv.CSVWriter(flag_fh, flagged.schema)
                 flag_writer.write_table(flagged)
         finally:
             writer.close()
@@ -203,8 +192,7 @@ def write_summary(out_dir: Path, totals: Totals, describe: dict[str, Any], elaps
     lines.append(f"flagged (> {totals.threshold:g} m): {totals.flagged} rows (flagged.csv)")
     lines.append(f"wall time of this run: {elapsed:.1f} s")
     text = "\n".join(lines) + "\n"
-    with atomic_path(out_dir / "summary.txt") as tmp:
-        tmp.write_text(text, encoding="utf-8")
+    write_text_atomic(out_dir / "summary.txt", text)
     _histogram(out_dir / "excursions.png", exc, totals.threshold)
     return text
 
@@ -225,6 +213,6 @@ def _histogram(path: Path, exc: np.ndarray, threshold: float) -> None:
     ax.set_title(f"{len(exc)} runs, {int(np.sum(exc > threshold))} above the threshold")
     ax.legend()
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
+    with atomic_binary(path) as fh:
+        fig.savefig(fh, format="png")
     plt.close(fig)

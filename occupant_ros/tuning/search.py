@@ -27,7 +27,8 @@ from typing import Any
 import numpy as np
 
 from ..config import MODELS, PARAMETER_KEYS, parameter_set_from_values
-from ..errors import ConfigError, OccupantError, TuningError
+from ..errors import ConfigError, OccupantError, TuningError, is_finite_number
+from ..evaluation import interpolate
 from ..model import EquilibriumError, ModelConfig, Stepper
 from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate, renormalised_weights
 from .recordings import TuningRecording
@@ -93,13 +94,6 @@ def _batched_stepper(configs: list[ModelConfig]) -> tuple[Stepper | None, np.nda
     return (Stepper(good) if good else None), ok
 
 
-def _resample(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray) -> np.ndarray:
-    """Linear interpolation of (N, T) lanes sampled at t_src onto t_dst, all lanes at once."""
-    idx = np.clip(np.searchsorted(t_src, t_dst, side="right") - 1, 0, t_src.size - 2)
-    w = (t_dst - t_src[idx]) / (t_src[idx + 1] - t_src[idx])
-    return values[:, idx] * (1.0 - w) + values[:, idx + 1] * w
-
-
 def simulate_on_grid(rec: TuningRecording, model: str, keys: tuple[str, ...], positions: np.ndarray,
                      ) -> dict[str, np.ndarray]:
     """Run all positions (L, D) through the recording in one batched Stepper; channel -> (L, n) on rec.grid.
@@ -124,7 +118,7 @@ def simulate_on_grid(rec: TuningRecording, model: str, keys: tuple[str, ...], po
         "belt_force": res.belt_force,
     }
     for ch, v in traces.items():
-        g = _resample(res.t, v, rec.grid)
+        g = interpolate(res.t, v, rec.grid)
         g[bad] = np.nan
         out[ch][ok] = g
     return out
@@ -149,8 +143,7 @@ def search_bounds(tree: Any, model: str) -> dict[str, tuple[float, float]]:
     out: dict[str, tuple[float, float]] = {}
     for key in PARAMETER_KEYS[model]:
         b = raw.get(key)
-        if not (isinstance(b, list) and len(b) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                          and math.isfinite(v) for v in b) and 0 <= b[0] < b[1]):
+        if not (isinstance(b, list) and len(b) == 2 and all(is_finite_number(v) for v in b) and 0 <= b[0] < b[1]):
             raise ConfigError(f"parameter sets: bounds.{model}.{key}: expected [min, max] with 0 <= min < max")
         out[key] = (float(b[0]), float(b[1]))
     return out
