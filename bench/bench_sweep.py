@@ -175,6 +175,12 @@ def main() -> None:
                 timed_sweep(plan(4, 1), client=client)  # load the compiled kernel on every worker
             ratios = []
             w = {1: 0.0, 2: 0.0}
+
+            def cpu(client) -> float:
+                # CPU seconds used so far by the cluster's worker processes
+                return sum(client.run(time.process_time).values())
+
+            cpu0 = {k1: cpu(k1), k2: cpu(k2)}
             for r, (a, b) in enumerate(rounds):
                 order = (k1, k2) if r % 2 == 0 else (k2, k1)
                 got = {}
@@ -184,9 +190,13 @@ def main() -> None:
                 w[2] += got[k2]
                 ratios.append(got[k1] / got[k2])
                 print(f"  round {r}: 1 worker {got[k1]:.2f} s, 2 workers {got[k2]:.2f} s ({got[k1] / got[k2]:.2f}x)")
+            used = {k: cpu(k) - cpu0[k] for k in (k1, k2)}
         print(f"local Dask cluster: 1 worker {w[1]:.2f} s ({n / w[1]:.0f} cases/s), 2 workers {w[2]:.2f} s "
               f"({n / w[2]:.0f} cases/s): speed-up total {w[1] / w[2]:.2f}x, median of rounds "
               f"{median(ratios):.2f}x (target >= 1.7x)")
+        print(f"  CPU time in the workers: 1 worker {used[k1] / n * 1e3:.2f} ms per case, 2 workers "
+              f"{used[k2] / n * 1e3:.2f} ms per case (bare kernel {bare_t / n * cores * 1e3:.2f} ms per case per core); "
+              f"CPU share the workers got: 1 worker {used[k1] / w[1]:.2f} cores, 2 workers {used[k2] / w[2]:.2f} cores")
     for m in args.rss:
         out = subprocess.run([sys.executable, __file__, "--rss-child", str(m)], capture_output=True, text=True,
                              check=True)
