@@ -11,7 +11,11 @@
   <maintainer email="occupant_ros@example.com">occupant_ros maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Every import of occupant_ros/ has a key here (test/test_dependencies.py checks it). -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
@@ -21,12 +25,18 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- a pip key; the pip package pulls in mcap, which has no key of its own -->
+  <exec_depend>mcap-ros2-support</exec_depend>
+  <!-- objective-rating-metrics and mcap have no rosdep key: the workspace route installs them with
+       the pip step in the README (test/test_dependencies.py checks that the step names them) -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-sympy</test_depend>
-  <!-- rosbags (test/test_interop.py) has no rosdep key: pip install rosbags; the test skips without it -->
+  <test_depend>python3-rosbags-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

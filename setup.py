@@ -22,6 +22,7 @@ setup(
         ("share/occupant_ros", ["package.xml"]),
         *_share("config", "*.yaml"),
         *_share("bags", "*.mcap"),
+        *_share("launch", "*.launch.py"),
     ],
     zip_safe=False,
     maintainer="occupant_ros maintainers",
@@ -29,6 +30,8 @@ setup(
     description="Occupant head/T1 motion prediction in evasive manoeuvres (inverted spherical pendulum), ROS 2 Jazzy.",
     license="Apache-2.0",
     python_requires=">=3.10",
+    # `colcon test` (ament_python) runs pytest when the test extra names it
+    extras_require={"test": ["pytest", "hypothesis", "sympy"]},
     entry_points={
         "console_scripts": [
             "occupant = occupant_ros.cli:main",

@@ -5,14 +5,18 @@ from __future__ import annotations
 import os
 import sys
 
+from hypothesis import HealthCheck, settings
+
 # Must run before any test imports rclpy: DDS reads these at rclpy.init().
-# A pid-derived domain keeps parallel test runs of several developers apart.
+# A pid-derived domain keeps parallel test runs of several developers apart. A domain given
+# from outside (a CI's isolation, colcon test) is kept when it is in the 0-101 range that
+# needs no ephemeral ports; beyond it the tests choose their own.
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+_given = os.environ.get("ROS_DOMAIN_ID", "")
+if not (_given.isdigit() and int(_given) <= 101):
+    os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
 # The ROS wheels install their ament index under the interpreter prefix.
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
-
-from hypothesis import HealthCheck, settings
 
 # deadline=None: the first call of a numba kernel compiles for seconds.
 settings.register_profile(

@@ -232,3 +232,13 @@ def test_nothing_found_is_a_config_error_naming_the_places(
 def test_conftest_kept_dds_on_loopback() -> None:
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     assert 0 <= int(os.environ["ROS_DOMAIN_ID"]) <= 101
+
+
+@pytest.mark.parametrize(("given", "kept"), [("150", False), ("232", False), ("abc", False), ("42", True)])
+def test_conftest_chooses_its_own_domain_beyond_101(given: str, kept: bool) -> None:
+    import subprocess
+    env = dict(os.environ, ROS_DOMAIN_ID=given)
+    code = "import runpy, os; runpy.run_path('test/conftest.py'); print(os.environ['ROS_DOMAIN_ID'])"
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert (out == given) == kept and 0 <= int(out) <= 101
