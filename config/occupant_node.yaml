@@ -1,7 +1,8 @@
-# Parameters of occupant_node (ros2 run occupant_ros occupant_node --ros-args --params-file <this file>).
-# Values here are the node's defaults (test/test_node_io.py checks they match node_params.default_values()).
+# Parameters of occupant_node and occupant_lifecycle_node (ros2 run occupant_ros occupant_node --ros-args --params-file <this file>).
+# Values here are the node's defaults (test/test_node_io.py checks they match occupant_ros.node.parameters.default_values()).
 # Model constants come from config/model.yaml; only the node-level choices are set here.
-occupant_node:
+# Keyed /** so the values apply under any namespace and node name (-r __ns:=/car, -r __node:=...).
+/**:
   ros__parameters:
     model: double              # - : single | double; default = occupant simulate's (occupant_ros.config.DEFAULT_MODEL)
     parameter_set: DD          # - : config/parameter_sets.yaml name; '' = the model's default (DEFAULT_PARAMETER_SET)

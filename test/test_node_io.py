@@ -298,9 +298,25 @@ def test_defaults_are_occupant_simulates():
 
 def test_node_yaml_lists_every_parameter_with_its_default():
     tree = yaml.safe_load((config_dir() / "occupant_node.yaml").read_text())
-    params = tree["occupant_node"]["ros__parameters"]
+    assert list(tree) == ["/**"]  # any namespace and node name
+    params = tree["/**"]["ros__parameters"]
     assert params == P.default_values()
     assert set(params) == set(P.SPEC_BY_NAME)
+
+
+def test_integers_for_doubles_become_doubles_and_ranges_hold():
+    from rclpy.parameter import Parameter
+
+    got = P.numbers_as_doubles([Parameter("marker_rate", value=10), Parameter("sensor_to_hip", value=[1, 0]),
+                                Parameter("model", value="single"), Parameter("err_duration", value=True)])
+    assert [(p.type_, p.value) for p in got[:2]] == [(Parameter.Type.DOUBLE, 10.0),
+                                                     (Parameter.Type.DOUBLE_ARRAY, [1.0, 0.0])]
+    assert got[2].value == "single" and got[3].value is True  # not numbers: left to the validation
+    assert P.settings_from_values({"err_peak_force": 200}).err_peak_force == 200.0
+    with pytest.raises(ConfigError, match=r"^err_peak_force: 5000 is outside \[1, 1000\] N$"):
+        P.settings_from_values({"err_peak_force": 5000})
+    with pytest.raises(ConfigError, match="err_duration"):
+        P.settings_from_values({"err_duration": True})
 
 
 def test_overrides_reach_the_config():

@@ -15,9 +15,9 @@ import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
-from rcl_interfaces.srv import SetParameters
+from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
+from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from ros_helpers import ExecutorThread, wait_for
 from sensor_msgs.msg import Imu
@@ -61,6 +61,63 @@ def test_bad_start_parameter_exits_2_with_one_line(node_process):
     assert p.returncode == 2
     assert err.strip().splitlines()[-1] == "occupant_node: error: model: 'triple' is not one of single, double"
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["--ros-args", "-p", "marker_rate:=abc"], "marker_rate: 'abc' is not a number"),
+    (["--ros-args", "-p", "err_peak_force:=5000"], "err_peak_force: 5000 is outside [1, 1000] N"),
+    (["--ros-args", "-p", "model:=3"], "model"),
+    (["--ros-args", "--params-file"], "--params-file"),
+    (["--ros-args", "--params-file", "/nonexistent/occupant.yaml"], "params file"),
+    (["--ros-args", "--bogus"], "--bogus"),
+    (["stray"], "unexpected argument 'stray'"),
+])
+def test_every_start_up_error_is_one_line_and_exit_2(args, says):
+    p = subprocess.run([sys.executable, "-m", "occupant_ros.node", *args], env=node_env(), capture_output=True,
+                       text=True, timeout=60)
+    lines = [line for line in p.stderr.splitlines() if not line.startswith("[WARN]")]
+    assert p.returncode == 2, p.stderr
+    assert len(lines) == 1 and lines[0].startswith("occupant_node: error: ") and says in lines[0], p.stderr
+
+
+def test_help_prints_usage_and_exits_without_starting():
+    p = subprocess.run([sys.executable, "-m", "occupant_ros.node", "--help"], env=node_env(), capture_output=True,
+                       text=True, timeout=60)
+    assert p.returncode == 0 and p.stdout.startswith("usage: occupant_node") and "--params-file" in p.stdout
+    assert p.stderr == ""  # no node, no log
+
+
+def test_namespaced_start_reads_the_params_file_and_integers_for_doubles(node_process, tmp_path):
+    """`-r __ns:=/car --params-file` keeps the file's values; `marker_rate: 10` is a double 10.0."""
+    text = (REPO / "config" / "occupant_node.yaml").read_text()
+    text = text.replace("marker_rate: 30.0", "marker_rate: 10").replace("err_peak_force: 170.0", "err_peak_force: 200")
+    text = text.replace("parameter_set: DD", "parameter_set: DB")
+    params = tmp_path / "params.yaml"
+    params.write_text(text)
+    p = node_process("-r", "__ns:=/car", "--params-file", str(params), "-p", "sensor_to_hip:=[0, 0]")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    tester = rclpy.create_node("ns_tester", context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(tester)
+    spinner = ExecutorThread(ex)
+    try:
+        client = tester.create_client(GetParameters, "/car/occupant_node/get_parameters")
+        assert client.wait_for_service(timeout_sec=30.0), f"node did not come up: {p.poll()}"
+        fut = client.call_async(GetParameters.Request(names=["parameter_set", "marker_rate", "err_peak_force",
+                                                             "sensor_to_hip"]))
+        assert wait_for(fut.done)
+        got = [parameter_value_to_python(v) for v in fut.result().values]
+        assert got[0] == "DB"  # from the file, though the node runs in /car
+        assert got[1] == 10.0 and isinstance(got[1], float) and got[2] == 200.0 and isinstance(got[2], float)
+        assert list(got[3]) == [0.0, 0.0]
+    finally:
+        spinner.stop()
+        tester.destroy_node()
+        rclpy.shutdown(context=ctx)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=20)
+    assert p.returncode == 0 and "Traceback" not in err, err
 
 
 def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_path):

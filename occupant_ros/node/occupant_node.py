@@ -14,16 +14,19 @@ import sys
 import threading
 import time
 import traceback
-from typing import Any
+from collections.abc import Callable
+from typing import Any, NoReturn
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.utilities import remove_ros_args
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
@@ -81,12 +84,12 @@ class OccupantNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        self._declare()
-        values = {name: self.get_parameter(name).value for name in P.SPEC_BY_NAME}
         try:
+            self._declare()
+            values = {name: self.get_parameter(name).value for name in P.SPEC_BY_NAME}
             self.settings = P.settings_from_values(values)
             stepper = P.build_stepper(self.settings)
-        except (OccupantError, ValueError, TypeError) as exc:
+        except (OccupantError, ParameterException, ValueError, TypeError) as exc:
             # a bad start-up parameter (file or command line): one line, then main() exits 2
             raise ConfigError(P.one_line(exc)) from None
         self._candidate: tuple[P.NodeSettings, Stepper | None, list[str]] | None = None
@@ -122,6 +125,8 @@ class OccupantNode(Node):
 
     # -- set-up ------------------------------------------------------------
     def _declare(self) -> None:
+        # integers given for doubles become doubles, at start-up and at run time
+        self.add_pre_set_parameters_callback(P.numbers_as_doubles)
         for name, default, desc in P.parameter_items():
             if name == "family":
                 # an empty default cannot carry the array type; declare the type, then the value
@@ -129,7 +134,9 @@ class OccupantNode(Node):
                 if p.value is None:
                     self.set_parameters([Parameter(name, Parameter.Type.STRING_ARRAY, [])])
             else:
-                self.declare_parameter(name, default, desc)
+                p = self.declare_parameter(name, default, desc)
+                if P.numbers_as_doubles([p])[0] is not p:
+                    self.set_parameters([p])  # the pre-set callback stores it as a double
 
     def _marker_message(self, stepper: Stepper) -> messages.MarkerMessage:
         s = self.settings
@@ -326,22 +333,70 @@ class OccupantNode(Node):
                 self.get_logger().info(f"parameters changed: {', '.join(changed)}")
 
 
-def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+USAGE = """usage: occupant_node [-h] [--ros-args ...]
+
+The occupant model live on vehicle IMU (sensor_msgs/Imu on 'imu') or acceleration
+(geometry_msgs/AccelStamped on 'accel', with -p input:=accel) messages.
+
+ROS arguments, for example:
+  --ros-args --params-file config/occupant_node.yaml   parameters from a file
+  --ros-args -p marker_rate:=10 -p family:="[DA, DD]"  single parameters
+  --ros-args -r __ns:=/car -r imu:=/sensors/imu        namespace and remapping
+
+Outputs, parameters and diagnostics: docs/node.md. Exit status: 0 on SIGINT/SIGTERM,
+2 on a start-up error (one line on stderr), 1 if the input handling fails."""
+
+
+def _one_line_error(exc: BaseException) -> str:
+    # rcl appends ", at <source file>:<line>" for each layer: not for an operator
+    text = P.one_line(exc)
+    return text.split(", at /")[0]
+
+
+def _startup_error(prog: str, message: str) -> NoReturn:
+    print(f"{prog}: error: {message}", flush=True, file=sys.stderr)
+    raise SystemExit(2)
+
+
+def parse_command_line(prog: str, usage: str, args: list[str] | None) -> None:
+    """--help prints usage and exits 0; an argument outside --ros-args is a start-up error."""
+    argv = list(sys.argv[1:] if args is None else args)
+    try:
+        rest = remove_ros_args(["x", *argv])[1:]
+    except Exception as exc:  # rcl's parser: unknown ROS argument, unreadable parameter file, bad remap
+        text = _one_line_error(exc)
+        _startup_error(prog, f"unknown ROS arguments {text}" if text.startswith("[") else text)
+    if any(a in ("-h", "--help") for a in rest):
+        print(usage.replace("occupant_node", prog))
+        raise SystemExit(0)
+    if rest:
+        _startup_error(prog, f"unexpected argument {rest[0]!r} (ROS arguments go after --ros-args; see --help)")
+
+
+def run(prog: str, usage: str, make_node: Callable[[], Node], args: list[str] | None) -> None:
+    """rclpy.init, make the node, spin it; start-up errors are one line and exit 2."""
+    parse_command_line(prog, usage, args)
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # bad ROS arguments or parameter file: rcl says which
+        _startup_error(prog, _one_line_error(exc))
     node = None
     try:
-        node = OccupantNode()
+        node = make_node()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ConfigError as exc:
-        print(f"occupant_node: error: {exc}", flush=True, file=sys.stderr)
+    except (ConfigError, NameValidationException) as exc:
+        print(f"{prog}: error: {_one_line_error(exc)}", flush=True, file=sys.stderr)
         raise SystemExit(2) from None
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
     if node is not None and node.fatal_error is not None:
-        print(f"occupant_node: error: {node.fatal_error}", flush=True, file=sys.stderr)
+        print(f"{prog}: error: {node.fatal_error}", flush=True, file=sys.stderr)
         raise SystemExit(1)
 
+
+def main(args: list[str] | None = None) -> None:
+    run(NODE_NAME, USAGE, OccupantNode, args)

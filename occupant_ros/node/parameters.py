@@ -1,6 +1,6 @@
 """Parameters of `occupant_node`: declarations with descriptors, validation, mapping to the config API.
 
-No rclpy Node in here beyond the descriptor message types, so the validation
+No rclpy Node in here beyond the descriptor and Parameter types, so the validation
 and the mapping to :func:`occupant_ros.config.load_model_config` are testable
 without a running node. Defaults come from occupant_ros.config (DEFAULT_*
 constants and the default model.yaml), never from literals here, so the node
@@ -17,6 +17,7 @@ from functools import lru_cache
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rclpy.parameter import Parameter
 
 from ..config import (
     BELTS,
@@ -166,7 +167,31 @@ def descriptor(spec: ParamSpec, default: Any) -> ParameterDescriptor:
         desc.floating_point_range = [FloatingPointRange(from_value=spec.lo, to_value=spec.hi, step=0.0)]
     if spec.name == "family":
         desc.type = ParameterType.PARAMETER_STRING_ARRAY
+    elif is_numeric(spec.name):
+        # `-p marker_rate:=10` and `err_peak_force: 200` in YAML arrive as integers, which a
+        # statically typed double refuses before any callback sees them: the type is left
+        # open and numbers_as_doubles() makes them doubles; _coerce refuses what is no number
+        desc.dynamic_typing = True
     return desc
+
+
+def is_numeric(name: str) -> bool:
+    """A double or fixed-length double array parameter."""
+    spec = SPEC_BY_NAME[name]
+    return spec.lo is not None or spec.array_length is not None
+
+
+def numbers_as_doubles(params: Sequence[Any]) -> list[Any]:
+    """rclpy Parameters with integers (or integer arrays) for numeric parameters turned into doubles."""
+    out = []
+    for p in params:
+        if p.name in SPEC_BY_NAME and is_numeric(p.name):
+            if p.type_ == Parameter.Type.INTEGER:
+                p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            elif p.type_ == Parameter.Type.INTEGER_ARRAY:
+                p = Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in p.value])
+        out.append(p)
+    return out
 
 
 def settings_from_values(values: Mapping[str, Any], base: NodeSettings | None = None) -> NodeSettings:
@@ -222,7 +247,11 @@ def _coerce(name: str, value: Any) -> Any:
         except ConfigError:
             raise ConfigError(f"{name}: values must be finite numbers, got {list(value)!r}") from None
     if spec.lo is not None:
-        return _number(name, value)
+        v = _number(name, value)
+        assert spec.hi is not None
+        if not spec.lo <= v <= spec.hi:
+            raise ConfigError(f"{name}: {v:g} is outside [{spec.lo:g}, {spec.hi:g}] {spec.unit}")
+        return v
     if not isinstance(value, str):
         raise ConfigError(f"{name}: expected a string, got {value!r}")
     return value
