@@ -14,7 +14,6 @@ generalized forces with the symbolic sternum Jacobian.
 
 from __future__ import annotations
 
-import inspect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,8 +23,9 @@ import pytest
 import sympy as sp
 
 from occupant_ros.config import load_model_config
-from occupant_ros.model import kernel
+from occupant_ros.model import kernel, posture_stiffness
 from occupant_ros.model import layout as L
+from occupant_ros.model.layout import Param as P
 from occupant_ros.model.params import pack
 
 RTOL = 1e-9
@@ -44,19 +44,22 @@ class SymbolicModel:
     rhs_free: Callable[..., object]  # same arguments -> (n,)
     sternum: Callable[..., object]  # (q, a_s) -> P_s (3,)
     sternum_jacobian: Callable[..., object]  # (q, a_s) -> dP_s/dq (3, n)
-    param_names: tuple[str, ...]  # layout names (without P_) of the params argument
+    param_slots: tuple[P, ...]  # kernel parameter slots of the params argument, in order
+    gravity_hessian: Callable[..., object]  # (q, params) -> d2V_gravity/dq2 (n, n)
+    spring_hessian: Callable[..., object]  # (q, params) -> d2V_springs/dq2 (n, n)
 
 
 def _e(theta: sp.Expr, phi: sp.Expr) -> sp.Matrix:
     return sp.Matrix([sp.cos(theta), sp.sin(theta) * sp.cos(phi), sp.sin(theta) * sp.sin(phi)])
 
 
-def derive(ndof: int) -> SymbolicModel:
+def derive(ndof: int, neck: str = "vehicle") -> SymbolicModel:
     """Lagrange's equations of the inertial point-mass system, in vehicle coordinates.
 
     Inertial position of mass j: R_j = R_hip(t) + Rot_z(psi(t)) P_j(q(t)).
     ndof = 2: one mass (sternum) on rod 1; ndof = 3: sternum plus head hinged
-    at T1 by rod 2.
+    at T1 by rod 2. neck = "vehicle": the neck spring-damper acts on theta2;
+    "torso": on the hinge angle theta2 - theta1 (ndof = 3 only).
     """
     t = sp.Symbol("t")
     qf = [sp.Function(f"q{i}")(t) for i in range(ndof)]
@@ -66,17 +69,21 @@ def derive(ndof: int) -> SymbolicModel:
     qdd = sp.symbols(f"qdd0:{ndof}")
     ax, ay, w, wd = sp.symbols("ax ay w wd")
     psi_s, xh_s, yh_s, vxh, vyh = sp.symbols("psi_s xh_s yh_s vxh vyh")
-    names = ["M_S", "A_S", "G", "K_0", "K_1", "Q0_0", "Q0_1", "C_0", "C_1"]
+    slots = [P.STERNUM_MASS, P.STERNUM_DISTANCE, P.GRAVITY, P.K_THETA1, P.K_PHI,
+             P.REST_THETA1, P.REST_PHI, P.C_THETA1, P.C_PHI]
     if ndof == 3:
-        names += ["M_H", "A_H", "B_H", "K_2", "Q0_2", "C_2"]
-    par = {n: sp.Symbol(n) for n in names}
+        slots += [P.HEAD_MASS, P.HEAD_A, P.HEAD_B, P.K_THETA2, P.REST_THETA2, P.C_THETA2]
+    par = {slot: sp.Symbol(slot.name.lower()) for slot in slots}
+    stiffness = (P.K_THETA1, P.K_PHI, P.K_THETA2)
+    damping = (P.C_THETA1, P.C_PHI, P.C_THETA2)
+    rest = (P.REST_THETA1, P.REST_PHI, P.REST_THETA2)
 
     rot = sp.Matrix([[sp.cos(psi), -sp.sin(psi), 0], [sp.sin(psi), sp.cos(psi), 0], [0, 0, 1]])
     hip = sp.Matrix([xh, yh, 0])
     e1 = _e(qf[0], qf[1])
-    bodies = [(par["M_S"], par["A_S"] * e1)]
+    bodies = [(par[P.STERNUM_MASS], par[P.STERNUM_DISTANCE] * e1)]
     if ndof == 3:
-        bodies.append((par["M_H"], par["A_H"] * e1 + par["B_H"] * _e(qf[2], qf[1])))
+        bodies.append((par[P.HEAD_MASS], par[P.HEAD_A] * e1 + par[P.HEAD_B] * _e(qf[2], qf[1])))
 
     kinetic = sp.Integer(0)
     potential = sp.Integer(0)
@@ -84,10 +91,19 @@ def derive(ndof: int) -> SymbolicModel:
         r_in = hip + rot * pos
         v_in = r_in.diff(t)
         kinetic += sp.Rational(1, 2) * m * v_in.dot(v_in)
-        potential += m * par["G"] * r_in[2]
+        potential += m * par[P.GRAVITY] * r_in[2]
+    gravity_potential = potential
+    # spring-damper coordinates: each generalized coordinate, or for a
+    # torso-relative neck the hinge angle between the rods
+    sprung = list(qf)
+    sprung_rest = [par[rest[i]] for i in range(ndof)]
+    if neck == "torso":
+        assert ndof == 3
+        sprung[2] = qf[2] - qf[0]
+        sprung_rest[2] = par[rest[2]] - par[rest[0]]
     for i in range(ndof):
-        potential += sp.Rational(1, 2) * par[f"K_{i}"] * (qf[i] - par[f"Q0_{i}"]) ** 2
-    rayleigh = sum(sp.Rational(1, 2) * par[f"C_{i}"] * qf[i].diff(t) ** 2 for i in range(ndof))
+        potential += sp.Rational(1, 2) * par[stiffness[i]] * (sprung[i] - sprung_rest[i]) ** 2
+    rayleigh = sum(sp.Rational(1, 2) * par[damping[i]] * sprung[i].diff(t) ** 2 for i in range(ndof))
     lagrangian = kinetic - potential
 
     # hip acceleration is given in vehicle axes: R_hip'' = Rot_z(psi) (ax, ay, 0)
@@ -112,21 +128,27 @@ def derive(ndof: int) -> SymbolicModel:
 
     # nuisance: absolute yaw, hip position and inertial hip velocity must drop out
     nuisance = (psi_s, xh_s, yh_s, vxh, vyh)
-    args = (q, qd, (ax, ay, w, wd), tuple(par[n] for n in names), nuisance)
-    p_s = (par["A_S"] * _e(q[0], q[1]))
+    args = (q, qd, (ax, ay, w, wd), tuple(par[slot] for slot in slots), nuisance)
+    a_s = par[P.STERNUM_DISTANCE]
+    p_s = a_s * _e(q[0], q[1])
+    v_gravity = gravity_potential.subs(zeroth)
+    v_springs = (potential - gravity_potential).subs(zeroth)
+    static_args = (q, tuple(par[slot] for slot in slots))
     return SymbolicModel(
         ndof=ndof,
         mass_matrix=sp.lambdify(args, mass, modules="numpy", cse=True),
         rhs_free=sp.lambdify(args, rhs, modules="numpy", cse=True),
-        sternum=sp.lambdify((q, par["A_S"]), p_s, modules="numpy"),
-        sternum_jacobian=sp.lambdify((q, par["A_S"]), p_s.jacobian(q), modules="numpy"),
-        param_names=tuple(names),
+        sternum=sp.lambdify((q, a_s), p_s, modules="numpy"),
+        sternum_jacobian=sp.lambdify((q, a_s), p_s.jacobian(q), modules="numpy"),
+        param_slots=tuple(slots),
+        gravity_hessian=sp.lambdify(static_args, sp.hessian(v_gravity, q), modules="numpy"),
+        spring_hessian=sp.lambdify(static_args, sp.hessian(v_springs, q), modules="numpy"),
     )
 
 
 @pytest.fixture(scope="module")
 def symbolic() -> dict[str, SymbolicModel]:
-    return {"single": derive(2), "double": derive(3)}
+    return {"single": derive(2), "double": derive(3), "double-torso": derive(3, neck="torso")}
 
 
 # --- helpers ---------------------------------------------------------------------
@@ -136,7 +158,7 @@ def _params(model: str, occupant: str = "passenger", overrides: dict | None = No
 
 
 def _sym_params(sym: SymbolicModel, p: np.ndarray) -> tuple[float, ...]:
-    return tuple(float(p[getattr(L, "P_" + n)]) for n in sym.param_names)
+    return tuple(float(p[slot]) for slot in sym.param_slots)
 
 
 def _random_state(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -153,12 +175,7 @@ def _nuisance(rng: np.random.Generator) -> tuple[float, ...]:
 def _kernel(q, qd, frame, p, tension: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     mm = np.full((3, 3), np.nan)
     rhs = np.full(3, np.nan)
-    n_args = len(inspect.signature(kernel.mass_matrix_and_forces.py_func).parameters)
-    if n_args == 9:  # trailing scratch arrays: work (>= 15,), jac (3, 3)
-        kernel.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs, np.full(15, np.nan),
-                                      np.full((3, 3), np.nan))
-    else:
-        kernel.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs)
+    kernel.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs)
     return mm, rhs
 
 
@@ -185,8 +202,8 @@ def _check_inert_theta2(mm: np.ndarray, rhs: np.ndarray) -> None:
 def _sternum(sym: SymbolicModel, q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Sternum position (3,) and Jacobian (3, ndof) from the symbolic kinematics."""
     n = sym.ndof
-    pos = np.array(sym.sternum(q[:n], p[L.P_A_S]), dtype=float).reshape(3)
-    jac = np.array(sym.sternum_jacobian(q[:n], p[L.P_A_S]), dtype=float).reshape(3, n)
+    pos = np.array(sym.sternum(q[:n], p[P.STERNUM_DISTANCE]), dtype=float).reshape(3)
+    jac = np.array(sym.sternum_jacobian(q[:n], p[P.STERNUM_DISTANCE]), dtype=float).reshape(3, n)
     return pos, jac
 
 
@@ -222,13 +239,13 @@ def test_symbolic_derivation_is_frame_invariant(symbolic, model):
 def test_free_pendulum_matches_lagrangian(symbolic, model):
     sym = symbolic[model]
     p = _params(model, overrides=RESTRAINTS_OFF)
-    assert p[L.P_SEAT_ON] == 0.0 and p[L.P_ARMS_ON] == 0.0
-    assert p[L.P_NDOF] == float(sym.ndof)
+    assert p[P.SEAT_ON] == 0.0 and p[P.ARMS_ON] == 0.0
+    assert p[P.NDOF] == float(sym.ndof)
     if model == "double":
         # head rod hinged at T1: the head's first lever is the T1 distance
-        assert p[L.P_A_H] == p[L.P_A_T1] and p[L.P_M_H] > 0.0
+        assert p[P.HEAD_A] == p[P.T1_DISTANCE] and p[P.HEAD_MASS] > 0.0
     else:
-        assert p[L.P_M_H] == 0.0
+        assert p[P.HEAD_MASS] == 0.0
     rng = np.random.default_rng(2024)
     for _ in range(N_STATES):
         q, qd, frame = _random_state(rng)
@@ -265,9 +282,9 @@ def _unit(v: np.ndarray) -> np.ndarray:
 def test_belt_tension_generalized_force(symbolic, model):
     sym = symbolic[model]
     p = _params(model, overrides={"seat.enabled": False})
-    assert p[L.P_SEAT_ON] == 0.0
-    dring = p[L.P_DRING_X:L.P_DRING_X + 3]
-    buckle = p[L.P_BUCKLE_X:L.P_BUCKLE_X + 3]
+    assert p[P.SEAT_ON] == 0.0
+    dring = p[L.DRING]
+    buckle = p[L.BUCKLE]
     rng = np.random.default_rng(99)
     for _ in range(N_STATES):
         q, qd, frame = _random_state(rng)
@@ -285,7 +302,7 @@ def _seat_normals(p: np.ndarray) -> list[np.ndarray]:
     normal and e0 tilted sideways (towards +Y / -Y) by gamma. The inward side
     is the one holding the seat-back direction e0 itself.
     """
-    beta, gam = p[L.P_SEAT_BETA], p[L.P_SEAT_GAMMA]
+    beta, gam = p[P.SEAT_BETA], p[P.SEAT_GAMMA]
     y = np.array([0.0, 1.0, 0.0])
     e0 = np.array([math.cos(beta), 0.0, math.sin(beta)])
     n_b = np.array([math.sin(beta), 0.0, -math.cos(beta)])
@@ -304,7 +321,7 @@ def _seat_force_expected(p: np.ndarray, ps: np.ndarray, vs: np.ndarray) -> tuple
     active = []
     for n in _seat_normals(p):
         s = n @ ps
-        fn = max(0.0, -p[L.P_SEAT_K] * s - p[L.P_SEAT_C] * (n @ vs)) if s < 0.0 else 0.0
+        fn = max(0.0, -p[P.SEAT_K] * s - p[P.SEAT_C] * (n @ vs)) if s < 0.0 else 0.0
         force += fn * n
         active.append(fn > 0.0)
     return force, active
@@ -314,8 +331,8 @@ def _seat_force_expected(p: np.ndarray, ps: np.ndarray, vs: np.ndarray) -> tuple
 def test_seat_backrest_and_wings(symbolic, model):
     sym = symbolic[model]
     p = _params(model, overrides={"belt.enabled": False})
-    assert p[L.P_SEAT_ON] == 1.0 and p[L.P_SEAT_K] > 0.0
-    beta, gam = p[L.P_SEAT_BETA], p[L.P_SEAT_GAMMA]
+    assert p[P.SEAT_ON] == 1.0 and p[P.SEAT_K] > 0.0
+    beta, gam = p[P.SEAT_BETA], p[P.SEAT_GAMMA]
     rng = np.random.default_rng(5)
     hits = np.zeros(3, dtype=int)
     clamped = 0  # intruding but moving out fast enough that the force would pull
@@ -343,7 +360,7 @@ def test_seat_backrest_hand_case(symbolic):
     """Sternum pushed 5 mm through the backrest at rest: force k*5mm along n_b."""
     sym = symbolic["single"]
     p = _params("single", overrides={"belt.enabled": False})
-    beta, a_s = p[L.P_SEAT_BETA], p[L.P_A_S]
+    beta, a_s = p[P.SEAT_BETA], p[P.STERNUM_DISTANCE]
     q = np.array([beta + math.asin(0.005 / a_s), math.pi / 2, math.pi / 2])
     qd = np.zeros(3)
     frame = np.zeros(4)
@@ -351,7 +368,7 @@ def test_seat_backrest_hand_case(symbolic):
     _, rhs1 = _kernel(q, qd, frame, p)
     n_b = np.array([math.sin(beta), 0.0, -math.cos(beta)])
     _, jac = _sternum(sym, q, p)
-    expected = jac.T @ (p[L.P_SEAT_K] * 0.005 * n_b)
+    expected = jac.T @ (p[P.SEAT_K] * 0.005 * n_b)
     # theta1 lever: the backrest pushes the trunk forward (theta1 decreases)
     assert expected[0] < 0.0
     _close((rhs1 - rhs0)[:2], expected, "backrest hand case")
@@ -361,10 +378,10 @@ def test_driver_arms_spring_damper(symbolic):
     for model in ("single", "double"):
         sym = symbolic[model]
         p = _params(model, occupant="driver", overrides=RESTRAINTS_OFF)
-        assert p[L.P_ARMS_ON] == 1.0
-        wheel = p[L.P_WHEEL_X:L.P_WHEEL_X + 3]
-        d0 = p[L.P_ARMS_D0]
-        q_rest = np.array([p[L.P_Q0_0], p[L.P_Q0_1], p[L.P_Q0_2]])
+        assert p[P.ARMS_ON] == 1.0
+        wheel = p[L.WHEEL]
+        d0 = p[P.ARMS_D0]
+        q_rest = p[L.REST_POSTURE].copy()
         ps_rest, _ = _sternum(sym, q_rest, p)
         assert d0 == pytest.approx(np.linalg.norm(ps_rest - wheel), rel=1e-12)
         rng = np.random.default_rng(31)
@@ -374,5 +391,76 @@ def test_driver_arms_spring_damper(symbolic):
             vs = jac @ qd[:sym.ndof]
             u = _unit(ps - wheel)
             d = np.linalg.norm(ps - wheel)
-            force = (p[L.P_ARMS_K] * (d0 - d) - p[L.P_ARMS_C] * (u @ vs)) * u
+            force = (p[P.ARMS_K] * (d0 - d) - p[P.ARMS_C] * (u @ vs)) * u
             _check_full(sym, q, qd, frame, p, rng, force, what=f"{model} arms")
+
+
+# --- model options ------------------------------------------------------------------
+TORSO_NECK = {"neck.reference": "torso"}
+
+
+def test_torso_relative_neck_matches_lagrangian(symbolic):
+    """The neck spring-damper on the hinge angle theta2 - theta1, derived from its potential."""
+    sym = symbolic["double-torso"]
+    p = _params("double", overrides={**RESTRAINTS_OFF, **TORSO_NECK})
+    assert p[P.NECK_TORSO] == 1.0 and p[P.K_THETA2] > 0.0 and p[P.C_THETA2] > 0.0
+    rng = np.random.default_rng(77)
+    for _ in range(N_STATES):
+        q, qd, frame = _random_state(rng)
+        _check_full(sym, q, qd, frame, p, rng, np.zeros(3), what="double torso-neck free")
+    # and the option does change the equations: the vehicle-relative derivation disagrees
+    q, qd, frame = _random_state(rng)
+    _, rhs_vehicle = _expected(symbolic["double"], q, qd, frame, p, rng)
+    _, rhs_kernel = _kernel(q, qd, frame, p)
+    assert np.max(np.abs(rhs_kernel - rhs_vehicle)) > 1.0  # N m
+
+
+@pytest.mark.parametrize("variant", ["single", "double", "double-torso"])
+def test_posture_stiffness_is_the_hessian_of_the_potentials(symbolic, variant):
+    """model.posture_stiffness against d2V/dq2 of the symbolic gravity and spring potentials."""
+    sym = symbolic[variant]
+    model = variant.split("-")[0]
+    cfg = load_model_config(model=model, overrides=TORSO_NECK if variant.endswith("torso") else {})
+    p = pack(cfg)
+    n = sym.ndof
+    q0 = p[L.REST_POSTURE][:n]
+    args = (q0, _sym_params(sym, p))
+    stiffness = posture_stiffness(cfg)
+    gravity = -np.array(sym.gravity_hessian(*args), dtype=float)
+    springs = np.array(sym.spring_hessian(*args), dtype=float)
+    _close(stiffness.gravity[:n, :n], gravity, f"{variant} gravity stiffness")
+    _close(stiffness.springs[:n, :n], springs, f"{variant} spring stiffness")
+    assert stiffness.active == tuple(range(n))
+    # gravity destabilises every coordinate about a seated posture
+    assert np.all(np.diag(gravity) > 0.0)
+    expected_margin = np.linalg.eigvalsh(springs - gravity).min()
+    assert stiffness.margin == pytest.approx(expected_margin, rel=1e-9)
+
+
+@pytest.mark.parametrize("sensing", ["per_component", "resultant"])
+def test_retractor_lock_reads_the_acceleration_as_configured(sensing):
+    """Lock decision at rest (no pay-out) for random hip accelerations, against the rule as written.
+
+    per_component: braking deceleration -ax or lateral |ay| beyond the limit;
+    resultant: the horizontal acceleration's magnitude beyond the limit.
+    """
+    cfg = load_model_config(overrides={"belt.lock_sensing": sensing})
+    p = pack(cfg)
+    limit = cfg.belt.lock_acceleration
+    x = np.zeros(L.N_STATE)
+    x[L.Q_STATE] = p[L.REST_POSTURE]
+    rng = np.random.default_rng(3)
+    decided = {True: 0, False: 0}
+    disagree = 0  # cases where the two readings differ
+    for _ in range(400):
+        ax, ay = rng.uniform(-1.6 * limit, 1.6 * limit, 2)
+        aux = np.zeros(L.N_AUX)
+        aux[L.Aux.ERR_ON] = aux[L.Aux.ERR_OFF] = math.nan
+        kernel.update_retractor(x, 0.0, 1e-3, (ax, ay, 0.0, 0.0), p, aux)
+        per_component = -ax > limit or abs(ay) > limit
+        resultant = math.hypot(ax, ay) > limit
+        expected = resultant if sensing == "resultant" else per_component
+        assert bool(aux[L.Aux.LOCKED]) == expected, (ax, ay)
+        decided[expected] += 1
+        disagree += per_component != resultant
+    assert min(decided.values()) > 50 and disagree > 50
