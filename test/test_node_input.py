@@ -47,7 +47,9 @@ def test_every_message_in_order_under_the_lock_with_middleware_info(ros: Any) ->
     thread = InputThread(ros, Int32, "data", RELIABLE, handle, lock, errors.append, with_info=True)
     try:
         assert thread.topic_name == "/input_test/renamed"  # the node's remapping rules apply
-        assert not list(ros.subscriptions)  # the executor has nothing to wait on for it
+        # made through the public API, in a group no executor may run
+        (sub,) = ros.subscriptions
+        assert sub.topic_name == "/input_test/renamed" and not sub.callback_group.can_execute(sub)
         pub = ros.create_publisher(Int32, "/input_test/renamed", RELIABLE)
         assert wait_for(lambda: pub.get_subscription_count() == 1)
         for k in range(300):
@@ -105,6 +107,9 @@ def test_runs_beside_an_executor_and_stops_when_destroyed(ros: Any) -> None:
             time.sleep(0.001)
         assert wait_for(lambda: len(got) == 50)
         assert wait_for(lambda: len(timer_calls) >= 3)  # the executor ran its own timer meanwhile
+        # the executor spun the node with the input subscription on it and never ran its callback
+        # (it raises); the spin thread is still alive
+        assert spinner.alive
     finally:
         thread.destroy()  # returns once the thread has ended (checked below), however busy the machine
         spinner.stop()

@@ -9,10 +9,16 @@ message as soon as it wakes. The executor keeps everything else (parameters,
 the reset service, diagnostics), and a lock shared with those callbacks
 serialises them with the input handling.
 
-The wait set and `take_message` are used as `rclpy.wait_for_message` uses them.
-The subscription is created on the node's handle, so remapping and namespaces
-apply as to any of its subscriptions, but the node does not list it, so the
-executor never waits on it.
+The subscription is made with `Node.create_subscription`, so remapping,
+namespaces and the node's graph queries apply as to any of its
+subscriptions, in a callback group whose `can_execute` is always false: an
+executor that spins the node skips it when it builds its wait set, and never
+takes from it. This thread waits on the subscription's handle and takes its
+messages with the wait-set and `take_message` calls that
+`rclpy.wait_for_message` makes. What that relies on (rclpy 7.1, ROS 2
+Jazzy; see docs/node.md): `Executor` skips entities whose group refuses
+`can_execute`, and `Subscription.handle` offers `take_message(type, raw)`
+returning (message, info) with the info dict's `publication_sequence_number`.
 """
 
 from __future__ import annotations
@@ -22,11 +28,11 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+from rclpy.callback_groups import CallbackGroup
 from rclpy.guard_condition import GuardCondition
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from rclpy.type_support import check_is_valid_msg_type
 
 WAKE_TIMEOUT_NS = 100_000_000  # check for shutdown at least this often even with no input
 # A thread that wakes for a message waits for the GIL until the running thread
@@ -36,6 +42,23 @@ GIL_SWITCH_INTERVAL_S = 2e-4
 # idle() also runs after this many messages in one drain, so a sustained overload
 # (input faster than it is handled) still gets its diagnostics out
 IDLE_AT_LEAST_EVERY = 100
+
+
+class NeverExecuted(CallbackGroup):
+    """A callback group no executor runs: its entities are served elsewhere (here: by InputThread)."""
+
+    def can_execute(self, entity: Any) -> bool:
+        return False
+
+    def beginning_execution(self, entity: Any) -> bool:
+        return False
+
+    def ending_execution(self, entity: Any) -> None:
+        pass
+
+
+def _never_called(msg: Any) -> None:
+    raise AssertionError("an executor ran the input subscription's callback")
 
 
 class InputThread:
@@ -58,11 +81,12 @@ class InputThread:
     def __init__(self, node: Node, msg_type: Any, topic: str, qos: QoSProfile, handle: Callable[[Any], None],
                  lock: threading.Lock, on_error: Callable[[BaseException], None], with_info: bool = False,
                  idle: Callable[[], None] | None = None) -> None:
-        check_is_valid_msg_type(msg_type)  # also loads the type support
         self.msg_type = msg_type
         self._context = node.context
-        with node.handle:
-            self._sub = _rclpy.Subscription(node.handle, msg_type, topic, qos.get_c_qos_profile())
+        self._node = node
+        self._subscription = node.create_subscription(msg_type, topic, _never_called, qos,
+                                                      callback_group=NeverExecuted())
+        self._sub = self._subscription.handle
         self._handle = handle
         self._with_info = with_info
         self._idle = idle
@@ -130,4 +154,4 @@ class InputThread:
         if self._thread is not threading.current_thread():
             self._thread.join(timeout=2 * WAKE_TIMEOUT_NS / 1e9 + 1.0)
         self._wake.destroy()
-        self._sub.destroy_when_not_in_use()
+        self._node.destroy_subscription(self._subscription)
