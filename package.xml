@@ -15,6 +15,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
@@ -32,6 +33,9 @@
   <exec_depend>mcap-ros2-support</exec_depend>
   <!-- objective-rating-metrics and mcap have no rosdep key: the workspace route installs them with
        the pip step in the README (test/test_dependencies.py checks that the step names them) -->
+  <!-- optional: the launch file; rclpy wheels on PyPI have no launch, its test skips without it -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -36,6 +36,7 @@ setup(
         "console_scripts": [
             "occupant = occupant_ros.cli:main",
             "occupant_node = occupant_ros.node:main",
+            "occupant_lifecycle_node = occupant_ros.node:lifecycle_main",
         ],
     },
 )

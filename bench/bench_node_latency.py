@@ -236,7 +236,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
              dump: Path | None = None) -> None:
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import PointStamped
+    from geometry_msgs.msg import Vector3Stamped
     from rclpy.executors import SingleThreadedExecutor
     from ros_helpers import ExecutorThread
 
@@ -257,7 +257,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     samples: list[tuple[float, float, float]] = []
     measuring = threading.Event()
 
-    def on_out(msg: PointStamped, info: dict[str, int]) -> None:
+    def on_out(msg: Vector3Stamped, info: dict[str, int]) -> None:
         now = time.time_ns()
         samples.append(((msg.header.stamp.sec * NS + msg.header.stamp.nanosec) / NS, info["source_timestamp"] / NS,
                         now / NS))
@@ -276,7 +276,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     # the outputs are taken as the node takes its input (own thread and wait set):
     # rclpy's executor would add its own per-message cost to the figure
     errors: list[BaseException] = []
-    outputs = InputThread(node, PointStamped, topic, reliable_qos(), on_out, threading.Lock(), errors.append,
+    outputs = InputThread(node, Vector3Stamped, topic, reliable_qos(), on_out, threading.Lock(), errors.append,
                           with_info=True)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
     ex = SingleThreadedExecutor(context=ctx)

@@ -46,7 +46,7 @@ DECLARED_WITHOUT_IMPORT = {
     "python3-scipy": "the README lists it with the model core; the tests use it",
     "rosgraph_msgs": "/clock for use_sim_time, loaded by rclpy",
 }
-TEST_ONLY_ROOTS = {"ros_helpers", "conftest", "packaging"}  # test helpers; packaging comes with pytest
+TEST_ONLY_ROOTS = {"packaging"}  # comes with pytest
 
 
 def _import_roots(paths: list[Path]) -> set[str]:
@@ -65,7 +65,8 @@ def _package_imports() -> set[str]:
 
 
 def _test_imports() -> set[str]:
-    return _import_roots(sorted((REPO / "test").rglob("*.py"))) - TEST_ONLY_ROOTS
+    own = {p.stem for p in (REPO / "test").rglob("*.py")}  # test modules importing each other
+    return _import_roots(sorted((REPO / "test").rglob("*.py"))) - TEST_ONLY_ROOTS - own
 
 
 def _manifest(tag: str) -> set[str]:

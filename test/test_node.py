@@ -17,7 +17,7 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PointStamped, Vector3Stamped
+from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
@@ -28,7 +28,7 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from occupant_ros.config import load_model_config
-from occupant_ros.model import Stepper
+from occupant_ros.model import SimulationResult, Stepper, body_points, restraint_points
 from occupant_ros.node import OccupantNode
 
 pytestmark = pytest.mark.ros
@@ -45,10 +45,14 @@ def braking(n: int, dt: float = 0.001) -> np.ndarray:
     return np.column_stack([t, ax, 0.5 * np.sin(4 * t), 0.05 * np.sin(3 * t)])
 
 
-def offline(signal: np.ndarray, **cfg_kw: Any) -> np.ndarray:
+def offline_result(signal: np.ndarray, **cfg_kw: Any) -> SimulationResult:
     n = len(signal)
     samples = np.column_stack([signal, np.full(n, np.nan), np.full(n, np.nan)])
-    return Stepper([load_model_config(**cfg_kw)]).run(samples).head[0]
+    return Stepper([load_model_config(**cfg_kw)]).run(samples)
+
+
+def offline(signal: np.ndarray, **cfg_kw: Any) -> np.ndarray:
+    return offline_result(signal, **cfg_kw).head[0]
 
 
 class Harness:
@@ -142,39 +146,77 @@ def values(st: DiagnosticStatus) -> dict[str, str]:
     return {kv.key: kv.value for kv in st.values}
 
 
-def head_by_stamp(box: list[PointStamped]) -> dict[int, np.ndarray]:
-    return {m.header.stamp.sec * NS + m.header.stamp.nanosec: np.array([m.point.x, m.point.y, m.point.z]) for m in box}
+def head_by_stamp(box: list[Any]) -> dict[int, np.ndarray]:
+    """Vector3Stamped (displacements) or PointStamped (positions) by stamp."""
+    return {m.header.stamp.sec * NS + m.header.stamp.nanosec:
+            np.array(_xyz(m.vector if hasattr(m, "vector") else m.point)) for m in box}
+
+
+def _xyz(v: Any) -> list[float]:
+    return [v.x, v.y, v.z]
 
 
 def test_braking_at_1khz_equals_the_offline_run(ros):
     h = ros("live")
-    heads = h.listen("head_displacement", PointStamped)
-    belts = h.listen("belt_force", Vector3Stamped)
-    joints = h.listen("joint_states", JointState)
+    heads = h.listen("head_displacement", Vector3Stamped)
+    chests = h.listen("chest_displacement", Vector3Stamped)
+    head_pos = h.listen("head_position", PointStamped)
+    t1_pos = h.listen("t1_position", PointStamped)
+    belts = h.listen("belt_force", WrenchStamped)
+    joints = h.listen("occupant_node/joint_states", JointState)
     marks = h.listen("markers", MarkerArray)
-    h.wait_connected(["head_displacement", "belt_force", "joint_states", "markers"])
+    topics = ["head_displacement", "chest_displacement", "head_position", "t1_position", "belt_force",
+              "occupant_node/joint_states", "markers"]
+    h.wait_connected(topics)
     sig = braking(2000)
     base = BASE_SEC * NS + 123_456_789
     stamps = [base + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
-    assert wait_for(lambda: len(heads) >= len(sig) and len(joints) >= len(sig)), f"got {len(heads)} of {len(sig)}"
+    boxes = [heads, chests, head_pos, t1_pos, belts, joints]
+    assert wait_for(lambda: all(len(b) >= len(sig) for b in boxes)), [len(b) for b in boxes]
     got = head_by_stamp(heads)
     assert sorted(got) == stamps
-    ref = offline(sig)
+    cfg = load_model_config()
+    res = offline_result(sig)
+    ref = res.head[0]
     err = max(float(np.max(np.abs(got[s] - ref[k]))) for k, s in enumerate(stamps))
     assert err <= 1e-9
     assert abs(ref[-1, 0]) > 0.02  # the comparison is over a real head excursion
-    assert heads[0].header.frame_id == "base_link"
-    assert all(math.isfinite(b.vector.x) and b.vector.x >= 0.0 for b in belts)
-    assert list(joints[-1].name) == ["theta1", "phi", "theta2"]
-    # markers decimated to ~30 Hz on the input time axis (2 s of input)
+    chest = head_by_stamp(chests)
+    assert max(float(np.max(np.abs(chest[s] - res.chest[0, k]))) for k, s in enumerate(stamps)) <= 1e-9
+    assert heads[0].header.frame_id == "base_link" and isinstance(heads[0], Vector3Stamped)
+    # positions: where the model's geometry puts the points for the offline coordinates (sensor at the origin)
+    body = body_points(cfg, res.q[0])
+    for box, points in ((head_pos, body.head), (t1_pos, body.t1)):
+        pos = head_by_stamp(box)
+        assert max(float(np.max(np.abs(pos[s] - points[k]))) for k, s in enumerate(stamps)) <= 1e-9
+    assert body.head[0, 2] > 0.4  # a real offset: the head sits well above the hip and the sensor
+    # belt force: tension along sternum -> D-ring, vehicle frame
+    d_ring = restraint_points(cfg).d_ring
+    force = {m.header.stamp.sec * NS + m.header.stamp.nanosec: m.wrench for m in belts}
+    for k, s in enumerate(stamps[::50]):
+        k *= 50
+        f = np.array(_xyz(force[s].force))
+        assert abs(np.linalg.norm(f) - res.belt_force[0, k]) <= 1e-6 * max(1.0, res.belt_force[0, k])
+        if res.belt_force[0, k] > 1.0:
+            u = (d_ring - body.sternum[k]) / np.linalg.norm(d_ring - body.sternum[k])
+            np.testing.assert_allclose(f / np.linalg.norm(f), u, atol=1e-9)
+        assert _xyz(force[s].torque) == [0.0, 0.0, 0.0]
+    assert max(res.belt_force[0]) > 10.0  # the belt was loaded
+    assert list(joints[-1].name) == ["occupant_theta1", "occupant_phi", "occupant_theta2"]
+    np.testing.assert_allclose(joints[-1].position, res.q[0, -1], atol=1e-12)
+    assert h.tester.count_publishers("/live/joint_states") == 0  # not where robot_state_publisher listens
+    # markers decimated to ~30 Hz on the input time axis (2 s of input), the head sphere where the head is
     assert 50 <= len(marks) <= 70 and len(marks[0].markers) == 3
+    last = marks[-1]
+    k_last = stamps.index(last.markers[1].header.stamp.sec * NS + last.markers[1].header.stamp.nanosec)
+    np.testing.assert_allclose(_xyz(last.markers[1].pose.position), body.head[k_last], atol=1e-9)
 
 
 def test_100hz_input_is_sub_stepped_like_the_offline_run(ros):
     """10 ms between stamps: the node sub-steps to the model's 1 ms, as Stepper.run does offline."""
     h = ros("rate100")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     sig = braking(150, dt=0.01)  # 1.5 s at 100 Hz
     base = BASE_SEC * NS
@@ -191,7 +233,7 @@ def test_100hz_input_is_sub_stepped_like_the_offline_run(ros):
 
 def test_parameter_changes_refused_and_accepted(ros):
     h = ros("params")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     refused = h.set_params([Parameter("model", value="triple")])[0]
     assert not refused.successful and "triple" in refused.reason and "\n" not in refused.reason
@@ -228,7 +270,7 @@ def test_parameter_changes_refused_and_accepted(ros):
 
 def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
     h = ros("bad")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     base = BASE_SEC * NS
     ms = 1_000_000
@@ -240,7 +282,7 @@ def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
     assert wait_for(lambda: len(heads) >= 5)
     time.sleep(0.2)
     assert len(heads) == 5  # 8 sent - NaN - repeat - step back
-    assert all(np.isfinite([m.point.x, m.point.y, m.point.z]).all() for m in heads)
+    assert all(np.isfinite([m.vector.x, m.vector.y, m.vector.z]).all() for m in heads)
     # the samples that restarted the model show the initial posture
     got = head_by_stamp(heads)
     for restart in (base + 502 * ms, base - 4500 * ms):
@@ -256,7 +298,7 @@ def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
 
 def test_diagnostics_report_rates_latency_and_validity(ros):
     h = ros("diag")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     h.next_diagnostic()  # a fresh window
     first = len(h.diagnostics)
@@ -288,13 +330,13 @@ def test_diagnostics_report_rates_latency_and_validity(ros):
 
 def test_reset_service_returns_to_the_initial_posture(ros):
     h = ros("reset")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     sig = braking(500)
     base = BASE_SEC * NS
     h.publish([base + k * 1_000_000 for k in range(len(sig))], sig)
     assert wait_for(lambda: len(heads) >= len(sig))
-    assert abs(heads[-1].point.x) > 0.005
+    assert abs(heads[-1].vector.x) > 0.005
     assert h.reset_client.wait_for_service(timeout_sec=5.0)
     fut = h.reset_client.call_async(Trigger.Request())
     assert wait_for(fut.done) and fut.result().success
@@ -303,22 +345,23 @@ def test_reset_service_returns_to_the_initial_posture(ros):
     # the next sample (only 1 ms later, no gap) starts a new time axis at the initial posture
     h.publish([base + len(sig) * 1_000_000], sig[-1:])
     assert wait_for(lambda: len(heads) >= len(sig) + 1)
-    np.testing.assert_allclose([heads[-1].point.x, heads[-1].point.y, heads[-1].point.z], 0.0, atol=1e-12)
+    np.testing.assert_allclose([heads[-1].vector.x, heads[-1].vector.y, heads[-1].vector.z], 0.0, atol=1e-12)
 
 
 def test_family_mode_envelope(ros):
     names = ["DA", "DD", "DG"]
     h = ros("fam", [Parameter("family", value=names), Parameter("marker_rate", value=0.0)])
-    sets = {n: h.listen(f"{n}/head_displacement", PointStamped) for n in names}
-    lo = h.listen("family/head_displacement/min", PointStamped)
-    hi = h.listen("family/head_displacement/max", PointStamped)
-    t1_hi = h.listen("family/t1_displacement/max", PointStamped)
+    sets = {n: h.listen(f"{n}/head_displacement", Vector3Stamped) for n in names}
+    lo = h.listen("family/head_displacement/min", Vector3Stamped)
+    hi = h.listen("family/head_displacement/max", Vector3Stamped)
+    t1_hi = h.listen("family/t1_displacement/max", Vector3Stamped)
+    belts = {n: h.listen(f"{n}/belt_force", WrenchStamped) for n in names}
     h.wait_connected([f"{n}/head_displacement" for n in names] + ["family/head_displacement/min",
                                                                   "family/head_displacement/max"])
     sig = braking(600)
     stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
-    assert wait_for(lambda: all(len(b) >= len(sig) for b in [*sets.values(), lo, hi, t1_hi]))
+    assert wait_for(lambda: all(len(b) >= len(sig) for b in [*sets.values(), *belts.values(), lo, hi, t1_hi]))
     per_set = {n: head_by_stamp(b) for n, b in sets.items()}
     lo_s, hi_s = head_by_stamp(lo), head_by_stamp(hi)
     for s in stamps:
@@ -328,15 +371,21 @@ def test_family_mode_envelope(ros):
         np.testing.assert_array_equal(hi_s[s], stack.max(axis=0))
     # each lane equals its own offline run, and the sets really differ
     for n in names:
-        ref = offline(sig, parameter_set=n)
+        res = offline_result(sig, parameter_set=n)
+        ref = res.head[0]
         assert max(float(np.max(np.abs(per_set[n][s] - ref[k]))) for k, s in enumerate(stamps)) <= 1e-9
+        # each set's belt force is published live too: |force| = that set's tension
+        tension = {m.header.stamp.sec * NS + m.header.stamp.nanosec: float(np.linalg.norm(_xyz(m.wrench.force)))
+                   for m in belts[n]}
+        assert max(abs(tension[s] - res.belt_force[0, k]) for k, s in enumerate(stamps)) <= 1e-6
+        assert max(res.belt_force[0]) > 10.0
     assert np.max(np.abs(per_set["DA"][stamps[-1]] - per_set["DG"][stamps[-1]])) > 1e-3
 
 
 def test_use_sim_time_drives_diagnostics_and_latency(ros):
     from rosgraph_msgs.msg import Clock
     h = ros("sim", [Parameter("use_sim_time", value=True)])
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     clock_pub = h.tester.create_publisher(Clock, "/clock", 10)
     h.wait_connected(["head_displacement"])
     assert wait_for(lambda: clock_pub.get_subscription_count() >= 1)

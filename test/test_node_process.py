@@ -14,7 +14,7 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
@@ -127,9 +127,9 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
     ex = SingleThreadedExecutor(context=ctx)
     tester = rclpy.create_node("proc_tester", context=ctx, namespace="proc")
     ex.add_node(tester)
-    heads: list[PointStamped] = []
+    heads: list[Vector3Stamped] = []
     diags: list[DiagnosticArray] = []
-    tester.create_subscription(PointStamped, "head_displacement", heads.append, RELIABLE)
+    tester.create_subscription(Vector3Stamped, "head_displacement", heads.append, RELIABLE)
     tester.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
     pub = tester.create_publisher(Imu, "imu", RELIABLE)
     client = tester.create_client(SetParameters, "/proc/occupant_node/set_parameters")
@@ -157,7 +157,7 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
         samples = np.column_stack([t, ax, np.zeros(n), np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)])
         ref = Stepper([load_model_config()]).run(samples).head[0]
         got = {h.header.stamp.sec * NS + h.header.stamp.nanosec: h for h in heads}
-        err = max(abs(got[base + k * 1_000_000].point.x - ref[k, 0]) + abs(got[base + k * 1_000_000].point.z - ref[k, 2])
+        err = max(abs(got[base + k * 1_000_000].vector.x - ref[k, 0]) + abs(got[base + k * 1_000_000].vector.z - ref[k, 2])
                   for k in range(n))
         assert err <= 1e-9 and abs(ref[-1, 0]) > 0.01
         # and equal to `occupant simulate` run as a user would, on the same samples as a CSV
@@ -169,8 +169,8 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
         assert sim.returncode == 0, sim.stderr
         table = np.genfromtxt(csv_out, delimiter=",", names=True)
         assert len(table) == n
-        cli_err = max(max(abs(got[base + k * 1_000_000].point.x - table["head_x"][k]),
-                          abs(got[base + k * 1_000_000].point.z - table["head_z"][k])) for k in range(n))
+        cli_err = max(max(abs(got[base + k * 1_000_000].vector.x - table["head_x"][k]),
+                          abs(got[base + k * 1_000_000].vector.z - table["head_z"][k])) for k in range(n))
         assert cli_err <= 1e-9  # the CSV's 9 significant digits: ~1e-10 m here
 
         assert client.wait_for_service(timeout_sec=5.0)

@@ -33,6 +33,7 @@ EXPECTED_EXEC_DEPENDS = {
 EXPECTED_SCRIPTS = {
     "occupant": "occupant_ros.cli:main",
     "occupant_node": "occupant_ros.node:main",
+    "occupant_lifecycle_node": "occupant_ros.node:lifecycle_main",
 }
 
 

@@ -14,6 +14,7 @@ ROS_DOMAIN_ID derived from this process id, for this process and the node.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import subprocess
@@ -137,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tuple[np.ndarray, np.ndarray]] | None:
     import rclpy
-    from geometry_msgs.msg import PointStamped, Vector3Stamped
+    from geometry_msgs.msg import Vector3Stamped, WrenchStamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from ros_helpers import ExecutorThread
@@ -155,12 +156,13 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
     try:
         node = rclpy.create_node("occupant_demo_play", context=context)
         qos = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
-        node.create_subscription(PointStamped, "/head_displacement",
-                                 lambda m: got["head"].append((stamp(m), (m.point.x, m.point.y, m.point.z))), qos)
-        node.create_subscription(PointStamped, "/t1_displacement",
-                                 lambda m: got["t1"].append((stamp(m), (m.point.x, m.point.y, m.point.z))), qos)
-        node.create_subscription(Vector3Stamped, "/belt_force",
-                                 lambda m: got["belt"].append((stamp(m), (m.vector.x,))), qos)
+        node.create_subscription(Vector3Stamped, "/head_displacement",
+                                 lambda m: got["head"].append((stamp(m), (m.vector.x, m.vector.y, m.vector.z))), qos)
+        node.create_subscription(Vector3Stamped, "/t1_displacement",
+                                 lambda m: got["t1"].append((stamp(m), (m.vector.x, m.vector.y, m.vector.z))), qos)
+        # the tension is the magnitude of the belt's pull on the sternum
+        node.create_subscription(WrenchStamped, "/belt_force", lambda m: got["belt"].append(
+            (stamp(m), (math.hypot(m.wrench.force.x, m.wrench.force.y, m.wrench.force.z),))), qos)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         spinner = ExecutorThread(executor)

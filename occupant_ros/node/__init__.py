@@ -1,5 +1,7 @@
-"""The ROS 2 adapter: `occupant_node`, the occupant model live on vehicle IMU or acceleration messages."""
+"""The ROS 2 adapter: `occupant_node` and its managed variant, the occupant model live on vehicle IMU or acceleration."""
 
-from .occupant_node import OccupantNode, main
+from .lifecycle_node import OccupantLifecycleNode
+from .lifecycle_node import main as lifecycle_main
+from .occupant_node import OccupantCore, OccupantNode, main
 
-__all__ = ["OccupantNode", "main"]
+__all__ = ["OccupantCore", "OccupantNode", "OccupantLifecycleNode", "main", "lifecycle_main"]

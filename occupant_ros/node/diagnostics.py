@@ -32,6 +32,9 @@ class ReportContext:
     validity_acceleration: float
     input_topic: str = ""  # fully qualified, after remapping
     input_publishers: int = -1  # matched with the input subscription; -1 = not known
+    total_lost: int = 0
+    max_input_loss: float = 1.0  # share of the window's samples
+    max_latency_p99: float = math.inf  # s
 
 
 def _quantile(values: list[float], q: float) -> float:
@@ -49,6 +52,8 @@ def diagnostic_status(w: Window, c: ReportContext) -> DiagnosticStatus:
     kv: list[tuple[str, str]] = []
     stamp_span = (w.last_ns - w.first_ns) / NS_PER_S if w.first_ns is not None and w.last_ns is not None else 0.0
     kv.append(("input.accepted", str(w.accepted)))
+    kv.append(("input.lost", str(w.lost)))
+    kv.append(("input.lost_total", str(c.total_lost)))
     kv.append(("input.topic", c.input_topic))
     kv.append(("input.publishers", str(c.input_publishers)))
     kv.append(("input.rate_hz", _fmt(w.accepted / c.period_s if c.period_s > 0 else 0.0)))
@@ -86,6 +91,11 @@ def diagnostic_status(w: Window, c: ReportContext) -> DiagnosticStatus:
     dropped = sum(w.rejected.values())
     if dropped:
         warn.append(f"{dropped} input messages dropped")
+    arrived = w.accepted + dropped
+    if w.lost and w.lost > c.max_input_loss * (arrived + w.lost):
+        warn.append(f"{w.lost} input samples lost before the node (of {arrived + w.lost})")
+    if w.latency_s and (p99 := _quantile(w.latency_s, 0.99)) > c.max_latency_p99:
+        warn.append(f"latency p99 {p99 * 1e3:.3g} ms above {c.max_latency_p99 * 1e3:g} ms")
     restarts = {k: v for k, v in w.restarts.items() if v and k != RESTART_DIVERGED}
     if restarts:
         warn.append("reset: " + ", ".join(f"{k} x{v}" for k, v in restarts.items()))

@@ -14,6 +14,7 @@ from ..model import SampleError, StepOutput, Stepper
 from ..model import layout as L
 from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
 from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
+from .loss import LossCounter
 
 
 @dataclass
@@ -21,6 +22,7 @@ class Window:
     """What happened since the last diagnostics report."""
 
     accepted: int = 0
+    lost: int = 0  # never reached the node (LossCounter)
     first_ns: int | None = None
     last_ns: int | None = None
     rejected: dict[str, int] = field(default_factory=lambda: dict.fromkeys(REJECT_REASONS, 0))
@@ -59,6 +61,7 @@ class LiveModel:
         self.window = Window()
         self.total_rejected = dict.fromkeys(REJECT_REASONS, 0)
         self.total_restarts = dict.fromkeys(RESTART_REASONS, 0)
+        self.loss = LossCounter(int(round(max_gap_s * 1e9)))
         self.last: StepOutput | None = None
         self.diverged_since_report = False
         self._yaw_rate = 0.0
@@ -83,6 +86,16 @@ class LiveModel:
 
     def set_err(self, on: bool) -> None:
         self.err_signal = 1.0 if on else 0.0
+
+    def received(self, seq: int | None, t_ns: int | None, publishers: int) -> int:
+        """Count the samples lost before this one (see LossCounter); returns how many."""
+        missing = self.loss.observe(seq, t_ns, publishers)
+        self.window.lost += missing
+        return missing
+
+    @property
+    def total_lost(self) -> int:
+        return self.loss.lost
 
     def reject(self, reason: str) -> None:
         self.total_rejected[reason] += 1

@@ -2,34 +2,55 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, PointStamped, Vector3Stamped
+from geometry_msgs.msg import Point, PointStamped, Vector3Stamped, WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..model import ModelConfig, body_points, restraint_points
+from ..model import ModelConfig, Stepper, body_points, restraint_points
 
-JOINT_NAMES = ("theta1", "phi", "theta2")
+# prefixed, so they cannot clash with a vehicle model's joints in a shared robot_state_publisher
+JOINT_NAMES = ("occupant_theta1", "occupant_phi", "occupant_theta2")
+
 
 def envelope(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Component-wise (min, max) over lanes of (N, 3)."""
     return values.min(axis=0), values.max(axis=0)
 
 
+class VectorMessage:
+    """A reused Vector3Stamped: a displacement is a free vector (tf2 rotates it, never offsets it).
+
+    Publish serialises at once, so reuse is safe and saves allocations.
+    """
+
+    def __init__(self, frame_id: str) -> None:
+        self.msg = Vector3Stamped()
+        self.msg.header.frame_id = frame_id
+
+    def fill(self, stamp: Time, xyz: Sequence[float]) -> Vector3Stamped:
+        """xyz: three Python floats (ndarray.tolist() is cheaper than float() per element)."""
+        m = self.msg
+        m.header.stamp = stamp
+        v = m.vector
+        v.x, v.y, v.z = xyz
+        return m
+
+
 class PointMessage:
-    """A reused PointStamped (publish serialises at once, so reuse is safe and saves allocations)."""
+    """A reused PointStamped: a position relative to the sensor point, axes of the vehicle frame."""
 
     def __init__(self, frame_id: str) -> None:
         self.msg = PointStamped()
         self.msg.header.frame_id = frame_id
 
     def fill(self, stamp: Time, xyz: Sequence[float]) -> PointStamped:
-        """xyz: three Python floats (ndarray.tolist() is cheaper than float() per element)."""
         m = self.msg
         m.header.stamp = stamp
         p = m.point
@@ -38,15 +59,25 @@ class PointMessage:
 
 
 class BeltMessage:
-    """Vector3Stamped: x = belt tension [N]; y, z = 0 (ERR part on its own in diagnostics)."""
+    """WrenchStamped: the shoulder belt's pull on the sternum [N], vehicle frame; |force| = belt tension.
+
+    The force points from the sternum to the D-ring, as a load cell on the
+    shoulder belt measures it. The lap-side segment pulls with the same tension
+    towards the buckle; the model applies both. torque = 0 (a point force at the sternum).
+    """
 
     def __init__(self, frame_id: str) -> None:
-        self.msg = Vector3Stamped()
+        self.msg = WrenchStamped()
         self.msg.header.frame_id = frame_id
 
-    def fill(self, stamp: Time, tension: float) -> Vector3Stamped:
+    def fill(self, stamp: Time, tension: float, sternum: Sequence[float], d_ring: Sequence[float]) -> WrenchStamped:
+        """sternum, d_ring: positions [m] in one frame; tension [N] >= 0."""
         self.msg.header.stamp = stamp
-        self.msg.vector.x = float(tension)
+        dx, dy, dz = d_ring[0] - sternum[0], d_ring[1] - sternum[1], d_ring[2] - sternum[2]
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)
+        k = tension / length if length > 0.0 else 0.0
+        f = self.msg.wrench.force
+        f.x, f.y, f.z = k * dx, k * dy, k * dz
         return self.msg
 
 
@@ -64,19 +95,41 @@ class JointMessage:
 
 @dataclass(frozen=True)
 class LaneGeometry:
-    """One lane to draw: its configuration and fixed belt points [m], vehicle frame with the sensor at the origin."""
+    """One lane to draw and place: its configuration, fixed belt points and pre-manoeuvre body points [m].
+
+    Vehicle frame with the sensor point at the origin (where the model's input
+    accelerations act and ``sensor_to_hip`` starts). A position is the
+    pre-manoeuvre point plus the published displacement.
+    """
 
     name: str
     config: ModelConfig
     hip: np.ndarray
     d_ring: np.ndarray
     buckle: np.ndarray
+    head0: tuple[float, float, float]
+    t1_0: tuple[float, float, float]
+    sternum0: tuple[float, float, float]
 
     @classmethod
-    def from_config(cls, name: str, cfg: ModelConfig) -> LaneGeometry:
+    def from_config(cls, name: str, cfg: ModelConfig, q0: np.ndarray | None = None) -> LaneGeometry:
+        """q0: the pre-manoeuvre coordinates (Stepper.initial_q row); default the configured posture."""
         fixed = restraint_points(cfg)
-        hip = body_points(cfg, np.array([cfg.posture.theta1, cfg.posture.phi, cfg.posture.theta2])).hip
-        return cls(name, cfg, hip, fixed.d_ring, fixed.buckle)
+        if q0 is None:
+            q0 = np.array([cfg.posture.theta1, cfg.posture.phi, cfg.posture.theta2])
+        body = body_points(cfg, np.asarray(q0, dtype=float))
+        return cls(name, cfg, body.hip, fixed.d_ring, fixed.buckle, tuple(body.head.tolist()),
+                   tuple(body.t1.tolist()), tuple(body.sternum.tolist()))
+
+    @classmethod
+    def of_stepper(cls, names: Sequence[str], stepper: Stepper) -> list[LaneGeometry]:
+        """One per lane of a Stepper built from one config per lane, placed at its static equilibrium."""
+        return [cls.from_config(n, c, q) for n, c, q in zip(names, stepper.configs, stepper.initial_q)]
+
+
+def position(start: tuple[float, float, float], displacement: Sequence[float]) -> tuple[float, float, float]:
+    """Position [m] = pre-manoeuvre point + displacement (Python floats, no array per sample)."""
+    return (start[0] + displacement[0], start[1] + displacement[1], start[2] + displacement[2])
 
 
 def _set(p: Point, v: np.ndarray) -> None:

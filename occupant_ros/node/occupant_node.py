@@ -5,7 +5,8 @@ Thin adapter: `parameters` turns parameters into a Stepper, `conversion` and
 the model and counts, `messages` and `diagnostics` build the outputs, and
 `input_thread` serves the input topic from a thread of its own. This module
 wires topics, the parameter callbacks, the reset service and the 1 Hz
-diagnostics. See docs/node.md.
+diagnostics; `OccupantCore` holds that wiring for both the plain node here
+and the managed one in `lifecycle_node`. See docs/node.md.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from typing import Any, NoReturn
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped
+from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped, WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -50,177 +51,249 @@ OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 MARKER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.RELIABLE)
 DIAGNOSTICS_PERIOD_NS = 1_000_000_000  # on the node clock
+# A repeated warning (a reset storm, a stream of refused changes) is logged at most this often
+# per call site; every event is still counted in the diagnostics.
+LOG_THROTTLE_S = 1.0
+# joint_states is private (~/joint_states): the relative topic is a vehicle's robot_state_publisher's
+JOINT_STATES_TOPIC = "~/joint_states"
 
 
 class _LaneOutputs:
     """Publishers and reused messages of one named output group (a parameter set or the top level)."""
 
-    def __init__(self, node: Node, prefix: str, frame_id: str, belt: bool) -> None:
-        self.head_pub = node.create_publisher(PointStamped, prefix + "head_displacement", OUTPUT_QOS)
-        self.t1_pub = node.create_publisher(PointStamped, prefix + "t1_displacement", OUTPUT_QOS)
-        self.belt_pub = node.create_publisher(Vector3Stamped, prefix + "belt_force", OUTPUT_QOS) if belt else None
-        self.head = messages.PointMessage(frame_id)
-        self.t1 = messages.PointMessage(frame_id)
+    def __init__(self, node: Node, prefix: str, frame_id: str, geometry: messages.LaneGeometry) -> None:
+        self.geometry = geometry
+        self.head_pub = node.create_publisher(Vector3Stamped, prefix + "head_displacement", OUTPUT_QOS)
+        self.t1_pub = node.create_publisher(Vector3Stamped, prefix + "t1_displacement", OUTPUT_QOS)
+        self.chest_pub = node.create_publisher(Vector3Stamped, prefix + "chest_displacement", OUTPUT_QOS)
+        self.head_pos_pub = node.create_publisher(PointStamped, prefix + "head_position", OUTPUT_QOS)
+        self.t1_pos_pub = node.create_publisher(PointStamped, prefix + "t1_position", OUTPUT_QOS)
+        self.belt_pub = node.create_publisher(WrenchStamped, prefix + "belt_force", OUTPUT_QOS)
+        self.head = messages.VectorMessage(frame_id)
+        self.t1 = messages.VectorMessage(frame_id)
+        self.chest = messages.VectorMessage(frame_id)
+        self.head_pos = messages.PointMessage(frame_id)
+        self.t1_pos = messages.PointMessage(frame_id)
         self.belt = messages.BeltMessage(frame_id)
 
     def set_frame(self, frame_id: str) -> None:
-        for m in (self.head, self.t1, self.belt):
+        for m in (self.head, self.t1, self.chest, self.head_pos, self.t1_pos, self.belt):
             m.msg.header.frame_id = frame_id
 
-    def publish(self, stamp: Any, head: Any, t1: Any, belt: float | None) -> None:
+    def publish(self, stamp: Any, head: list[float], t1: list[float], chest: list[float], belt: float) -> None:
+        g = self.geometry
         self.head_pub.publish(self.head.fill(stamp, head))
         self.t1_pub.publish(self.t1.fill(stamp, t1))
-        if self.belt_pub is not None and belt is not None:
-            self.belt_pub.publish(self.belt.fill(stamp, belt))
+        self.chest_pub.publish(self.chest.fill(stamp, chest))
+        self.head_pos_pub.publish(self.head_pos.fill(stamp, messages.position(g.head0, head)))
+        self.t1_pos_pub.publish(self.t1_pos.fill(stamp, messages.position(g.t1_0, t1)))
+        self.belt_pub.publish(self.belt.fill(stamp, belt, messages.position(g.sternum0, chest), g.d_ring.tolist()))
 
     def destroy(self, node: Node) -> None:
-        for pub in (self.head_pub, self.t1_pub, self.belt_pub):
-            if pub is not None:
-                node.destroy_publisher(pub)
+        for pub in (self.head_pub, self.t1_pub, self.chest_pub, self.head_pos_pub, self.t1_pos_pub, self.belt_pub):
+            node.destroy_publisher(pub)
 
 
-class OccupantNode(Node):
-    """Subscribes imu|accel and err_command, publishes displacements, belt force, joints, markers."""
+class OccupantCore:
+    """The occupant model on a node: parameters, outputs, input, diagnostics.
 
-    def __init__(self, **kwargs: Any) -> None:
-        super().__init__(NODE_NAME, **kwargs)
+    `node` is an rclpy Node (or LifecycleNode). Life cycle: construct (declares
+    and checks the parameters), `configure()` (model and outputs), `activate()`
+    (input thread), `deactivate()`, `cleanup()`. The plain node runs all of it
+    at once; the managed node maps the lifecycle transitions onto them.
+    """
+
+    def __init__(self, node: Node, strict: bool = True) -> None:
+        """strict: bad parameter values raise ConfigError; else `settings` is None until they are fixed."""
+        self.node = node
+        self.fatal_error: str | None = None
+        # the input thread and the executor's callbacks share the model and the publishers
+        self._lock = threading.Lock()
+        self._candidate: tuple[P.NodeSettings, Stepper | None, list[str]] | None = None
+        self.live: live.LiveModel | None = None
+        self._input: InputThread | None = None
+        self._lanes: list[_LaneOutputs] = []
+        self._env: dict[tuple[str, str], tuple[Any, messages.VectorMessage]] = {}
+        self._static: list[Any] = []  # publishers of a configured node besides the lanes
+        self._publishers = 0
+        self.settings: P.NodeSettings | None = None
         try:
             self._declare()
-            values = {name: self.get_parameter(name).value for name in P.SPEC_BY_NAME}
+            values = {name: node.get_parameter(name).value for name in P.SPEC_BY_NAME}
             self.settings = P.settings_from_values(values)
-            stepper = P.build_stepper(self.settings)
+        except ConfigError as exc:
+            if strict:
+                raise ConfigError(P.one_line(exc)) from None
+            node.get_logger().error(f"parameters: {P.one_line(exc)} (configure refuses until fixed)")
         except (OccupantError, ParameterException, ValueError, TypeError) as exc:
             # a bad start-up parameter (file or command line): one line, then main() exits 2
             raise ConfigError(P.one_line(exc)) from None
-        self._candidate: tuple[P.NodeSettings, Stepper | None, list[str]] | None = None
-        # the input thread and the executor's callbacks share the model and the publishers
-        self._lock = threading.Lock()
-        self.fatal_error: str | None = None
-        self.live = live.LiveModel(stepper, self.settings.input, self.settings.max_input_gap,
-                                 self.settings.max_time_jump_back, self.settings.validity_acceleration)
-        self._imu = conversion.ImuConverter(self.settings.mounting_rpy)
-        self._markers = self._marker_message(stepper)
-        self._outputs_for(self.settings)
-        self.joint_pub = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
-        self.joint_msg = messages.JointMessage(self.settings.frame_id)
-        self.marker_pub = self.create_publisher(MarkerArray, "markers", MARKER_QOS)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self._last_marker_ns: int | None = None
-        self.create_subscription(Bool, "err_command", self._on_err, 10)
-        self.create_service(Trigger, "~/reset", self._on_reset)
-        self._last_report = self.get_clock().now()
-        self._next_report_ns = self._last_report.nanoseconds + DIAGNOSTICS_PERIOD_NS
-        self.add_on_set_parameters_callback(self._validate_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
-        # last, so no message is handled before the node is complete
-        if self.settings.input == "imu":
-            self._input = InputThread(self, Imu, "imu", INPUT_QOS, self._one_imu, self._lock, self._input_failed,
-                                      idle=self._between_samples)
-        else:
-            self._input = InputThread(self, AccelStamped, "accel", INPUT_QOS, self._one_accel, self._lock,
-                                      self._input_failed, idle=self._between_samples)
-        self.get_logger().info(
-            f"model {self.settings.model}, sets {','.join(self.settings.set_names)}, "
-            f"{self.settings.occupant}/{self.settings.drive}, belt {self.settings.belt}, input {self.settings.input}")
+        node.add_on_set_parameters_callback(self._validate_parameters)
+        node.add_post_set_parameters_callback(self._apply_parameters)
 
     # -- set-up ------------------------------------------------------------
     def _declare(self) -> None:
+        node = self.node
         # integers given for doubles become doubles, at start-up and at run time
-        self.add_pre_set_parameters_callback(P.numbers_as_doubles)
+        node.add_pre_set_parameters_callback(P.numbers_as_doubles)
         for name, default, desc in P.parameter_items():
             if name == "family":
                 # an empty default cannot carry the array type; declare the type, then the value
-                p = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
+                p = node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
                 if p.value is None:
-                    self.set_parameters([Parameter(name, Parameter.Type.STRING_ARRAY, [])])
+                    node.set_parameters([Parameter(name, Parameter.Type.STRING_ARRAY, [])])
             else:
-                p = self.declare_parameter(name, default, desc)
+                p = node.declare_parameter(name, default, desc)
                 if P.numbers_as_doubles([p])[0] is not p:
-                    self.set_parameters([p])  # the pre-set callback stores it as a double
+                    node.set_parameters([p])  # the pre-set callback stores it as a double
 
-    def _marker_message(self, stepper: Stepper) -> messages.MarkerMessage:
-        s = self.settings
-        return messages.MarkerMessage(s.frame_id, [messages.LaneGeometry.from_config(n, c)
-                                             for n, c in zip(s.set_names, stepper.configs)])
+    @property
+    def configured(self) -> bool:
+        return self.live is not None
+
+    def configure(self) -> None:
+        """Build the model and the outputs from the current parameters. Raises ConfigError (nothing kept)."""
+        node, s = self.node, self.settings
+        if s is None:
+            values = {name: node.get_parameter(name).value for name in P.SPEC_BY_NAME}
+            s = P.settings_from_values(values)
+        try:
+            stepper = P.build_stepper(s)
+        except (OccupantError, ValueError, TypeError) as exc:
+            raise ConfigError(P.one_line(exc)) from None
+        self.settings = s
+        self._imu = conversion.ImuConverter(s.mounting_rpy)
+        self._convert: Callable[[Any], tuple[int, float, float, float]] = (
+            self._imu.convert if s.input == "imu" else conversion.accel_fields)
+        self._geometry = messages.LaneGeometry.of_stepper(s.set_names, stepper)
+        self._markers = messages.MarkerMessage(s.frame_id, self._geometry)
+        self._outputs_for(s)
+        self.joint_msg = messages.JointMessage(s.frame_id)
+        self._last_marker_ns: int | None = None
+        self.joint_pub = node.create_publisher(JointState, JOINT_STATES_TOPIC, OUTPUT_QOS)
+        self.marker_pub = node.create_publisher(MarkerArray, "markers", MARKER_QOS)
+        self.diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._static = [self.joint_pub, self.marker_pub, self.diag_pub]
+        self._err_sub = node.create_subscription(Bool, "err_command", self._on_err, 10)
+        self._reset_srv = node.create_service(Trigger, "~/reset", self._on_reset)
+        self.live = live.LiveModel(stepper, s.input, s.max_input_gap, s.max_time_jump_back, s.validity_acceleration)
+        node.get_logger().info(
+            f"model {s.model}, sets {','.join(s.set_names)}, {s.occupant}/{s.drive}, belt {s.belt}, input {s.input}")
+
+    def activate(self) -> None:
+        """Start taking input (and so publishing); the diagnostics window starts now."""
+        if self._input is not None:
+            return
+        assert self.live is not None and self.settings is not None
+        self._last_report = self.node.get_clock().now()
+        self._next_report_ns = self._last_report.nanoseconds + DIAGNOSTICS_PERIOD_NS
+        msg_type, topic = (Imu, "imu") if self.settings.input == "imu" else (AccelStamped, "accel")
+        # last, so no message is handled before the node is complete
+        self._input = InputThread(self.node, msg_type, topic, INPUT_QOS, self._on_input, self._lock,
+                                  self._input_failed, with_info=True, idle=self._between_samples)
+        self._publishers = self._input.publisher_count
+
+    def deactivate(self) -> None:
+        """Stop taking input: nothing is published until activate()."""
+        if self._input is not None:
+            self._input.destroy()  # joins the thread, which publishes through this node
+            self._input = None
+
+    def cleanup(self) -> None:
+        """Release the model and the outputs (back to the unconfigured state)."""
+        self.deactivate()
+        node = self.node
+        with self._lock:
+            for out in self._lanes:
+                out.destroy(node)
+            for pub, _ in self._env.values():
+                node.destroy_publisher(pub)
+            self._lanes, self._env = [], {}
+            for pub in self._static:
+                node.destroy_publisher(pub)
+            self._static = []
+            if self.live is not None:
+                node.destroy_subscription(self._err_sub)
+                node.destroy_service(self._reset_srv)
+            self.live = None
 
     def _outputs_for(self, s: P.NodeSettings) -> None:
         """(Re)create the output publishers for single-set or family mode."""
-        for out in getattr(self, "_lanes", []):
-            out.destroy(self)
-        for pub, _ in getattr(self, "_env", {}).values():
-            self.destroy_publisher(pub)
-        self._env: dict[tuple[str, str], tuple[Any, messages.PointMessage]] = {}
+        node = self.node
+        for out in self._lanes:
+            out.destroy(node)
+        for pub, _ in self._env.values():
+            node.destroy_publisher(pub)
+        self._env = {}
         if s.family:
-            self._lanes = [_LaneOutputs(self, f"{name}/", s.frame_id, belt=False) for name in s.family]
+            self._lanes = [_LaneOutputs(node, f"{name}/", s.frame_id, g) for name, g in zip(s.family, self._geometry)]
             self._env = {
-                (body, bound): (self.create_publisher(PointStamped, f"family/{body}_displacement/{bound}", OUTPUT_QOS),
-                                messages.PointMessage(s.frame_id))
-                for body in ("head", "t1") for bound in ("min", "max")
+                (body, bound): (node.create_publisher(Vector3Stamped, f"family/{body}_displacement/{bound}",
+                                                      OUTPUT_QOS), messages.VectorMessage(s.frame_id))
+                for body in ("head", "t1", "chest") for bound in ("min", "max")
             }
         else:
-            self._lanes = [_LaneOutputs(self, "", s.frame_id, belt=True)]
-
-    def destroy_node(self) -> None:
-        self._input.destroy()  # first: the thread publishes through this node
-        super().destroy_node()
+            self._lanes = [_LaneOutputs(node, "", s.frame_id, self._geometry[0])]
 
     # -- inputs (input thread, holding self._lock) ------------------------------
     def _input_failed(self, exc: BaseException) -> None:
         """An exception in the input handling is a bug: log it and stop the node (main exits 1)."""
         self.fatal_error = f"{type(exc).__name__}: {exc}"
-        self.get_logger().fatal("input handling failed, stopping: " + "".join(
+        self.node.get_logger().fatal("input handling failed, stopping: " + "".join(
             traceback.format_exception(type(exc), exc, exc.__traceback__)).strip())
-        self.context.try_shutdown()
+        self.node.context.try_shutdown()
 
-    def _one_imu(self, msg: Imu) -> None:
+    def _on_input(self, msg: Any, info: dict[str, Any]) -> None:
+        """One Imu or AccelStamped message (the converter is chosen by the `input` parameter)."""
         t0 = time.perf_counter()
+        lm = self.live
+        assert lm is not None
         try:
-            t_ns, ax, ay, third = self._imu.convert(msg)
+            t_ns, ax, ay, third = self._convert(msg)
         except conversion.MessageRejected as exc:
-            self.live.reject(exc.reason)
+            lm.received(info.get("publication_sequence_number"), None, self._publishers)
+            lm.reject(exc.reason)
             return
-        self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
-
-    def _one_accel(self, msg: AccelStamped) -> None:
-        t0 = time.perf_counter()
-        try:
-            t_ns, ax, ay, third = conversion.accel_fields(msg)
-        except conversion.MessageRejected as exc:
-            self.live.reject(exc.reason)
-            return
+        lm.received(info.get("publication_sequence_number"), t_ns, self._publishers)
         self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
 
     def _on_err(self, msg: Bool) -> None:
         with self._lock:
-            self.live.set_err(bool(msg.data))
+            if self.live is not None:
+                self.live.set_err(bool(msg.data))
 
     def _integrate(self, stamp: Any, t_ns: int, ax: float, ay: float, third: float, t0: float) -> None:
+        lm = self.live
+        assert lm is not None and self.settings is not None
         try:
-            done = self.live.process(t_ns, ax, ay, third)
+            done = lm.process(t_ns, ax, ay, third)
         except conversion.MessageRejected:
             return  # counted by LiveModel, reported in diagnostics
+        log = self.node.get_logger()
         if done is None:
-            self.get_logger().error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture")
+            log.error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture",
+                      throttle_duration_sec=LOG_THROTTLE_S)
             return
         if done.restart is not None:
-            self.get_logger().warning(f"{done.restart}: model reset to the initial posture at stamp {t_ns} ns")
+            log.warning(f"{done.restart}: model reset to the initial posture at stamp {t_ns} ns "
+                        f"(at most one such line per {LOG_THROTTLE_S:g} s; all counted in the diagnostics)",
+                        throttle_duration_sec=LOG_THROTTLE_S)
         out = done.out
+        heads, t1s, chests, belts = out.head.tolist(), out.t1.tolist(), out.chest.tolist(), out.belt_force.tolist()
+        for i, lane in enumerate(self._lanes):
+            lane.publish(stamp, heads[i], t1s[i], chests[i], belts[i])
         if self._env:
-            heads, t1s = out.head.tolist(), out.t1.tolist()
-            for i, lane in enumerate(self._lanes):
-                lane.publish(stamp, heads[i], t1s[i], None)
-            for body, values in (("head", out.head), ("t1", out.t1)):
+            for body, values in (("head", out.head), ("t1", out.t1), ("chest", out.chest)):
                 lo, hi = messages.envelope(values)
                 for bound, v in (("min", lo), ("max", hi)):
                     pub, m = self._env[(body, bound)]
                     pub.publish(m.fill(stamp, v.tolist()))
         else:
-            self._lanes[0].publish(stamp, out.head[0].tolist(), out.t1[0].tolist(), float(out.belt_force[0]))
             self.joint_pub.publish(self.joint_msg.fill(stamp, out.q[0]))
         # stamp-to-publish of the displacements on the node clock (sim time when use_sim_time);
         # processing (CPU clock) also covers the markers
-        w = self.live.window
-        w.latency_s.append((self.get_clock().now().nanoseconds - t_ns) / conversion.NS_PER_S)
+        w = lm.window
+        w.latency_s.append((self.node.get_clock().now().nanoseconds - t_ns) / conversion.NS_PER_S)
         rate = self.settings.marker_rate
         if rate > 0.0 and (self._last_marker_ns is None or t_ns - self._last_marker_ns >= conversion.NS_PER_S / rate
                            or t_ns < self._last_marker_ns):
@@ -231,9 +304,11 @@ class OccupantNode(Node):
     # -- service and diagnostics ----------------------------------------------
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         with self._lock:
-            self.live.restart(gate.RESTART_SERVICE)
-            self.live.window.messages.append("reset service: state reset")
-        self.get_logger().info("reset service: model back to the initial posture")
+            if self.live is not None:
+                self.live.restart(gate.RESTART_SERVICE)
+                self.live.window.messages.append("reset service: state reset")
+        self.node.get_logger().info("reset service: model back to the initial posture",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
         response.success = True
         response.message = "model reset to the initial posture; the next sample starts a new time axis"
         return response
@@ -244,7 +319,7 @@ class OccupantNode(Node):
         Here rather than on an executor timer: building the report is ~0.3-1 ms of
         Python, which in another thread would share the GIL with the next sample.
         """
-        n = self.get_clock().now().nanoseconds
+        n = self.node.get_clock().now().nanoseconds
         due = self._next_report_ns
         if n < due - DIAGNOSTICS_PERIOD_NS or n >= due + DIAGNOSTICS_PERIOD_NS:
             # the clock jumped (sim time starting, a looping recording): re-phase as an rcl timer
@@ -257,40 +332,53 @@ class OccupantNode(Node):
         self._report()
 
     def _report(self) -> None:
-        now = self.get_clock().now()
+        node, s, lm, inp = self.node, self.settings, self.live, self._input
+        assert s is not None and lm is not None and inp is not None
+        now = node.get_clock().now()
         period = (now - self._last_report).nanoseconds / conversion.NS_PER_S
         self._last_report = now
-        live = self.live
-        w = live.take_window()
-        last = live.last
+        w = lm.take_window()
+        last = lm.last
+        self._publishers = inp.publisher_count
         ctx = diagnostics.ReportContext(
-            name=f"{self.get_fully_qualified_name().lstrip('/')}: occupant model",
-            hardware_id=self.get_fully_qualified_name(), period_s=period,
-            set_names=self.settings.set_names, belt=self.settings.belt,
-            diverged=live.diverged_since_report,
+            name=f"{node.get_fully_qualified_name().lstrip('/')}: occupant model",
+            hardware_id=node.get_fully_qualified_name(), period_s=period,
+            set_names=s.set_names, belt=s.belt,
+            diverged=lm.diverged_since_report,
             locked=None if last is None else [bool(v) for v in last.locked],
             err_force=None if last is None else [float(v) for v in last.err_force],
-            err_signal=live.err_signal, total_rejected=live.total_rejected,
-            total_restarts=live.total_restarts, validity_acceleration=self.settings.validity_acceleration,
-            input_topic=self._input.topic_name, input_publishers=self._input.publisher_count,
+            err_signal=lm.err_signal, total_rejected=lm.total_rejected,
+            total_restarts=lm.total_restarts, validity_acceleration=s.validity_acceleration,
+            input_topic=inp.topic_name, input_publishers=self._publishers,
+            total_lost=lm.total_lost, max_input_loss=s.max_input_loss, max_latency_p99=s.max_latency_p99,
         )
-        live.diverged_since_report = False
+        lm.diverged_since_report = False
         arr = DiagnosticArray()
         arr.header.stamp = now.to_msg()
-        arr.status = [diagnostics.diagnostic_status(w, ctx)]
+        status = diagnostics.diagnostic_status(w, ctx)
+        arr.status = [status]
         self.diag_pub.publish(arr)
+        if status.level != status.OK:
+            node.get_logger().warning(f"diagnostics: {status.message}", throttle_duration_sec=10 * LOG_THROTTLE_S)
 
     # -- parameters -------------------------------------------------------------
     def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
         """Build the candidate settings and Stepper; refuse (nothing changes) if either fails."""
         try:
-            new = P.settings_from_values({p.name: p.value for p in params}, base=self.settings)
-            structural = P.structural_change(self.settings, new)
-            stepper = P.build_stepper(new) if structural else None
+            if self.settings is None:  # unconfigured with bad start-up values: check them all
+                values = {n: self.node.get_parameter(n).value for n in P.SPEC_BY_NAME}
+                new = P.settings_from_values({**values, **{p.name: p.value for p in params}})
+            else:
+                new = P.settings_from_values({p.name: p.value for p in params}, base=self.settings)
+            structural = P.structural_change(self.settings, new) if self.settings is not None else []
+            stepper = P.build_stepper(new) if structural and self.configured else None
+            if not self.configured:
+                P.build_configs(new)  # names and values the model refuses; the Stepper waits for configure
         except (OccupantError, ValueError, TypeError) as exc:
             self._candidate = None
             reason = P.one_line(exc)
-            self.get_logger().warning(f"parameter change refused: {reason}")
+            self.node.get_logger().warning(f"parameter change refused: {reason}",
+                                           throttle_duration_sec=LOG_THROTTLE_S)
             return SetParametersResult(successful=False, reason=reason)
         self._candidate = (new, stepper, structural)
         return SetParametersResult(successful=True)
@@ -307,30 +395,61 @@ class OccupantNode(Node):
         self._candidate = None
         old = self.settings
         self.settings = new
+        lm = self.live
+        if lm is None or old is None:
+            return  # unconfigured: configure() builds from these
         if new.mounting_rpy != old.mounting_rpy:
             self._imu = conversion.ImuConverter(new.mounting_rpy)
-        live = self.live
-        live.gate.set_limits(new.max_input_gap, new.max_time_jump_back)
-        live.validity_acceleration = new.validity_acceleration
+            if new.input == "imu":
+                self._convert = self._imu.convert
+        lm.gate.set_limits(new.max_input_gap, new.max_time_jump_back)
+        lm.loss.max_gap_ns = lm.gate.max_gap_ns
+        lm.validity_acceleration = new.validity_acceleration
+        if stepper is not None:
+            self._geometry = messages.LaneGeometry.of_stepper(new.set_names, stepper)
+            self._markers = messages.MarkerMessage(new.frame_id, self._geometry)
         if new.family != old.family:
             self._outputs_for(new)
-        elif new.frame_id != old.frame_id:
-            for lane in self._lanes:
+        elif stepper is not None or new.frame_id != old.frame_id:
+            for lane, g in zip(self._lanes, self._geometry):
+                lane.geometry = g
                 lane.set_frame(new.frame_id)
             for _, m in self._env.values():
                 m.msg.header.frame_id = new.frame_id
         self.joint_msg.msg.header.frame_id = new.frame_id
         self._markers.set_frame(new.frame_id)
+        log = self.node.get_logger()
         if stepper is not None:
-            live.replace_stepper(stepper, ", ".join(structural))
-            self._markers = self._marker_message(stepper)
-            self.get_logger().info(
-                f"parameter change ({', '.join(structural)}): new model sets {','.join(new.set_names)}; "
-                "state reset to the initial posture")
+            lm.replace_stepper(stepper, ", ".join(structural))
+            log.info(f"parameter change ({', '.join(structural)}): new model sets {','.join(new.set_names)}; "
+                     "state reset to the initial posture")
         else:
             changed = P.changed(old, new)
             if changed:
-                self.get_logger().info(f"parameters changed: {', '.join(changed)}")
+                log.info(f"parameters changed: {', '.join(changed)}")
+
+
+class OccupantNode(Node):
+    """Subscribes imu|accel and err_command; publishes displacements, positions, belt force, joints, markers."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        self.core = OccupantCore(self)
+        self.core.configure()
+        self.core.activate()
+
+    @property
+    def live(self) -> live.LiveModel:
+        assert self.core.live is not None
+        return self.core.live
+
+    @property
+    def fatal_error(self) -> str | None:
+        return self.core.fatal_error
+
+    def destroy_node(self) -> None:
+        self.core.deactivate()  # first: the input thread publishes through this node
+        super().destroy_node()
 
 
 USAGE = """usage: occupant_node [-h] [--ros-args ...]
@@ -373,7 +492,7 @@ def parse_command_line(prog: str, usage: str, args: list[str] | None) -> None:
         _startup_error(prog, f"unexpected argument {rest[0]!r} (ROS arguments go after --ros-args; see --help)")
 
 
-def run(prog: str, usage: str, make_node: Callable[[], Node], args: list[str] | None) -> None:
+def run(prog: str, usage: str, make_node: Callable[[], Any], args: list[str] | None) -> None:
     """rclpy.init, make the node, spin it; start-up errors are one line and exit 2."""
     parse_command_line(prog, usage, args)
     try:

@@ -43,6 +43,8 @@ DEFAULT_VALIDITY_ACCELERATION = 15.0  # m/s^2 ~ 1.5 g: beyond the volunteer mano
 DEFAULT_FRAME_ID = "base_link"  # REP 105 vehicle frame
 DEFAULT_MARKER_RATE = 30.0  # Hz: enough for RViz, markers are heavy messages
 DISABLED_ACTIVATION_TIME = -1.0  # s: err_activation_time < 0 = no time trigger
+DEFAULT_MAX_INPUT_LOSS = 0.001  # -: 1 in 1000 samples lost before the node (the soak lost 3 in 10,000)
+DEFAULT_MAX_LATENCY_P99 = 0.01  # s: 10 ms stamp-to-publish, ten 1 kHz samples late
 
 # Parameters whose change needs a new Stepper (and so resets the occupant state).
 STRUCTURAL = frozenset({
@@ -73,6 +75,8 @@ class NodeSettings:
     frame_id: str
     marker_rate: float  # Hz, 0 = no markers
     family: tuple[str, ...]  # parameter set names; empty = single-set mode
+    max_input_loss: float  # -, share of the input lost before the node above which diagnostics warn
+    max_latency_p99: float  # s, stamp-to-publish p99 above which diagnostics warn
 
     @property
     def set_names(self) -> tuple[str, ...]:
@@ -124,6 +128,8 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("frame_id", "-", "frame_id of the published displacements and markers (vehicle frame)"),
     ParamSpec("marker_rate", "Hz", "marker publication rate on the input time axis; 0 = no markers", lo=0.0, hi=1000.0),
     ParamSpec("family", "-", "parameter set names simulated together (family mode); empty = single-set mode"),
+    ParamSpec("max_input_loss", "-", "share of input samples lost before the node (sequence or stamp gaps) above which diagnostics warn", lo=0.0, hi=1.0),
+    ParamSpec("max_latency_p99", "s", "stamp-to-publish latency p99 above which diagnostics warn", lo=1e-4, hi=10.0),
 )
 SPEC_BY_NAME = {s.name: s for s in SPECS}
 
@@ -147,6 +153,7 @@ def default_settings() -> NodeSettings:
         max_input_gap=DEFAULT_MAX_INPUT_GAP, max_time_jump_back=DEFAULT_MAX_TIME_JUMP_BACK,
         validity_acceleration=DEFAULT_VALIDITY_ACCELERATION, frame_id=DEFAULT_FRAME_ID,
         marker_rate=DEFAULT_MARKER_RATE, family=(),
+        max_input_loss=DEFAULT_MAX_INPUT_LOSS, max_latency_p99=DEFAULT_MAX_LATENCY_P99,
     )
 
 

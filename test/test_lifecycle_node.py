@@ -1,0 +1,140 @@
+"""occupant_lifecycle_node as a separate process, driven through lifecycle_msgs services as an orchestrator does."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Vector3Stamped
+from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState, GetState
+from rcl_interfaces.srv import SetParameters
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from ros_helpers import ExecutorThread, wait_for
+from sensor_msgs.msg import Imu
+from test_node_process import node_env
+
+from occupant_ros.config import load_model_config
+from occupant_ros.model import Stepper
+
+pytestmark = pytest.mark.ros
+
+NS = 1_000_000_000
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+NODE = "/lc/occupant_node"
+
+
+class Orchestrator:
+    def __init__(self, ctx: rclpy.Context) -> None:
+        self.node = rclpy.create_node("orchestrator", context=ctx, namespace="lc")
+        self.change = self.node.create_client(ChangeState, f"{NODE}/change_state")
+        self.get = self.node.create_client(GetState, f"{NODE}/get_state")
+        self.params = self.node.create_client(SetParameters, f"{NODE}/set_parameters")
+
+    def _call(self, client, request):
+        assert client.wait_for_service(timeout_sec=30.0)
+        fut = client.call_async(request)
+        assert wait_for(fut.done, timeout=60.0)
+        return fut.result()
+
+    def state(self) -> int:
+        return self._call(self.get, GetState.Request()).current_state.id
+
+    def transition(self, tid: int) -> bool:
+        return self._call(self.change, ChangeState.Request(transition=Transition(id=tid))).success
+
+    def set(self, **values) -> list:
+        req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+        return self._call(self.params, req).results
+
+
+@pytest.fixture()
+def lifecycle():
+    p = subprocess.Popen([sys.executable, "-c", "from occupant_ros.node import lifecycle_main; lifecycle_main()",
+                          "--ros-args", "-r", "__ns:=/lc", "-p", "model:=triple"],
+                         env=node_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    orch = Orchestrator(ctx)
+    ex.add_node(orch.node)
+    spinner = ExecutorThread(ex)
+    try:
+        yield p, orch
+    finally:
+        spinner.stop()
+        orch.node.destroy_node()
+        rclpy.shutdown(context=ctx)
+        if p.poll() is None:
+            p.kill()
+        p.wait(timeout=10)
+
+
+def test_configure_activate_deactivate_cleanup_through_the_services(lifecycle):
+    p, orch = lifecycle
+    node = orch.node
+    heads: list[Vector3Stamped] = []
+    node.create_subscription(Vector3Stamped, "head_displacement", heads.append, RELIABLE)
+    imu_pub = node.create_publisher(Imu, "imu", RELIABLE)
+
+    assert orch.state() == State.PRIMARY_STATE_UNCONFIGURED
+    assert node.count_publishers("/lc/head_displacement") == 0  # nothing exists before configure
+    # configure checks the parameters: model:=triple from the command line fails it, nothing is built
+    assert not orch.transition(Transition.TRANSITION_CONFIGURE)
+    assert orch.state() == State.PRIMARY_STATE_UNCONFIGURED
+    (ok,) = orch.set(model="double")
+    assert ok.successful, ok.reason
+    (bad,) = orch.set(parameter_set="nonexistent")
+    assert not bad.successful and "nonexistent" in bad.reason
+    assert orch.transition(Transition.TRANSITION_CONFIGURE)
+    assert orch.state() == State.PRIMARY_STATE_INACTIVE
+    assert wait_for(lambda: node.count_publishers("/lc/head_displacement") == 1)
+    assert imu_pub.get_subscription_count() == 0  # inactive: no input taken, so nothing published
+
+    assert orch.transition(Transition.TRANSITION_ACTIVATE)
+    assert orch.state() == State.PRIMARY_STATE_ACTIVE
+    assert wait_for(lambda: imu_pub.get_subscription_count() == 1)
+    time.sleep(0.3)  # let the reliable output reader match before the first sample
+    n = 300
+    t = np.arange(n) * 0.001
+    ax = -7.0 * np.clip((t - 0.05) / 0.15, 0.0, 1.0)
+    base = 1_700_000_000 * NS
+    m = Imu()
+    m.linear_acceleration.z = 9.81
+    for k in range(n):
+        s = base + k * 1_000_000
+        m.header.stamp = Time(sec=s // NS, nanosec=s % NS)
+        m.linear_acceleration.x = float(ax[k])
+        imu_pub.publish(m)
+        if k % 10 == 9:
+            time.sleep(0.01)
+    assert wait_for(lambda: len(heads) >= n), len(heads)
+    samples = np.column_stack([t, ax, np.zeros(n), np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)])
+    ref = Stepper([load_model_config()]).run(samples).head[0]
+    got = sorted(heads, key=lambda h: (h.header.stamp.sec, h.header.stamp.nanosec))
+    assert max(abs(h.vector.x - ref[k, 0]) for k, h in enumerate(got)) <= 1e-9 and abs(ref[-1, 0]) > 0.005
+
+    assert orch.transition(Transition.TRANSITION_DEACTIVATE)
+    assert orch.state() == State.PRIMARY_STATE_INACTIVE
+    assert wait_for(lambda: imu_pub.get_subscription_count() == 0)  # input released: nothing more published
+    assert orch.transition(Transition.TRANSITION_CLEANUP)
+    assert orch.state() == State.PRIMARY_STATE_UNCONFIGURED
+    assert wait_for(lambda: node.count_publishers("/lc/head_displacement") == 0)  # outputs released
+    # and again: configure after cleanup builds everything anew
+    assert orch.transition(Transition.TRANSITION_CONFIGURE)
+    assert wait_for(lambda: node.count_publishers("/lc/head_displacement") == 1)
+    assert orch.transition(Transition.TRANSITION_INACTIVE_SHUTDOWN)
+    assert orch.state() == State.PRIMARY_STATE_FINALIZED
+    assert wait_for(lambda: node.count_publishers("/lc/head_displacement") == 0)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=20)
+    assert p.returncode == 0 and "Traceback" not in err, err
+    assert "configure refused: model: 'triple' is not one of single, double" in err
