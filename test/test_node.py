@@ -405,3 +405,52 @@ def test_use_sim_time_drives_diagnostics_and_latency(ros):
     v = busy()[0]
     assert int(v["input.accepted"]) == len(sig)
     assert 0.2 <= float(v["latency.median_s"]) <= 0.25  # sim now - stamp, not wall time
+
+
+def test_a_burst_that_overruns_the_input_queue_shows_as_lost(ros):
+    """The input thread held up while 3000 samples arrive: the 1000-deep queue keeps the newest, the rest are lost."""
+    h = ros("burst", [Parameter("marker_rate", value=0.0)])
+    heads = h.listen("head_displacement", Vector3Stamped)
+    h.wait_connected(["head_displacement"])
+    base = BASE_SEC * NS
+    sig = braking(3001)
+    h.publish([base], sig[:1])  # the baseline sequence number
+    assert wait_for(lambda: len(heads) == 1)
+    n = len(sig) - 1
+    m = Imu()
+    m.linear_acceleration.z = 9.81
+    with h.node.core._lock:  # the input thread cannot take anything meanwhile
+        for k in range(1, n + 1):
+            m.header.stamp = Time(sec=(base + k * 1_000_000) // NS, nanosec=(base + k * 1_000_000) % NS)
+            m.linear_acceleration.x = float(sig[k, 1])
+            h.imu_pub.publish(m)
+
+    def totals() -> tuple[int, int]:
+        vs = [values(st) for st in h.diagnostics]
+        return sum(int(v["input.accepted"]) for v in vs), sum(int(v["input.lost"]) for v in vs)
+    # every sample published is either handled or counted as lost, and the diagnostics say so
+    assert wait_for(lambda: sum(totals()) == n + 1), totals()
+    accepted, lost = totals()
+    assert accepted == len(heads) and lost >= n - 1000 - 1  # at most the queue depth (+1 being taken) survived
+    warned = [st for st in h.diagnostics if values(st)["input.lost"] != "0"]
+    assert warned and warned[0].level == DiagnosticStatus.WARN and "lost before the node" in warned[0].message
+    assert values(h.diagnostics[-1])["input.lost_total"] == str(lost)
+
+
+def test_latency_above_its_limit_warns(ros):
+    """Stamps 20 ms old: the p99 is above 5 ms by construction, so diagnostics warn; a 10 s limit does not."""
+    strict = ros("lat_strict", [Parameter("max_latency_p99", value=0.005)])
+    loose = ros("lat_loose", [Parameter("max_latency_p99", value=10)])  # an integer for a double
+    for h in (strict, loose):
+        heads = h.listen("head_displacement", Vector3Stamped)
+        h.wait_connected(["head_displacement"])
+        now = h.tester.get_clock().now().nanoseconds - 20_000_000
+        sig = braking(200)
+        h.publish([now + k * 1_000_000 for k in range(len(sig))], sig)
+        assert wait_for(lambda heads=heads: len(heads) >= 200)
+        assert wait_for(lambda h=h: any(values(st)["input.accepted"] != "0" for st in h.diagnostics))
+    busy = [st for st in strict.diagnostics if values(st)["input.accepted"] != "0"]
+    assert float(values(busy[0])["latency.p99_s"]) > 0.005
+    assert busy[0].level == DiagnosticStatus.WARN and "latency p99" in busy[0].message
+    calm = [st for st in loose.diagnostics if values(st)["input.accepted"] != "0"]
+    assert "latency" not in calm[0].message and loose.node.get_parameter("max_latency_p99").value == 10.0

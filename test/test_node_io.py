@@ -369,3 +369,45 @@ def test_structural_change_lists_names():
     a = P.default_settings()
     b = P.settings_from_values({"parameter_set": "DA", "frame_id": "x"}, base=a)
     assert P.structural_change(a, b) == ["parameter_set"] and set(P.changed(a, b)) == {"parameter_set", "frame_id"}
+
+
+# --------------------------------------------------------------------------- lost input
+def test_loss_from_sequence_numbers_counts_the_missing_ones():
+    from occupant_ros.node.loss import LossCounter
+
+    c = LossCounter(max_gap_ns=100_000_000)
+    ms = 1_000_000
+    got = [c.observe(seq, seq * ms, 1) for seq in (1, 2, 3, 7, 8, 20)]
+    assert got == [0, 0, 0, 3, 0, 11] and c.lost == 14
+    # a new publisher starts again at 1: nothing counted, it becomes the baseline
+    assert c.observe(1, 21 * ms, 1) == 0 and c.observe(3, 23 * ms, 1) == 1 and c.lost == 15
+
+
+def test_loss_from_stamps_when_sequence_numbers_are_ambiguous():
+    from occupant_ros.node.loss import LossCounter
+
+    c = LossCounter(max_gap_ns=100_000_000)
+    ms = 1_000_000
+    # two publishers interleave their numbers: the stamps decide (1 ms nominal period)
+    stamps = [0, 1, 2, 3, 6, 7, 8, 9, 10, 60, 61, 261, 262]  # 2 missing at 4-5, 49 at 11-59; 261: a reset gap
+    got = [c.observe(k % 2 + 1, t * ms, 2) for k, t in enumerate(stamps)]
+    assert got[4] == 2 and got[9] == 49 and got[11] == 0 and c.lost == 51
+    # a 1.4-period jitter is no loss
+    c2 = LossCounter(max_gap_ns=100_000_000)
+    assert sum(c2.observe(None, t, 1) for t in (0, 1_000_000, 2_400_000, 3_400_000)) == 0
+
+
+def test_diagnostics_warn_on_loss_and_latency_above_their_limits():
+    w = live.Window(accepted=990, lost=10, latency_s=[0.001] * 98 + [0.05, 0.05])
+    base = dict(name="n", hardware_id="/n", period_s=1.0, set_names=["DD"], belt="standard", diverged=False,
+                locked=None, err_force=None, err_signal=math.nan,
+                total_rejected=dict.fromkeys(conversion.REJECT_REASONS, 0),
+                total_restarts=dict.fromkeys(gate.RESTART_REASONS, 0), validity_acceleration=15.0, total_lost=12)
+    st = diagnostics.diagnostic_status(w, diagnostics.ReportContext(**base, max_input_loss=0.001,
+                                                                   max_latency_p99=0.01))
+    kv = {k.key: k.value for k in st.values}
+    assert st.level == DiagnosticStatus.WARN and kv["input.lost"] == "10" and kv["input.lost_total"] == "12"
+    assert "10 input samples lost before the node (of 1000)" in st.message and "latency p99 50 ms" in st.message
+    quiet = diagnostics.diagnostic_status(w, diagnostics.ReportContext(**base, max_input_loss=0.02,
+                                                                      max_latency_p99=0.1))
+    assert quiet.level == DiagnosticStatus.OK, quiet.message

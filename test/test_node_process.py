@@ -194,3 +194,68 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
     assert p.returncode == 0, err
     assert "Traceback" not in err
     assert "parameter change (parameter_set): new model sets DB" in err
+
+
+def test_a_reset_storm_logs_a_bounded_number_of_lines_and_counts_every_reset(node_process):
+    """Stamps alternating by 2 s reset the model on every message: the log is throttled, the counts are not."""
+    from occupant_ros.node.occupant_node import LOG_THROTTLE_S
+
+    p = node_process("-r", "__ns:=/storm", "-p", "marker_rate:=0")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    tester = rclpy.create_node("storm_tester", context=ctx, namespace="storm")
+    ex.add_node(tester)
+    diags: list[dict[str, str]] = []
+
+    def on_diag(arr: DiagnosticArray) -> None:
+        diags.extend({kv.key: kv.value for kv in st.values} for st in arr.status
+                     if st.hardware_id == "/storm/occupant_node")
+    tester.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
+    pub = tester.create_publisher(Imu, "imu", RELIABLE)
+    spinner = ExecutorThread(ex)
+    n = 2000
+    try:
+        assert wait_for(lambda: pub.get_subscription_count() >= 1, timeout=60.0), f"node did not come up: {p.poll()}"
+        base = 1_700_000_000 * NS
+        m = Imu()
+        m.linear_acceleration.z = 9.81
+        # regular samples first, until the node reports one: the two ends are matched, nothing of the
+        # storm is lost to discovery (a warm-up sample lost on the way counts as lost too, hence the bound)
+        warm = []
+
+        def warm_up() -> bool:
+            s = base - 10 * NS + len(warm) * 1_000_000
+            m.header.stamp = Time(sec=s // NS, nanosec=s % NS)
+            pub.publish(m)
+            warm.append(s)
+            return any(d["input.accepted"] != "0" for d in diags)
+        assert wait_for(warm_up, timeout=60.0)
+        t0 = time.monotonic()
+        for k in range(n):
+            s = base - (k % 2) * 2 * NS
+            m.header.stamp = Time(sec=s // NS, nanosec=s % NS)
+            pub.publish(m)
+            if k % 10 == 9:
+                time.sleep(0.005)
+
+        def events() -> int:
+            # every storm sample resets the model; one lost in transit is counted as lost, and makes its
+            # successor a repeat (dropped) or still a reset
+            d = diags[-1]
+            return (int(d["resets_total.input_gap"]) + int(d["resets_total.time_jump_back"])
+                    + int(d["rejected_total.stamp_not_increasing"]) + int(d["input.lost_total"]))
+        assert wait_for(lambda: events() >= n, timeout=60.0), events()
+        assert events() <= n + len(warm)
+        elapsed = time.monotonic() - t0
+    finally:
+        spinner.stop()
+        tester.destroy_node()
+        rclpy.shutdown(context=ctx)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=20)
+    assert p.returncode == 0, err
+    lines = [line for line in err.splitlines() if "model reset to the initial posture" in line]
+    # one line per throttle period per call site (the first at once), whatever the machine's speed
+    assert 1 <= len(lines) <= elapsed / LOG_THROTTLE_S + 2, (len(lines), elapsed)
+    assert len(err.splitlines()) < 100
