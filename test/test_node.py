@@ -431,7 +431,8 @@ def test_a_burst_that_overruns_the_input_queue_shows_as_lost(ros):
     # every sample published is either handled or counted as lost, and the diagnostics say so
     assert wait_for(lambda: sum(totals()) == n + 1), totals()
     accepted, lost = totals()
-    assert accepted == len(heads) and lost >= n - 1000 - 1  # at most the queue depth (+1 being taken) survived
+    assert lost >= n - 1000 - 1  # at most the queue depth (+1 being taken) survived
+    assert wait_for(lambda: len(heads) == accepted)  # and each one handled was published
     warned = [st for st in h.diagnostics if values(st)["input.lost"] != "0"]
     assert warned and warned[0].level == DiagnosticStatus.WARN and "lost before the node" in warned[0].message
     assert values(h.diagnostics[-1])["input.lost_total"] == str(lost)

@@ -59,16 +59,23 @@ JOINT_STATES_TOPIC = "~/joint_states"
 
 
 class _LaneOutputs:
-    """Publishers and reused messages of one named output group (a parameter set or the top level)."""
+    """Publishers and reused messages of one named output group (a parameter set or the top level).
 
-    def __init__(self, node: Node, prefix: str, frame_id: str, geometry: messages.LaneGeometry) -> None:
+    `full`: also the chest displacement and the head and T1 positions. Family mode leaves them out
+    per set: every publish costs ~15-30 µs of the 1 ms a sample has, and a family has seven sets.
+    """
+
+    def __init__(self, node: Node, prefix: str, frame_id: str, geometry: messages.LaneGeometry,
+                 full: bool = True) -> None:
         self.geometry = geometry
         self.head_pub = node.create_publisher(Vector3Stamped, prefix + "head_displacement", OUTPUT_QOS)
         self.t1_pub = node.create_publisher(Vector3Stamped, prefix + "t1_displacement", OUTPUT_QOS)
-        self.chest_pub = node.create_publisher(Vector3Stamped, prefix + "chest_displacement", OUTPUT_QOS)
-        self.head_pos_pub = node.create_publisher(PointStamped, prefix + "head_position", OUTPUT_QOS)
-        self.t1_pos_pub = node.create_publisher(PointStamped, prefix + "t1_position", OUTPUT_QOS)
         self.belt_pub = node.create_publisher(WrenchStamped, prefix + "belt_force", OUTPUT_QOS)
+        self.full = full
+        if full:
+            self.chest_pub = node.create_publisher(Vector3Stamped, prefix + "chest_displacement", OUTPUT_QOS)
+            self.head_pos_pub = node.create_publisher(PointStamped, prefix + "head_position", OUTPUT_QOS)
+            self.t1_pos_pub = node.create_publisher(PointStamped, prefix + "t1_position", OUTPUT_QOS)
         self.head = messages.VectorMessage(frame_id)
         self.t1 = messages.VectorMessage(frame_id)
         self.chest = messages.VectorMessage(frame_id)
@@ -84,13 +91,17 @@ class _LaneOutputs:
         g = self.geometry
         self.head_pub.publish(self.head.fill(stamp, head))
         self.t1_pub.publish(self.t1.fill(stamp, t1))
-        self.chest_pub.publish(self.chest.fill(stamp, chest))
-        self.head_pos_pub.publish(self.head_pos.fill(stamp, messages.position(g.head0, head)))
-        self.t1_pos_pub.publish(self.t1_pos.fill(stamp, messages.position(g.t1_0, t1)))
         self.belt_pub.publish(self.belt.fill(stamp, belt, messages.position(g.sternum0, chest), g.d_ring.tolist()))
+        if self.full:
+            self.chest_pub.publish(self.chest.fill(stamp, chest))
+            self.head_pos_pub.publish(self.head_pos.fill(stamp, messages.position(g.head0, head)))
+            self.t1_pos_pub.publish(self.t1_pos.fill(stamp, messages.position(g.t1_0, t1)))
 
     def destroy(self, node: Node) -> None:
-        for pub in (self.head_pub, self.t1_pub, self.chest_pub, self.head_pos_pub, self.t1_pos_pub, self.belt_pub):
+        pubs = [self.head_pub, self.t1_pub, self.belt_pub]
+        if self.full:
+            pubs += [self.chest_pub, self.head_pos_pub, self.t1_pos_pub]
+        for pub in pubs:
             node.destroy_publisher(pub)
 
 
@@ -226,11 +237,12 @@ class OccupantCore:
             node.destroy_publisher(pub)
         self._env = {}
         if s.family:
-            self._lanes = [_LaneOutputs(node, f"{name}/", s.frame_id, g) for name, g in zip(s.family, self._geometry)]
+            self._lanes = [_LaneOutputs(node, f"{name}/", s.frame_id, g, full=False)
+                           for name, g in zip(s.family, self._geometry)]
             self._env = {
                 (body, bound): (node.create_publisher(Vector3Stamped, f"family/{body}_displacement/{bound}",
                                                       OUTPUT_QOS), messages.VectorMessage(s.frame_id))
-                for body in ("head", "t1", "chest") for bound in ("min", "max")
+                for body in ("head", "t1") for bound in ("min", "max")
             }
         else:
             self._lanes = [_LaneOutputs(node, "", s.frame_id, self._geometry[0])]
@@ -283,7 +295,7 @@ class OccupantCore:
         for i, lane in enumerate(self._lanes):
             lane.publish(stamp, heads[i], t1s[i], chests[i], belts[i])
         if self._env:
-            for body, values in (("head", out.head), ("t1", out.t1), ("chest", out.chest)):
+            for body, values in (("head", out.head), ("t1", out.t1)):
                 lo, hi = messages.envelope(values)
                 for bound, v in (("min", lo), ("max", hi)):
                     pub, m = self._env[(body, bound)]
