@@ -80,10 +80,14 @@ def test_every_start_up_error_is_one_line_and_exit_2(args, says):
     assert len(lines) == 1 and lines[0].startswith("occupant_node: error: ") and says in lines[0], p.stderr
 
 
-def test_help_prints_usage_and_exits_without_starting():
-    p = subprocess.run([sys.executable, "-m", "occupant_ros.node", "--help"], env=node_env(), capture_output=True,
-                       text=True, timeout=60)
-    assert p.returncode == 0 and p.stdout.startswith("usage: occupant_node") and "--params-file" in p.stdout
+@pytest.mark.parametrize(("command", "prog"), [
+    (["-m", "occupant_ros.node"], "occupant_node"),
+    (["-c", "from occupant_ros.node import lifecycle_main; lifecycle_main()"], "occupant_lifecycle_node"),
+])
+def test_help_prints_usage_and_exits_without_starting(command, prog):
+    p = subprocess.run([sys.executable, *command, "--help"], env=node_env(), capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 0 and p.stdout.startswith(f"usage: {prog} ") and "--params-file" in p.stdout
     assert p.stderr == ""  # no node, no log
 
 

@@ -70,7 +70,7 @@ class OccupantLifecycleNode(LifecycleNode):
 
 
 LIFECYCLE_USAGE = USAGE.replace(
-    "The occupant model live", "A managed (lifecycle) node, unconfigured at start: configure, then activate.\n"
+    "The occupant model live", "A managed (lifecycle) node, unconfigured at start: configure, then activate.\n\n"
     "The occupant model live", 1)
 
 

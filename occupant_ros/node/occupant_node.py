@@ -498,7 +498,10 @@ def parse_command_line(prog: str, usage: str, args: list[str] | None) -> None:
         text = _one_line_error(exc)
         _startup_error(prog, f"unknown ROS arguments {text}" if text.startswith("[") else text)
     if any(a in ("-h", "--help") for a in rest):
-        print(usage.replace("occupant_node", prog))
+        try:
+            print(usage.replace("occupant_node", prog), flush=True)
+        except BrokenPipeError:  # `occupant_node --help | head`
+            sys.stdout = None
         raise SystemExit(0)
     if rest:
         _startup_error(prog, f"unexpected argument {rest[0]!r} (ROS arguments go after --ros-args; see --help)")
