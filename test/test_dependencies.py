@@ -43,7 +43,7 @@ PIP_ONLY = {
 }
 # declared without an import of the package's own: why
 DECLARED_WITHOUT_IMPORT = {
-    "python3-scipy": "the README lists it with the model core; the tests use it",
+    "python3-scipy": "declared for the runtime (README, Dependencies); only the tests import it",
     "rosgraph_msgs": "/clock for use_sim_time, loaded by rclpy",
 }
 TEST_ONLY_ROOTS = {"packaging"}  # comes with pytest
