@@ -411,3 +411,32 @@ def test_diagnostics_warn_on_loss_and_latency_above_their_limits():
     quiet = diagnostics.diagnostic_status(w, diagnostics.ReportContext(**base, max_input_loss=0.02,
                                                                       max_latency_p99=0.1))
     assert quiet.level == DiagnosticStatus.OK, quiet.message
+
+
+# --------------------------------------------------------------------------- command line
+_ARG = st.one_of(st.sampled_from(["--ros-args", "-p", "-r", "--params-file", "--help", "-h", "--", "--log-level",
+                                  "model:=double", "__ns:=/car", "x:=", ":=", "--remap", "-e"]),
+                 st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12))
+
+
+@given(st.lists(_ARG, max_size=6))
+def test_generated_command_lines_are_run_help_or_one_line_exit_2(args):
+    import contextlib
+    import io
+
+    from occupant_ros.node.occupant_node import USAGE, parse_command_line
+
+    out_buf, err_buf = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out_buf), contextlib.redirect_stderr(err_buf):
+        try:
+            parse_command_line("occupant_node", USAGE, args)
+            code = None
+        except SystemExit as exc:
+            code = exc.code
+    out, err = out_buf.getvalue(), err_buf.getvalue()
+    if code == 2:
+        lines = err.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("occupant_node: error: "), err
+    else:
+        assert code in (None, 0) and err == ""
+        assert (code == 0) == out.startswith("usage: occupant_node")
