@@ -250,6 +250,16 @@ def test_parameter_changes_refused_and_accepted(ros):
     assert not short.successful and "mounting_rpy" in short.reason
     assert list(h.node.get_parameter("mounting_rpy").value) == [0.0, 0.0, 0.1]
     assert h.set_params([Parameter("mounting_rpy", value=[0.0, 0.0, 0.0])])[0].successful
+    # an integer for a double is that double (ros2 param set marker_rate 10); a string is no number
+    as_int = h.set_params([Parameter("marker_rate", value=10)])[0]
+    assert as_int.successful, as_int.reason
+    assert h.node.get_parameter("marker_rate").value == 10.0
+    assert h.node.get_parameter("marker_rate").type_ == Parameter.Type.DOUBLE
+    text = h.set_params([Parameter("marker_rate", value="fast")])[0]
+    assert not text.successful and "marker_rate" in text.reason and h.node.get_parameter("marker_rate").value == 10.0
+    too_big = h.set_params([Parameter("err_peak_force", value=5000)])[0]
+    assert not too_big.successful and h.node.get_parameter("err_peak_force").value == 170.0
+    assert h.set_params([Parameter("marker_rate", value=30.0)])[0].successful
     ok = h.set_params([Parameter("parameter_set", value="DA")])[0]
     assert ok.successful
     st = h.next_diagnostic()
