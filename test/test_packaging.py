@@ -99,13 +99,11 @@ def test_installed_metadata_matches_setup() -> None:
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED_SCRIPTS))
-def test_console_script_target_is_callable_once_landed(name: str) -> None:
+def test_console_script_target_is_callable(name: str) -> None:
+    import importlib
+
     module_name, func_name = EXPECTED_SCRIPTS[name].split(":")
-    module_file = REPO / (module_name.replace(".", "/") + ".py")
-    if not module_file.exists():
-        pytest.skip(f"{module_file.relative_to(REPO)} has not landed yet")
-    module = __import__(module_name, fromlist=[func_name])
-    assert callable(getattr(module, func_name))
+    assert callable(getattr(importlib.import_module(module_name), func_name))
 
 
 def test_ament_resource_marker_exists_and_is_installed() -> None:
