@@ -257,6 +257,10 @@ def test_parameter_changes_refused_and_accepted(ros):
     assert h.node.get_parameter("marker_rate").type_ == Parameter.Type.DOUBLE
     text = h.set_params([Parameter("marker_rate", value="fast")])[0]
     assert not text.successful and "marker_rate" in text.reason and h.node.get_parameter("marker_rate").value == 10.0
+    # dynamic typing would let a NOT_SET value undeclare the parameter: the validation refuses it
+    unset = h.set_params([Parameter("marker_rate"), Parameter("sensor_to_hip")])
+    assert not any(r.successful for r in unset) and h.node.has_parameter("marker_rate")
+    assert list(h.node.get_parameter("sensor_to_hip").value) == [0.0, 0.0]
     too_big = h.set_params([Parameter("err_peak_force", value=5000)])[0]
     assert not too_big.successful and h.node.get_parameter("err_peak_force").value == 170.0
     assert h.set_params([Parameter("marker_rate", value=30.0)])[0].successful
