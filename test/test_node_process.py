@@ -263,3 +263,15 @@ def test_a_reset_storm_logs_a_bounded_number_of_lines_and_counts_every_reset(nod
     # one line per throttle period per call site (the first at once), whatever the machine's speed
     assert 1 <= len(lines) <= elapsed / LOG_THROTTLE_S + 2, (len(lines), elapsed)
     assert len(err.splitlines()) < 100
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["--ros-args", "-p", "model:=3"], "model"),
+    (["--ros-args", "--params-file", "/nonexistent/occupant.yaml"], "params file"),
+])
+def test_the_managed_node_start_up_errors_are_one_line_and_exit_2(args, says):
+    p = subprocess.run([sys.executable, "-c", "from occupant_ros.node import lifecycle_main; lifecycle_main()", *args],
+                       env=node_env(), capture_output=True, text=True, timeout=60)
+    lines = [line for line in p.stderr.splitlines() if not line.startswith("[WARN]")]
+    assert p.returncode == 2, p.stderr
+    assert len(lines) == 1 and lines[0].startswith("occupant_lifecycle_node: error: ") and says in lines[0], p.stderr
