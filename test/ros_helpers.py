@@ -7,6 +7,10 @@ import time
 from collections.abc import Callable
 
 from rclpy.executors import Executor
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# Deep reliable history: a test's 1 kHz stream is never thinned by the queue.
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def wait_for(cond: Callable[[], bool], timeout: float = 120.0, poll: float = 0.01) -> bool:

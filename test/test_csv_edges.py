@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
 from pathlib import Path
 
 import pytest
+from helpers import run_cli
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from occupant_ros import cli
 from occupant_ros.cli.csvio import read_samples
 from occupant_ros.config import parse_override
 from occupant_ros.errors import ConfigError, InputError, one_line, quote
@@ -22,16 +20,6 @@ HEADER = "t,ax,ay,yaw_rate\n"
 
 def rows(n: int, dt: float = 0.001, start: int = 0) -> str:
     return "".join(f"{(start + i) * dt:.6f},{-4.0 if i > n // 3 else 0.0},0.5,0.01\n" for i in range(n))
-
-
-def run_cli(argv: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        try:
-            code = cli.main(argv)
-        except SystemExit as exc:
-            code = int(exc.code)
-    return code, err.getvalue()
 
 
 # --------------------------------------------------------------------------- byte-order mark, wide header

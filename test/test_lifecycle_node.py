@@ -17,8 +17,7 @@ from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from ros_helpers import ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, wait_for
 from sensor_msgs.msg import Imu
 from test_node_process import node_env
 
@@ -28,7 +27,6 @@ from occupant_ros.model import Stepper
 pytestmark = pytest.mark.ros
 
 NS = 1_000_000_000
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 NODE = "/lc/occupant_node"
 
 

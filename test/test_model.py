@@ -241,12 +241,30 @@ def test_batch_lanes_equal_separate_runs() -> None:
     assert peaks[0] < peaks[1] < peaks[2]
 
 
-def test_many_lanes_parallel_equals_serial() -> None:
+def test_many_lanes_parallel_equals_serial(monkeypatch: pytest.MonkeyPatch) -> None:
+    from occupant_ros.model import kernel
+
+    assert kernel.run_lanes_parallel.targetoptions["parallel"]  # compiled with prange, not a serial fallback
+    calls = {"parallel": 0, "serial": 0}
+    for name in calls:
+        compiled = getattr(kernel, f"run_lanes_{name}")
+
+        def counted(*args, _compiled=compiled, _name=name):
+            calls[_name] += 1
+            return _compiled(*args)
+
+        monkeypatch.setattr(kernel, f"run_lanes_{name}", counted)
     cfg = load_model_config()
     inputs = np.stack([braking(severity_g=s, length=2.0) for s in np.linspace(0.3, 1.2, 40)])
-    par = Stepper(cfg, lanes=40).run(inputs)
+    stepper = Stepper(cfg, lanes=40)  # construction warms the loop up: count the run alone
+    calls.update(parallel=0, serial=0)
+    par = stepper.run(inputs)
+    assert calls == {"parallel": 1, "serial": 0}, "40 lanes must run in the parallel loop"
     for i in (0, 17, 39):
-        np.testing.assert_array_equal(par.head[i], Stepper(cfg).run(inputs[i]).head[0])
+        one = Stepper(cfg)
+        calls.update(parallel=0, serial=0)
+        np.testing.assert_array_equal(par.head[i], one.run(inputs[i]).head[0])
+        assert calls == {"parallel": 0, "serial": 1}
 
 
 def test_displacement_starts_at_zero_from_static_equilibrium() -> None:

@@ -18,11 +18,11 @@ import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
+from helpers import braking_signal
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from ros_helpers import ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, wait_for
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -34,15 +34,7 @@ from occupant_ros.node import OccupantNode
 pytestmark = pytest.mark.ros
 
 NS = 1_000_000_000
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 BASE_SEC = 1_700_000_000
-
-
-def braking(n: int, dt: float = 0.001) -> np.ndarray:
-    """(n, 4): t, ax, ay, yaw rate of a braking manoeuvre with a little steering."""
-    t = np.arange(n) * dt
-    ax = -8.0 * np.clip((t - 0.1) / 0.2, 0.0, 1.0)
-    return np.column_stack([t, ax, 0.5 * np.sin(4 * t), 0.05 * np.sin(3 * t)])
 
 
 def offline_result(signal: np.ndarray, **cfg_kw: Any) -> SimulationResult:
@@ -168,7 +160,7 @@ def test_braking_at_1khz_equals_the_offline_run(ros):
     topics = ["head_displacement", "chest_displacement", "head_position", "t1_position", "belt_force",
               "occupant_node/joint_states", "markers"]
     h.wait_connected(topics)
-    sig = braking(2000)
+    sig = braking_signal(2000)
     base = BASE_SEC * NS + 123_456_789
     stamps = [base + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
@@ -218,7 +210,7 @@ def test_100hz_input_is_sub_stepped_like_the_offline_run(ros):
     h = ros("rate100")
     heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
-    sig = braking(150, dt=0.01)  # 1.5 s at 100 Hz
+    sig = braking_signal(150, dt=0.01)  # 1.5 s at 100 Hz
     base = BASE_SEC * NS
     stamps = [base + k * 10_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
@@ -227,7 +219,7 @@ def test_100hz_input_is_sub_stepped_like_the_offline_run(ros):
     ref = offline(sig)
     assert max(float(np.max(np.abs(got[s] - ref[k]))) for k, s in enumerate(stamps)) <= 1e-9
     # and sub-stepping is physics, not bookkeeping: the 1 kHz run of the same manoeuvre agrees
-    fine = offline(braking(1491))
+    fine = offline(braking_signal(1491))
     assert np.max(np.abs(ref[:, 0] - fine[::10, 0])) < 1e-5 and np.max(np.abs(fine[:, 0])) > 0.05
 
 
@@ -272,7 +264,7 @@ def test_parameter_changes_refused_and_accepted(ros):
     assert v["parameter_sets"] == "DA" and int(v["resets_total.parameter_change"]) == 1
     assert "parameter change (parameter_set)" in v["events"] or int(v["resets.parameter_change"]) == 1
     # the new set is what integrates now
-    sig = braking(400)
+    sig = braking_signal(400)
     stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
     assert wait_for(lambda: len(heads) >= len(sig))
@@ -316,7 +308,7 @@ def test_diagnostics_report_rates_latency_and_validity(ros):
     h.wait_connected(["head_displacement"])
     h.next_diagnostic()  # a fresh window
     first = len(h.diagnostics)
-    sig = braking(600)
+    sig = braking_signal(600)
     sig[300:310, 1] = -20.0  # beyond the 15 m/s^2 validity limit
     h.publish(None, sig)  # stamped with the clock at publication
     assert wait_for(lambda: len(heads) >= len(sig))
@@ -346,7 +338,7 @@ def test_reset_service_returns_to_the_initial_posture(ros):
     h = ros("reset")
     heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
-    sig = braking(500)
+    sig = braking_signal(500)
     base = BASE_SEC * NS
     h.publish([base + k * 1_000_000 for k in range(len(sig))], sig)
     assert wait_for(lambda: len(heads) >= len(sig))
@@ -372,7 +364,7 @@ def test_family_mode_envelope(ros):
     belts = {n: h.listen(f"{n}/belt_force", WrenchStamped) for n in names}
     h.wait_connected([f"{n}/head_displacement" for n in names] + ["family/head_displacement/min",
                                                                   "family/head_displacement/max"])
-    sig = braking(600)
+    sig = braking_signal(600)
     stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
     assert wait_for(lambda: all(len(b) >= len(sig) for b in [*sets.values(), *belts.values(), lo, hi, t1_hi]))
@@ -406,7 +398,7 @@ def test_use_sim_time_drives_diagnostics_and_latency(ros):
     sim = 500 * NS
     clock_pub.publish(Clock(clock=Time(sec=sim // NS)))
     assert wait_for(lambda: h.node.get_clock().now().nanoseconds == sim)
-    sig = braking(50)
+    sig = braking_signal(50)
     h.publish([sim - 250_000_000 + k * 1_000_000 for k in range(len(sig))], sig)  # stamps 0.25 s..0.2 s old
     assert wait_for(lambda: len(heads) >= len(sig))
     def busy() -> list[dict[str, str]]:
@@ -427,7 +419,7 @@ def test_a_burst_that_overruns_the_input_queue_shows_as_lost(ros):
     heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     base = BASE_SEC * NS
-    sig = braking(3001)
+    sig = braking_signal(3001)
     h.publish([base], sig[:1])  # the baseline sequence number
     assert wait_for(lambda: len(heads) == 1)
     n = len(sig) - 1
@@ -460,7 +452,7 @@ def test_latency_above_its_limit_warns(ros):
         heads = h.listen("head_displacement", Vector3Stamped)
         h.wait_connected(["head_displacement"])
         now = h.tester.get_clock().now().nanoseconds - 20_000_000
-        sig = braking(200)
+        sig = braking_signal(200)
         h.publish([now + k * 1_000_000 for k in range(len(sig))], sig)
         assert wait_for(lambda heads=heads: len(heads) >= 200)
         assert wait_for(lambda h=h: any(values(st)["input.accepted"] != "0" for st in h.diagnostics))

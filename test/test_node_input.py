@@ -15,15 +15,13 @@ from typing import Any
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from ros_helpers import ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, wait_for
 from std_msgs.msg import Int32
 
 from occupant_ros.node.input_thread import InputThread
 
 pytestmark = pytest.mark.ros
 
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 @pytest.fixture

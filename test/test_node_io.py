@@ -10,6 +10,7 @@ import yaml
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import AccelStamped
+from helpers import braking_signal
 from hypothesis import given
 from hypothesis import strategies as st
 from sensor_msgs.msg import Imu
@@ -131,15 +132,9 @@ def live_model(cfg, kind: str = "imu") -> live.LiveModel:
     return live.LiveModel(Stepper([cfg]), kind, 0.1, 1.0, 15.0)
 
 
-def braking(n: int, dt: float = 0.001) -> np.ndarray:
-    t = np.arange(n) * dt
-    ax = -8.0 * np.clip((t - 0.1) / 0.2, 0.0, 1.0)
-    return np.column_stack([t, ax, 0.3 * np.sin(3 * t), 0.05 * np.sin(2 * t)])
-
-
 def test_live_model_equals_offline_run(default_cfg):
     lm = live_model(default_cfg)
-    sig = braking(600)
+    sig = braking_signal(600)
     base = 1_700_000_123 * conversion.NS_PER_S
     heads = []
     for k, (_t, ax, ay, w) in enumerate(sig):
@@ -239,7 +234,7 @@ def test_marker_head_moves_by_the_published_displacement(default_cfg):
     st_ = Stepper([default_cfg])
     geo = [messages.LaneGeometry.from_config("DD", default_cfg)]
     q0 = st_.initial_q
-    res = st_.run(np.column_stack([braking(400), np.full(400, np.nan), np.full(400, np.nan)]))
+    res = st_.run(np.column_stack([braking_signal(400), np.full(400, np.nan), np.full(400, np.nan)]))
     painter = messages.MarkerMessage("base_link", geo)
     def head(q):
         arr = painter.fill(Time(), q)

@@ -18,8 +18,7 @@ from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from ros_helpers import ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, wait_for
 from sensor_msgs.msg import Imu
 
 from occupant_ros.config import load_model_config
@@ -29,7 +28,6 @@ pytestmark = pytest.mark.ros
 
 REPO = Path(__file__).resolve().parents[1]
 NS = 1_000_000_000
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def node_env() -> dict[str, str]:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
 import shutil
 import signal
@@ -14,27 +12,16 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import dataset_metadata, run_cli
 
-from occupant_ros import cli
 from occupant_ros.cli import report
 from occupant_ros.errors import OutputError, RecordingError
 from occupant_ros.outputs import TEMP_PREFIX, AtomicFile, atomic_output, check_output_path, remove_stale_temporaries
 from occupant_ros.paths import bags_dir
 from occupant_ros.recording import RecordingWriter
-from occupant_ros.recording.convention import DatasetMetadata
 
 REPO = Path(__file__).resolve().parents[1]
 GOOD_CSV = "t,ax,ay,yaw_rate\n" + "".join(f"{i / 1000:.3f},{-5.0 if i > 20 else 0.0},0,0\n" for i in range(60))
-
-
-def run_cli(argv: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        try:
-            code = cli.main(argv)
-        except SystemExit as exc:  # argparse errors
-            code = int(exc.code)
-    return code, err.getvalue()
 
 
 def one_error_line(stderr: str) -> str:
@@ -114,7 +101,7 @@ def test_report_and_bag_never_write_through_links_at_the_old_temporary_names(tmp
     assert (rdir / "metrics.json").is_file() and not (rdir / "metrics.json").is_symlink()
     assert "x.mcap" in (rdir / "report.md").read_text()
     (tmp_path / "out.mcap.partial").symlink_to(victim)
-    with RecordingWriter(tmp_path / "out.mcap", _metadata()) as writer:
+    with RecordingWriter(tmp_path / "out.mcap", dataset_metadata()) as writer:
         writer.write_imu(0.0, 0.0, 0.0, 0.0)
     assert victim.read_text() == "keep me\n"
     assert (tmp_path / "out.mcap").read_bytes()[:8] == b"\x89MCAP0\r\n"
@@ -136,7 +123,7 @@ def test_recording_writer_refuses_a_fifo(tmp_path: Path) -> None:
     fifo = tmp_path / "o.mcap"
     os.mkfifo(fifo)
     with pytest.raises(RecordingError, match="FIFO"):
-        RecordingWriter(fifo, _metadata())
+        RecordingWriter(fifo, dataset_metadata())
 
 
 def test_tune_refuses_a_bad_output_before_the_search(tmp_path: Path) -> None:
@@ -265,12 +252,6 @@ def test_check_output_path_accepts_new_and_regular_files(tmp_path: Path) -> None
     assert check_output_path(tmp_path / "new.csv") == tmp_path / "new.csv"
     (tmp_path / "old.csv").write_text("x")
     assert check_output_path(tmp_path / "old.csv", inputs=[tmp_path / "other.csv"]) == tmp_path / "old.csv"
-
-
-def _metadata() -> DatasetMetadata:
-    from test_replay import metadata
-
-    return metadata()
 
 
 def test_a_full_disk_is_one_line_and_keeps_the_old_output(tmp_path: Path, csv_in: Path, monkeypatch) -> None:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import ast
 import importlib.metadata
 import os
+import shutil
+import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -13,7 +15,7 @@ import pytest
 
 import occupant_ros
 from occupant_ros import paths
-from occupant_ros.errors import ConfigError, InputError, OccupantError, RecordingError
+from occupant_ros.errors import ConfigError, OccupantError
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -106,29 +108,60 @@ def test_console_script_target_is_callable(name: str) -> None:
     assert callable(getattr(importlib.import_module(module_name), func_name))
 
 
-def test_ament_resource_marker_exists_and_is_installed() -> None:
-    marker = REPO / "resource" / "occupant_ros"
-    assert marker.is_file()
-    data_files = ast.literal_eval(ast.unparse(_setup_kwargs()["data_files"].elts[0]))
-    assert data_files == ("share/ament_index/resource_index/packages", ["resource/occupant_ros"])
+@pytest.fixture(scope="module")
+def installed_prefix(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The package installed by setup.py into a fresh prefix, the way ament_python installs it."""
+    src = tmp_path_factory.mktemp("src")
+    tracked = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout
+    for rel in filter(None, tracked.decode().split("\0")):
+        if (REPO / rel).is_file():
+            (src / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(REPO / rel, src / rel)
+    prefix = tmp_path_factory.mktemp("install")
+    subprocess.run([sys.executable, "setup.py", "-q", "install", "--prefix", str(prefix),
+                    "--single-version-externally-managed", "--record", str(prefix / "record.txt")],
+                   cwd=src, capture_output=True, check=True)
+    return prefix
 
 
-def test_setup_excludes_tests_from_packages() -> None:
-    assert "exclude" in ast.unparse(_setup_kwargs()["packages"])
-    assert "'test'" in ast.unparse(_setup_kwargs()["packages"])
+def test_install_puts_executables_and_data_where_ros2_run_and_ament_look(installed_prefix: Path) -> None:
+    lib = installed_prefix / "lib" / "occupant_ros"
+    for name in EXPECTED_SCRIPTS:
+        assert os.access(lib / name, os.X_OK), f"{name} not installed as an executable in lib/occupant_ros"
+    share = installed_prefix / "share" / "occupant_ros"
+    assert (installed_prefix / "share" / "ament_index" / "resource_index" / "packages" / "occupant_ros").is_file()
+    assert (share / "package.xml").read_bytes() == (REPO / "package.xml").read_bytes()
+    for sub, pattern in (("config", "*.yaml"), ("bags", "*.mcap"), ("launch", "*.launch.py")):
+        shipped = sorted(p.name for p in (REPO / sub).glob(pattern))
+        assert shipped and sorted(p.name for p in (share / sub).glob(pattern)) == shipped, sub
 
 
-def test_setup_cfg_puts_scripts_where_ros2_run_looks() -> None:
-    text = (REPO / "setup.cfg").read_text()
-    assert "script_dir=$base/lib/occupant_ros" in text.replace(" ", "")
-    assert "install_scripts=$base/lib/occupant_ros" in text.replace(" ", "")
+def test_install_holds_the_package_and_not_the_tests(installed_prefix: Path) -> None:
+    packages = {p.parent.name for p in installed_prefix.rglob("site-packages/*/__init__.py")}
+    assert "occupant_ros" in packages and "test" not in packages
+    installed = {p.relative_to(next(installed_prefix.rglob("site-packages/occupant_ros"))).as_posix()
+                 for p in installed_prefix.rglob("site-packages/occupant_ros/**/*.py")}
+    source = {p.relative_to(REPO / "occupant_ros").as_posix() for p in (REPO / "occupant_ros").rglob("*.py")}
+    assert installed == source
 
 
-def test_error_classes_share_the_base() -> None:
-    for cls in (ConfigError, InputError, RecordingError):
-        assert issubclass(cls, OccupantError)
-        assert not issubclass(OccupantError, cls)
-    assert issubclass(OccupantError, Exception)
+def test_every_exception_class_of_the_package_is_an_occupant_error() -> None:
+    # the CLI and the node turn OccupantError into one line and exit 2: a class outside it would give a traceback
+    import importlib
+    import inspect
+    import pkgutil
+
+    found = []
+    for info in pkgutil.walk_packages(occupant_ros.__path__, "occupant_ros."):
+        if info.name.endswith(".__main__"):  # runs the command when imported
+            continue
+        module = importlib.import_module(info.name)
+        for _, cls in inspect.getmembers(module, inspect.isclass):
+            if cls.__module__ == info.name and issubclass(cls, BaseException):
+                found.append(cls)
+    assert found
+    outside = [f"{c.__module__}.{c.__qualname__}" for c in found if not issubclass(c, OccupantError)]
+    assert not outside, outside
 
 
 # --- data-directory lookup -------------------------------------------------

@@ -5,8 +5,6 @@ conftest.py keeps DDS on loopback in a pid-derived domain.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import sys
 import time
@@ -14,12 +12,12 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from helpers import run_cli
 from hypothesis import given
 from hypothesis import strategies as st
 from mcap.writer import Writer as McapWriter
 from ros_helpers import ExecutorThread
 
-from occupant_ros import cli
 from occupant_ros.cli.play import PlayError, message_class, parse_remap
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
 from occupant_ros.recording import convention as cv
@@ -68,16 +66,6 @@ def _hostile_bag(path: Path, schema_name: str, payloads: list[bytes], channel_me
 BOOL_TRUE = b"\x00\x01\x00\x00\x01"  # CDR little-endian header + bool
 
 
-def _run_cli(argv: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        try:
-            code = cli.main(argv)
-        except SystemExit as exc:
-            code = int(exc.code)
-    return code, err.getvalue()
-
-
 # --------------------------------------------------------------------------- names and classes
 def test_parse_remap_and_message_class() -> None:
     assert parse_remap("/vehicle/imu:=/imu") == ("/vehicle/imu", "/imu")
@@ -105,7 +93,7 @@ def test_hostile_schema_names_import_nothing() -> None:
 def test_play_refuses_a_bag_whose_schema_is_not_an_installed_message(tmp_path: Path, schema_name: str) -> None:
     path = _hostile_bag(tmp_path / "hostile.mcap", schema_name, [BOOL_TRUE])
     loaded = "this" in sys.modules
-    code, stderr = _run_cli(["play", str(path)])
+    code, stderr = run_cli(["play", str(path)])
     (line,) = stderr.strip().splitlines()
     assert code == 2 and "hostile.mcap" in line and "/vehicle/err_command" in line
     assert ("this" in sys.modules) == loaded  # the module a schema names is never imported
@@ -114,14 +102,14 @@ def test_play_refuses_a_bag_whose_schema_is_not_an_installed_message(tmp_path: P
 @pytest.mark.ros
 def test_play_refuses_unknown_encodings_and_changed_type_hash(tmp_path: Path) -> None:
     path = _hostile_bag(tmp_path / "idl.mcap", cv.BOOL_TYPE, [BOOL_TRUE], schema_encoding="jsonschema")
-    code, stderr = _run_cli(["play", str(path)])
+    code, stderr = run_cli(["play", str(path)])
     assert code == 2 and "schema encoding" in stderr and len(stderr.strip().splitlines()) == 1
     path = _hostile_bag(tmp_path / "hash.mcap", cv.BOOL_TYPE, [BOOL_TRUE],
                         {"topic_type_hash": "RIHS01_" + "0" * 64})
-    code, stderr = _run_cli(["play", str(path)])
+    code, stderr = run_cli(["play", str(path)])
     assert code == 2 and "type hash" in stderr and len(stderr.strip().splitlines()) == 1
     path = _hostile_bag(tmp_path / "qos.mcap", cv.BOOL_TYPE, [BOOL_TRUE], {"offered_qos_profiles": "- [unclosed"})
-    code, stderr = _run_cli(["play", str(path)])
+    code, stderr = run_cli(["play", str(path)])
     assert code == 2 and "offered_qos_profiles" in stderr and len(stderr.strip().splitlines()) == 1
 
 
@@ -144,7 +132,7 @@ def test_play_does_not_republish_a_payload_that_does_not_decode(tmp_path: Path) 
         assert player.published == 1  # the good one before it; nothing after
     finally:
         rclpy.shutdown(context=context)
-    code, stderr = _run_cli(["play", str(path)])
+    code, stderr = run_cli(["play", str(path)])
     assert code == 2 and len(stderr.strip().splitlines()) == 2  # the start line, then one error line
     assert "does not decode" in stderr.strip().splitlines()[-1]
 
@@ -153,20 +141,20 @@ def test_play_does_not_republish_a_payload_that_does_not_decode(tmp_path: Path) 
 def test_play_refuses_garbage_and_unknown_topics(bag: Path, tmp_path: Path) -> None:
     garbage = tmp_path / "garbage.mcap"
     garbage.write_bytes(b"\x89MCAP0\r\n" + b"\x00" * 50)
-    code, stderr = _run_cli(["play", str(garbage)])
+    code, stderr = run_cli(["play", str(garbage)])
     assert code == 2 and len(stderr.strip().splitlines()) == 1 and "garbage.mcap" in stderr
-    code, stderr = _run_cli(["play", str(bag), "--topics", "/nope"])
+    code, stderr = run_cli(["play", str(bag), "--topics", "/nope"])
     assert code == 2
     (line,) = stderr.strip().splitlines()
     assert "/nope" in line and "/vehicle/imu" in line  # lists the topics that are there
     for option in (["--rate", "0"], ["--clock", "-1"], ["--delay", "-1"], ["--start-offset", "nan"],
                    ["--wait-for-all-acked", "-5"], ["--remap", "/vehicle/imu"]):
-        code, stderr = _run_cli(["play", str(bag), *option])
+        code, stderr = run_cli(["play", str(bag), *option])
         assert code == 2 and len(stderr.strip().splitlines()) == 1, option
     for ros_args in (["-r", "__node:=not a name"], ["--no-such-flag"], ["-p", "x"]):
-        code, stderr = _run_cli(["play", str(bag), "--ros-args", *ros_args])
+        code, stderr = run_cli(["play", str(bag), "--ros-args", *ros_args])
         assert code == 2 and len(stderr.strip().splitlines()) == 1 and "--ros-args" in stderr, ros_args
-    code, stderr = _run_cli(["play", str(bag), "--remap", "/vehicle/imu:=/not a name"])
+    code, stderr = run_cli(["play", str(bag), "--remap", "/vehicle/imu:=/not a name"])
     assert code == 2 and len(stderr.strip().splitlines()) == 1 and "cannot publish" in stderr
     spaced = tmp_path / "spaced.mcap"
     with open(spaced, "wb") as stream:  # a topic name ROS refuses, straight from the file
@@ -175,9 +163,9 @@ def test_play_refuses_garbage_and_unknown_topics(bag: Path, tmp_path: Path) -> N
         w.add_message(w.register_channel("/a b", "cdr", w.register_schema(cv.BOOL_TYPE, "ros2msg", b"bool data")),
                       log_time=0, data=BOOL_TRUE, publish_time=0)
         w.finish()
-    code, stderr = _run_cli(["play", str(spaced)])
+    code, stderr = run_cli(["play", str(spaced)])
     assert code == 2 and len(stderr.strip().splitlines()) == 1 and "cannot publish" in stderr
-    code, stderr = _run_cli(["play", str(bag), "--qos-profile-overrides-path", str(tmp_path / "none.yaml")])
+    code, stderr = run_cli(["play", str(bag), "--qos-profile-overrides-path", str(tmp_path / "none.yaml")])
     assert code == 2 and "cannot read" in stderr
 
 
@@ -234,9 +222,9 @@ def test_remaps_are_not_global_ros_arguments(bag: Path, monkeypatch: pytest.Monk
         real_init(args=args, **kwargs)
 
     monkeypatch.setattr(rclpy, "init", recording_init)
-    code, _ = _run_cli(["play", str(bag), "--remap", "/vehicle/imu:=/imu", "--rate", "50"])
+    code, _ = run_cli(["play", str(bag), "--remap", "/vehicle/imu:=/imu", "--rate", "50"])
     assert code == 0 and seen == [[]]
-    code, _ = _run_cli(["play", str(bag), "-m", "/vehicle/imu:=/imu", "-r", "50",
+    code, _ = run_cli(["play", str(bag), "-m", "/vehicle/imu:=/imu", "-r", "50",
                         "--ros-args", "-r", "__node:=my_player"])
     assert code == 0 and seen[1] == ["--ros-args", "-r", "__node:=my_player"]
 

@@ -19,7 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
-from occupant_ros.errors import OccupantError, RecordingError
+from occupant_ros.errors import RecordingError
 from occupant_ros.recording import (
     DatasetMetadata,
     ErrSettings,
@@ -327,10 +327,6 @@ def test_writer_refuses_bad_values_and_keeps_existing_file(tmp_path: Path) -> No
             writer.write_point("occupant", 0.0, 0.0, 0.0, 0.0)
     with pytest.raises(RecordingError, match="DatasetMetadata"):
         RecordingWriter(tmp_path / "y.mcap", {"study": "x"})
-
-
-def test_recording_error_is_an_occupant_error() -> None:
-    assert issubclass(RecordingError, OccupantError)
 
 
 # --------------------------------------------------------------------------- generated bad input

@@ -7,8 +7,6 @@ pipeline's time alignment and metrics, not the model.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import math
 import shutil
@@ -17,34 +15,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import dataset_metadata, run_cli
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from mcap.reader import make_reader
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
-from occupant_ros import cli
 from occupant_ros.config import load_model_config
 from occupant_ros.evaluation import replay_recording
 from occupant_ros.model import Stepper
-from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects, open_recording
+from occupant_ros.recording import RecordingWriter, open_recording
 from occupant_ros.recording import convention as cv
 
 G = 9.81
 ONSET = 1.0
 T0 = 100.0  # first IMU stamp [s]: a non-zero clock origin, to check time alignment
-
-
-def metadata(belt: str = "standard", onset: float = ONSET) -> DatasetMetadata:
-    prov = {key: Provenance("assumed", "assumed", "test") for key in
-            ("seat_back_angle_deg", "sensor_to_hip_m", "onset_s", "subjects")}
-    prov["reference.head.x.peak_m"] = Provenance("assumed", "assumed", "test shape")
-    prov["reference.t1.x.peak_m"] = Provenance("published", "S test", "")
-    return DatasetMetadata(
-        study="test", dataset_no=None, manoeuvre="braking", occupant="passenger", belt=belt, err_settings=None,
-        seat_back_angle_deg=112.0, sensor_to_hip_m=(0.0, 0.0, 0.0), subjects=Subjects(1, 0),
-        corridor_definition="mean_sd", onset_s=onset, sources=("test",), provenance=prov, reconstruction=True,
-        generator="test_replay",
-    )
 
 
 def braking(t_rel: np.ndarray) -> np.ndarray:
@@ -75,7 +60,7 @@ def write_recording(
         head_x = lobe(ref_times, ONSET + 0.1, 1.5, 0.15)
     t1_x = lobe(ref_times, ONSET + 0.1, 1.4, 0.08)
     refs = [(ref_times[i], i) for i in range(ref_times.size)]
-    with RecordingWriter(path, metadata()) as w:
+    with RecordingWriter(path, dataset_metadata()) as w:
         j = 0
         for i in range(n):
             while j < len(refs) and refs[j][0] <= t_rel[i]:
@@ -93,16 +78,6 @@ def write_recording(
             else:
                 w.write_accel(T0 + t_rel[i], float(ax[i]), 0.0, 0.0)
     return path
-
-
-def run_cli(argv: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        try:
-            code = cli.main(argv)
-        except SystemExit as exc:  # argparse errors
-            code = int(exc.code)
-    return code, err.getvalue()
 
 
 def error_lines(stderr: str) -> list[str]:

@@ -1,0 +1,45 @@
+"""Helpers shared by the tests (imported as a plain module: test/ is on sys.path)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+
+import numpy as np
+
+from occupant_ros import cli
+from occupant_ros.recording import DatasetMetadata, Provenance, Subjects
+
+
+def run_cli(argv: list[str]) -> tuple[int, str]:
+    """`occupant ARGV...` in-process: (exit code, what it wrote to stderr)."""
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            code = cli.main(argv)
+        except SystemExit as exc:  # argparse errors
+            code = int(exc.code)
+    return code, err.getvalue()
+
+
+def dataset_metadata(belt: str = "standard", onset: float = 1.0, **changes: object) -> DatasetMetadata:
+    """A reconstructed braking recording's metadata, every value marked assumed or test-sourced."""
+    prov = {key: Provenance("assumed", "assumed", "test") for key in
+            ("seat_back_angle_deg", "sensor_to_hip_m", "onset_s", "subjects")}
+    prov["reference.head.x.peak_m"] = Provenance("assumed", "assumed", "test shape")
+    prov["reference.t1.x.peak_m"] = Provenance("published", "S test", "")
+    fields: dict[str, object] = dict(
+        study="test", dataset_no=None, manoeuvre="braking", occupant="passenger", belt=belt, err_settings=None,
+        seat_back_angle_deg=112.0, sensor_to_hip_m=(0.0, 0.0, 0.0), subjects=Subjects(1, 0),
+        corridor_definition="mean_sd", onset_s=onset, sources=("test",), provenance=prov, reconstruction=True,
+        generator="test",
+    )
+    fields.update(changes)
+    return DatasetMetadata(**fields)
+
+
+def braking_signal(n: int, dt: float = 0.001) -> np.ndarray:
+    """(n, 4): t, ax, ay, yaw rate of 8 m/s² braking (0.2 s ramp from 0.1 s) with a little steering."""
+    t = np.arange(n) * dt
+    ax = -8.0 * np.clip((t - 0.1) / 0.2, 0.0, 1.0)
+    return np.column_stack([t, ax, 0.5 * np.sin(4 * t), 0.05 * np.sin(3 * t)])
