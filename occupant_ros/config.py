@@ -245,10 +245,15 @@ def parameter_set_values(model: str, ps: ParameterSet) -> dict[str, float]:
     return dict(zip(PARAMETER_KEYS[model], vals))
 
 
+# libyaml's loader where PyYAML has it: parameter_sets.yaml with its provenance takes
+# 0.2 s to parse in pure Python, and a family replay builds one config per set.
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def _read_yaml(path: Path) -> Any:
     try:
         with open(path, encoding="utf-8") as fh:
-            return yaml.safe_load(fh)
+            return yaml.load(fh, Loader=_YAML_LOADER)
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
     except yaml.YAMLError as exc:

@@ -85,12 +85,14 @@ def test_shifted_prediction_phase_score_follows_iso_18571(shift: int) -> None:
     # ISO/TS 18571 phase score: the lag n_eps maximising the cross-correlation, with the
     # allowed shift eps_p = 1 - 0.8 = 0.2 of the N samples and k_p = 1:
     #   E_P = ((eps_p N - |n_eps|) / (eps_p N)) ** k_p
-    # A pulse whose tails are zero correlates perfectly at its own shift, so n_eps = shift.
-    n = T.size
+    # The curves are rated at 10 kHz: N = 40 001 samples over 4 s, and a shift of `shift`
+    # 100 Hz samples is 100 * shift samples there. A pulse whose tails are zero correlates
+    # perfectly at its own shift, so n_eps = 100 * shift.
+    n = 40001
     dt = T[1] - T[0]
     ref = pulse(T)
     shifted = pulse(T, centre=2.0 + shift * dt)
-    expected_phase = (0.2 * n - shift) / (0.2 * n)
+    expected_phase = (0.2 * n - 100 * shift) / (0.2 * n)
     rating = iso18571(T, ref, shifted)
     assert rating.phase == pytest.approx(expected_phase, abs=1e-12)
     assert rating.overall < 1.0
@@ -107,7 +109,7 @@ def test_larger_shift_scores_lower() -> None:
 
 
 def test_shift_beyond_the_allowed_window_is_caught_by_magnitude_and_slope() -> None:
-    # The lag search stops at 0.2 N, so a 200-sample shift (> 0.2 * 401) is not seen by
+    # The lag search stops at 0.2 N, so a 2 s shift (> 0.2 of the 4 s curve) is not seen by
     # the phase score (docs/replay.md); magnitude and slope, compared without shift, drop to 0.
     ref = pulse(T, centre=1.0, width=0.1)
     far = pulse(T, centre=3.0, width=0.1)

@@ -144,16 +144,17 @@ def test_self_consistency_reference_equal_to_model_output_scores_one(tmp_path: P
 
 def test_shifted_reference_scores_lower_by_the_iso_phase_formula(tmp_path: Path) -> None:
     # Self-consistency variant with a known time shift of k reference samples: the ISO
-    # phase score must be (0.2 N - k) / (0.2 N) over the N samples of the window.
+    # phase score must be (0.2 N - lag) / (0.2 N) over the N samples of the window, both
+    # counted at the 10 kHz the curves are rated at (lag = 100 k for 100 Hz samples).
     rate = 100.0
     t_rel, own = own_braking_response(rate)
     k = 8
     shifted = np.concatenate((np.full(k, own[0]), own[:-k]))  # the same curve k samples later
     path = write_recording(tmp_path / "shifted.mcap", head_x=shifted, ref_times=t_rel, t1=False)
     m = replay_recording(path, "double", ["DD"]).metrics[("DD", "head_x")]
-    n = int(np.sum(t_rel >= ONSET))
+    n = (int(np.sum(t_rel >= ONSET)) - 1) * 100 + 1
     assert m.iso is not None
-    assert m.iso.phase == pytest.approx((0.2 * n - k) / (0.2 * n), abs=1e-9)
+    assert m.iso.phase == pytest.approx((0.2 * n - 100 * k) / (0.2 * n), abs=1e-9)
     assert m.iso.overall < 1.0
     assert m.rmse > 0.0
     # model peak minus reference peak (-k/rate when the peak is inside the window; the
@@ -332,4 +333,7 @@ def test_memory_stays_bounded_on_long_recordings(tmp_path: Path) -> None:
     peak_long = _peak_replay_memory(long)
     # Keeping the 60 s stream (60k samples x 6 floats = 2.9 MB input alone) would triple the peak.
     assert peak_long < 1.25 * peak_short + 256 * 1024, (peak_short, peak_long)
-    assert peak_long < 16 * 1024 * 1024
+    # what is left is the ISO/TS 18571 rating's DTW: 2 bits per band cell of a window of
+    # at most 4 s at 10 kHz (n = 40 001, band half width 4000)
+    n, w = 40001, 4000
+    assert peak_long < 16 * 1024 * 1024 + (2 * n - 1) * ((w + 1 + 3) // 4)

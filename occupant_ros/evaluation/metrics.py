@@ -1,43 +1,23 @@
 """Metrics comparing a predicted trace with a reference (volunteer mean and corridor).
 
-Pure numpy (plus the `objective-rating-metrics` implementation of ISO/TS 18571).
-Every function takes plain arrays on one time base; resampling the model onto
-the reference time base is the caller's job (occupant_ros.evaluation.replay).
+Pure numpy, and the project's ISO/TS 18571 rating (occupant_ros.evaluation.rating,
+numba). Every function takes plain arrays on one time base; resampling the model onto
+the reference time base is the caller's job (occupant_ros.evaluation.replay); the ISO
+rating resamples both curves to 10 kHz itself, as the standard asks.
 """
 
 from __future__ import annotations
 
-import math
-import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from ..errors import OccupantError
-
-# ISO/TS 18571 compares curves sampled uniformly (the standard asks for 10 kHz).
-# Its magnitude score runs dynamic time warping on an n x n cost matrix, so n is
-# capped: 2500 points cost 50 MB. The scores depend on sample *fractions* of the
-# curve (phase shift, DTW window), not on the rate, except the 9-point slope
-# smoothing; docs/replay.md says so.
-ISO_MAX_POINTS = 2500
-# Relative tolerance to accept a time base as uniform.
-_UNIFORM_RTOL = 1e-6
+from .rating import RATE_HZ, IsoRating, IsoUndefined, rate, resample
 
 
 class MetricsError(OccupantError):
     """Arrays given to a metric are malformed (shape, non-finite time, too few points)."""
-
-
-@dataclass(frozen=True)
-class IsoRating:
-    """ISO/TS 18571 scores, each in [0, 1] (1 = identical curves)."""
-
-    corridor: float
-    phase: float
-    magnitude: float
-    slope: float
-    overall: float
 
 
 @dataclass(frozen=True)
@@ -121,44 +101,24 @@ def corridor_share(t: np.ndarray, y: np.ndarray, lower: np.ndarray, upper: np.nd
     return float(w[inside].sum() / total)
 
 
-def _uniform(t: np.ndarray) -> bool:
-    d = np.diff(t)
-    return bool(d.size > 0 and np.all(d > 0) and np.ptp(d) <= _UNIFORM_RTOL * np.mean(d) + 1e-12)
+def iso18571(t: np.ndarray, reference: np.ndarray, predicted: np.ndarray, rate_hz: float = RATE_HZ) -> IsoRating:
+    """ISO/TS 18571 rating of `predicted` against `reference` (weights 0.4/0.2/0.2/0.2).
 
-
-def iso18571(t: np.ndarray, reference: np.ndarray, predicted: np.ndarray) -> IsoRating:
-    """ISO/TS 18571 rating of `predicted` against `reference` (package defaults: weights 0.4/0.2/0.2/0.2).
-
-    A non-uniform time base, or one longer than ISO_MAX_POINTS, is first
-    interpolated onto a uniform grid over the same span. Raises MetricsError if
-    the rating is undefined (reference without variation, too few points).
+    Both curves are linearly interpolated onto a uniform grid at rate_hz (10 kHz, the
+    standard's rate) from t[0] to t[-1], then rated by occupant_ros.evaluation.rating.
+    Raises MetricsError if the rating is undefined (reference without variation, too few
+    points, constant prediction).
     """
-    from objective_rating_metrics.rating import ISO18571
-
     t, r, p = _vectors(t, reference, predicted)
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(r)) and np.all(np.isfinite(p))):
         raise MetricsError("ISO/TS 18571 needs finite traces")
-    if t.size < 10:
-        raise MetricsError(f"ISO/TS 18571 needs at least 10 samples, got {t.size}")
-    if not _uniform(t) or t.size > ISO_MAX_POINTS:
-        n = min(t.size, ISO_MAX_POINTS)
-        grid = np.linspace(t[0], t[-1], n)
-        r, p, t = np.interp(grid, t, r), np.interp(grid, t, p), grid
-    if np.ptp(r) == 0.0 or np.max(np.abs(r)) == 0.0:
-        raise MetricsError("reference has no variation; ISO/TS 18571 is undefined")
-    dt = float(t[1] - t[0])
-    with warnings.catch_warnings():
-        # a constant prediction makes the correlation NaN; checked below
-        warnings.simplefilter("ignore", RuntimeWarning)
-        rating = ISO18571(np.column_stack((t, r)), np.column_stack((t, p)), dt=dt)
-        scores = [
-            rating.corridor_rating(ndigits=-1), rating.phase_rating(ndigits=-1),
-            rating.magnitude_rating(ndigits=-1), rating.slope_rating(ndigits=-1), rating.overall_rating(ndigits=-1),
-        ]
-    values = [float(s) for s in scores]
-    if not all(math.isfinite(v) for v in values):
-        raise MetricsError("ISO/TS 18571 rating is not finite (constant prediction?)")
-    return IsoRating(*values)
+    if t.size < 2 or not np.all(np.diff(t) > 0):
+        raise MetricsError("ISO/TS 18571 needs an increasing time base")
+    _, r, p = resample(t, r, p, rate_hz=rate_hz)
+    try:
+        return rate(r, p)
+    except IsoUndefined as exc:
+        raise MetricsError(str(exc)) from None
 
 
 def compare_channel(

@@ -9,7 +9,9 @@ kept, so memory does not grow with the length of a recording.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -120,8 +122,13 @@ def replay_recording(
     output_bag: Path | None = None,
     progress: Any = None,
     chunk_samples: int = CHUNK_SAMPLES,
+    workers: int | None = None,
 ) -> RecordingReplay:
-    """Replay one recording through all `sets` in one batched Stepper and compute every channel's metrics."""
+    """Replay one recording through all `sets` in one batched Stepper and compute every channel's metrics.
+
+    The channel ratings run on `workers` threads (default: one per CPU); the ISO/TS 18571
+    kernels release the GIL.
+    """
     path = Path(path)
     with ExitStack() as stack:
         rec = stack.enter_context(open_recording(path))
@@ -190,6 +197,7 @@ def replay_recording(
         output_bag=output_bag,
     )
     start = float(meta.onset_s)
+    jobs = []
     for ch in channels:
         ref_idx = [index[t] for t in ch.t]
         in_window = (plot_t >= start) & (plot_t <= ch.t[-1])
@@ -200,14 +208,30 @@ def replay_recording(
             if fine.size and np.all(np.isfinite(fine)):
                 i = int(np.argmax(np.abs(fine)))
                 model_peak = (float(fine[i]), float(plot_t[in_window][i]))
-            try:
-                result.metrics[(name, ch.name)] = compare_channel(
-                    ch.t, ch.mean, predicted, ch.lower, ch.upper, start=start, end=float(ch.t[-1]),
-                    model_peak=model_peak,
-                )
-            except MetricsError as exc:
-                result.metric_errors[(name, ch.name)] = str(exc)
+            jobs.append(((name, ch.name), (ch.t, ch.mean, predicted, ch.lower, ch.upper, start, float(ch.t[-1]),
+                                           model_peak)))
+    for key, outcome in zip((k for k, _ in jobs), _map_parallel(_compare, [a for _, a in jobs], workers)):
+        if isinstance(outcome, ChannelMetrics):
+            result.metrics[key] = outcome
+        else:
+            result.metric_errors[key] = outcome
     return result
+
+
+def _compare(args: tuple) -> ChannelMetrics | str:
+    t, mean, predicted, lower, upper, start, end, model_peak = args
+    try:
+        return compare_channel(t, mean, predicted, lower, upper, start=start, end=end, model_peak=model_peak)
+    except MetricsError as exc:
+        return str(exc)
+
+
+def _map_parallel(fn, items: list, workers: int | None) -> list:
+    workers = min(len(items), workers or os.cpu_count() or 1)
+    if workers <= 1:
+        return [fn(a) for a in items]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(fn, items))
 
 
 # --------------------------------------------------------------------------- output bag
