@@ -219,6 +219,25 @@ def test_single_set_output_bag_uses_the_node_topic_names(bag: Path, tmp_path: Pa
     assert {e["parameter_set"] for e in doc["results"]} == {"DC"}
 
 
+def test_output_bag_in_a_fresh_tree_creates_its_folder(bag: Path, tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    # the documented example, relative to an empty working directory
+    monkeypatch.chdir(tmp_path)
+    code, stderr = run_cli(["replay", str(bag), "--report", "report/", "--output-bag", "report/pred.mcap"])
+    assert code == 0, stderr
+    assert (tmp_path / "report" / "metrics.json").is_file() and (tmp_path / "report" / "report.md").is_file()
+    with open_recording(tmp_path / "report" / "pred.mcap") as rec:
+        assert "/occupant/head_displacement" in rec.topics()
+
+
+def test_output_bag_that_is_a_directory_is_refused_before_any_work(bag: Path, tmp_path: Path) -> None:
+    (tmp_path / "out.mcap").mkdir()
+    code, stderr = run_cli(["replay", str(bag), "--report", str(tmp_path / "r"), "--output-bag",
+                            str(tmp_path / "out.mcap")])
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and "is a directory" in stderr
+    assert not (tmp_path / "r").exists()
+
+
 # --------------------------------------------------------------------------- bad input
 def test_corrupt_file_is_refused_with_one_line(bag: Path, tmp_path: Path) -> None:
     bad = tmp_path / "corrupt.mcap"

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from ..config import load_model_config
-from ..errors import OccupantError
+from ..errors import InputError, OccupantError
 from ..evaluation import RecordingReplay, parameter_set_names, replay_recording
 from .options import add_drive_option, add_model_option, add_override_option, add_set_options, overrides_from_args
 
@@ -36,6 +36,8 @@ def run(args: argparse.Namespace) -> int:
     overrides = overrides_from_args(args)
     # Bad options fail once, before any recording is read.
     load_model_config(model=args.model, parameter_set=sets[0], drive=args.drive, overrides=overrides)
+    if args.output_bag is not None:
+        _prepare_output_bag(args.output_bag)
     results: list[RecordingReplay] = []
     failures: list[tuple[Path, str]] = []
     for i, path in enumerate(args.bags, 1):
@@ -57,6 +59,16 @@ def run(args: argparse.Namespace) -> int:
         report.write_report(args.report, results, failures)
         print(f"occupant replay: report in {args.report}", file=sys.stderr)
     return 2 if failures else 0
+
+
+def _prepare_output_bag(path: Path) -> None:
+    """Create the output bag's folder (as --report creates its own); refuse a directory as the bag."""
+    if path.is_dir():
+        raise InputError(f"--output-bag {path}: is a directory")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--output-bag {path}: cannot create {path.parent} ({exc.strerror or exc})") from None
 
 
 def _progress_printer(path: Path):
