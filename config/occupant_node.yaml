@@ -21,3 +21,4 @@ occupant_node:
     frame_id: base_link        # - : REP 105 vehicle frame of the outputs
     marker_rate: 30.0          # Hz : markers on the input time axis, 0 = off (assumed: RViz frame rate)
     family: []                 # - : parameter set names for family mode, e.g. [DA, DB, DC, DD, DE, DF, DG]; [] = single set
+    parameter_sets_file: ''    # - : parameter-set file (as occupant tune writes); '' = config/parameter_sets.yaml

@@ -263,7 +263,90 @@ def _read_yaml(path: Path) -> Any:
 
 
 def load_parameter_sets(path: Path | None = None) -> dict[str, dict[str, ParameterSet]]:
-    return parse_parameter_sets(_read_yaml(path or config_dir() / "parameter_sets.yaml"))
+    """{model: {name: ParameterSet}} of a parameter-set file (default: the bundled one).
+
+    Errors name the file: ``FILE: parameter sets: double.DA.k_phi: ...``.
+    """
+    if path is None:
+        return parse_parameter_sets(_read_yaml(config_dir() / "parameter_sets.yaml"))
+    try:
+        return parse_parameter_sets(_read_yaml(path))
+    except ConfigError as exc:
+        text = str(exc)
+        raise ConfigError(text if text.startswith(str(path)) else f"{path}: {text}") from None
+
+
+def bundled_parameter_sets_file() -> Path:
+    return config_dir() / "parameter_sets.yaml"
+
+
+@dataclass(frozen=True)
+class SetChoice:
+    """One parameter set to run: its label (reports, topics), its name in its file, and the file."""
+
+    label: str
+    name: str
+    file: Path | None = None  # None = the bundled config/parameter_sets.yaml
+
+    @property
+    def path(self) -> Path:
+        return self.file if self.file is not None else bundled_parameter_sets_file()
+
+
+def default_set_name(model: str, names: list[str]) -> str:
+    """DD / SD where the file has it, else the middle set of the file's family."""
+    return DEFAULT_PARAMETER_SET[model] if DEFAULT_PARAMETER_SET[model] in names else names[len(names) // 2]
+
+
+def choose_parameter_sets(model: str, files: list[Path] | None = None, parameter_set: str | None = None,
+                          family: bool = False) -> list[SetChoice]:
+    """The sets to run from one or several parameter-set files (default: the bundled file).
+
+    Per file: every set of the model (family), the named one, or the file's default set.
+    Labels are the set names; with several files a name found in more than one of them is
+    labelled ``STEM:NAME`` (STEM = the file name without .yaml). `parameter_set` may be
+    such a label. Raises ConfigError naming the file or the set.
+    """
+    _choice("model", model, MODELS)
+    paths: list[Path | None] = list(files) if files else [None]
+    seen: set[Path] = set()
+    per_file: list[tuple[Path | None, list[str]]] = []
+    for path in paths:
+        if path is not None:
+            key = Path(path).resolve()
+            if key in seen:
+                raise ConfigError(f"{path}: parameter-set file given twice")
+            seen.add(key)
+        names = list(load_parameter_sets(path)[model])
+        per_file.append((path, names))
+    count: dict[str, int] = {}
+    for _, names in per_file:
+        for n in names:
+            count[n] = count.get(n, 0) + 1
+    stems = [Path(p).stem if p is not None else "parameter_sets" for p, _ in per_file]
+    every: list[SetChoice] = []
+    for (path, names), stem in zip(per_file, stems):
+        for n in names:
+            if count[n] > 1 and stems.count(stem) > 1:
+                raise ConfigError(f"{path}: set {n} is also in another file named {stem}.yaml; rename one of them")
+            every.append(SetChoice(f"{stem}:{n}" if count[n] > 1 else n, n, path))
+    if family:
+        return every
+    if parameter_set is not None:
+        hits = [c for c in every if parameter_set in (c.label, c.name)]
+        if not hits:
+            where = ", ".join(str(p) for p in files) if files else "config/parameter_sets.yaml"
+            raise ConfigError(f"parameter set {parameter_set!r} is not a {model}-pendulum set of {where} "
+                              f"({', '.join(c.label for c in every)})")
+        if len(hits) > 1:
+            raise ConfigError(f"parameter set {parameter_set!r} is in several files: give one of "
+                              f"{', '.join(c.label for c in hits)}")
+        return hits
+    chosen = []
+    for path, names in per_file:
+        name = default_set_name(model, names)
+        chosen.extend(c for c in every if c.file == path and c.name == name)
+    return chosen
 
 
 def _choice(name: str, value: str, options: tuple[str, ...]) -> str:
@@ -340,9 +423,10 @@ def load_model_config(
     param_over = {k.split(".", 1)[1]: overrides.pop(k) for k in list(overrides) if k.startswith("parameters.")}
     values = parse_model_yaml(_read_yaml(model_yaml or config_dir() / "model.yaml"), overrides)
     sets = load_parameter_sets(parameter_sets_yaml)[model]
-    name = parameter_set or DEFAULT_PARAMETER_SET[model]
+    name = parameter_set or default_set_name(model, list(sets))
     if name not in sets:
-        raise ConfigError(f"parameter set {name!r} is not a {model}-pendulum set ({', '.join(sets)})")
+        where = "" if parameter_sets_yaml is None else f" of {parameter_sets_yaml}"
+        raise ConfigError(f"parameter set {name!r} is not a {model}-pendulum set{where} ({', '.join(sets)})")
     ps = sets[name]
     if param_over:
         current = parameter_set_values(model, ps)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from ..config import (
     BELTS,
@@ -26,6 +27,18 @@ def add_model_option(parser: argparse.ArgumentParser, required: bool = False) ->
     else:
         parser.add_argument("--model", choices=MODELS, default=DEFAULT_MODEL,
                             help="pendulum model (default: %(default)s)")
+
+
+def add_parameter_sets_option(parser: argparse.ArgumentParser, several: bool = False, note: str = "") -> None:
+    """--parameter-sets FILE (a file `occupant tune` writes); with `several` repeatable."""
+    if several:
+        parser.add_argument("--parameter-sets", type=Path, metavar="FILE", action="append", default=None,
+                            help="parameter-set file (default: the bundled config/parameter_sets.yaml); "
+                                 "repeat to compare files in one run: a set name found in several files "
+                                 "is labelled FILE-STEM:NAME" + note)
+    else:
+        parser.add_argument("--parameter-sets", type=Path, metavar="FILE", default=None,
+                            help="parameter-set file (default: the bundled config/parameter_sets.yaml)" + note)
 
 
 def add_set_options(parser: argparse.ArgumentParser, family: bool = False) -> None:
@@ -54,6 +67,7 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     """Everything `simulate` needs: model, set, occupant, drive, belt, overrides."""
     g = parser.add_argument_group("model")
     add_model_option(g)
+    add_parameter_sets_option(g)
     add_set_options(g)
     g.add_argument("--occupant", choices=OCCUPANTS, default=DEFAULT_OCCUPANT, help="(default: %(default)s)")
     add_drive_option(g)
@@ -70,4 +84,5 @@ def config_from_args(args: argparse.Namespace) -> ModelConfig:
     return load_model_config(
         model=args.model, parameter_set=args.parameter_set, occupant=args.occupant,
         belt=args.belt, drive=args.drive, overrides=overrides_from_args(args),
+        parameter_sets_yaml=args.parameter_sets,
     )

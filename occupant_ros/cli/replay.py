@@ -7,10 +7,17 @@ import sys
 import time
 from pathlib import Path
 
-from ..config import load_model_config
+from ..config import choose_parameter_sets, load_model_config
 from ..errors import InputError, OccupantError
-from ..evaluation import RecordingReplay, parameter_set_names, replay_recording
-from .options import add_drive_option, add_model_option, add_override_option, add_set_options, overrides_from_args
+from ..evaluation import RecordingReplay, replay_recording
+from .options import (
+    add_drive_option,
+    add_model_option,
+    add_override_option,
+    add_parameter_sets_option,
+    add_set_options,
+    overrides_from_args,
+)
 
 # A progress line on stderr at most this often during one recording [s wall time].
 PROGRESS_EVERY_S = 5.0
@@ -21,6 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--report", type=Path, required=True, metavar="DIR",
                    help="directory for metrics.json, report.md and the plots (created)")
     add_model_option(p)
+    add_parameter_sets_option(p, several=True)
     add_set_options(p, family=True)
     add_drive_option(p)
     add_override_option(p, note="; the recording's belt, occupant and sensor_to_hip still apply")
@@ -32,10 +40,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from . import report  # matplotlib only when replay runs
 
-    sets = parameter_set_names(args.model, args.parameter_set, args.family)
-    overrides = overrides_from_args(args)
     # Bad options fail once, before any recording is read.
-    load_model_config(model=args.model, parameter_set=sets[0], drive=args.drive, overrides=overrides)
+    sets = choose_parameter_sets(args.model, args.parameter_sets, args.parameter_set, args.family)
+    overrides = overrides_from_args(args)
+    for c in sets:
+        load_model_config(model=args.model, parameter_set=c.name, drive=args.drive, overrides=overrides,
+                          parameter_sets_yaml=c.file)
     if args.output_bag is not None:
         _prepare_output_bag(args.output_bag)
     results: list[RecordingReplay] = []

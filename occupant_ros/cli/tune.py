@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Any
 
+from ..config import load_parameter_sets
 from ..errors import TuningError
 from ..paths import config_dir
 from ..tuning import (
@@ -20,7 +22,7 @@ from ..tuning import (
     tune,
     write_parameter_sets,
 )
-from .options import add_model_option
+from .options import add_model_option, add_parameter_sets_option
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -37,6 +39,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="velocity clamp as a fraction of each bound range (default %(default)s, S 2.6.2)")
     p.add_argument("--output", type=Path, required=True, metavar="SETS.yaml",
                    help="parameter-set file to write (merged into if it exists)")
+    add_parameter_sets_option(p, note="; its bounds are searched, and it is the base of a new --output")
+    p.add_argument("--prefix", default=None, metavar="P",
+                   help="name the tuned sets P + A..G (P + M for --target mean), e.g. T -> TA..TG, so they can "
+                        "sit beside the shipped sets; letters, digits, _ (default: S or D by model)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -50,15 +56,32 @@ def run(args: argparse.Namespace) -> int:
     def log(msg: str) -> None:
         print(f"occupant tune: {msg}", file=sys.stderr, flush=True)
 
-    base_path = out if out.exists() else config_dir() / "parameter_sets.yaml"
+    prefix = _prefix(args.prefix)
+    sets_file = args.parameter_sets
+    if sets_file is not None:
+        load_parameter_sets(sets_file)  # a bad file fails here with its name
+        bounds = search_bounds(read_base(sets_file), args.model)
+    base_path = out if out.exists() else (sets_file or config_dir() / "parameter_sets.yaml")
     base_tree = read_base(base_path)
-    bounds = search_bounds(base_tree, args.model)
+    if sets_file is None:
+        bounds = search_bounds(base_tree, args.model)
     recordings = [load_recording(p) for p in args.bags]
     result = tune(recordings, args.model, args.target, settings, args.seed, bounds, log=log)
+    if prefix is not None:
+        for ts in result.sets:
+            ts.name = prefix + ts.name[1:]  # DA -> TA: the model letter replaced by the prefix
     tree = merged_tree(base_tree, result, base_path)
     write_parameter_sets(out, tree)
     log(f"wrote {len(result.sets)} {args.model} set(s) ({', '.join(s.name for s in result.sets)}) to {out}")
     return 0
+
+
+def _prefix(value: Any) -> str | None:
+    if value is None:
+        return None
+    if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,15}", value):
+        raise TuningError(f"--prefix must be a letter followed by up to 15 letters, digits or _, got {value!r}")
+    return value
 
 
 def _settings(particles: Any, iterations: Any, vmax_fraction: Any) -> SwarmSettings:

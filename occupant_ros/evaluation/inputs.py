@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config import DEFAULT_PARAMETER_SET, load_model_config, load_parameter_sets
+from ..config import SetChoice, choose_parameter_sets, load_model_config
 from ..model import ModelConfig
 from ..recording import DatasetMetadata
 from ..recording import convention as cv
@@ -36,10 +36,13 @@ class ReferenceChannel:
 
 
 def parameter_set_names(model: str, parameter_set: str | None, family: bool) -> list[str]:
-    """Parameter set names to run: the whole family, the named one, or the default."""
-    if family:
-        return list(load_parameter_sets()[model])
-    return [parameter_set or DEFAULT_PARAMETER_SET[model]]
+    """Names of the bundled sets to run: the whole family, the named one, or the default."""
+    return [c.label for c in choose_parameter_sets(model, None, parameter_set, family)]
+
+
+def as_choices(sets: list[str | SetChoice]) -> list[SetChoice]:
+    """Set names of the bundled file, or SetChoices, as SetChoices."""
+    return [s if isinstance(s, SetChoice) else SetChoice(s, s, None) for s in sets]
 
 
 def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str, Any]:
@@ -56,14 +59,14 @@ def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str,
     return over
 
 
-def recording_configs(meta: DatasetMetadata, model: str, sets: list[str], drive: str,
+def recording_configs(meta: DatasetMetadata, model: str, sets: list[str | SetChoice], drive: str,
                       overrides: dict[str, Any], has_err_topic: bool) -> list[ModelConfig]:
     """One config per set: belt and occupant from the recording, seat-back angle kept as configured."""
     over = {**recording_overrides(meta, has_err_topic), **overrides}
     return [
-        load_model_config(model=model, parameter_set=name, occupant=meta.occupant, belt=meta.belt,
-                          drive=drive, overrides=over)
-        for name in sets
+        load_model_config(model=model, parameter_set=c.name, occupant=meta.occupant, belt=meta.belt,
+                          drive=drive, overrides=over, parameter_sets_yaml=c.file)
+        for c in as_choices(sets)
     ]
 
 

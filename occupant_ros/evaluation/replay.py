@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import ExitStack
@@ -19,12 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from ..config import DEFAULT_DRIVE
+from ..config import DEFAULT_DRIVE, SetChoice
 from ..errors import OccupantError, RecordingError
-from ..model import Stepper
+from ..model import ModelConfig, Stepper
 from ..recording import DatasetMetadata, RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from ..recording import convention as cv
-from .inputs import OUTPUT_COLUMNS, ReferenceChannel, recording_configs, reference_channels
+from .inputs import OUTPUT_COLUMNS, ReferenceChannel, as_choices, recording_configs, reference_channels
 from .metrics import ChannelMetrics, MetricsError, compare_channel
 
 CHUNK_SAMPLES = 1000
@@ -46,7 +47,7 @@ class RecordingReplay:
     path: Path
     metadata: DatasetMetadata
     model: str
-    parameter_sets: list[str]
+    parameter_sets: list[str]  # set labels, one per lane
     configured_back_angle_deg: float
     t0: float  # first /vehicle/imu stamp [s]; all times below are relative to it
     samples: int
@@ -58,6 +59,8 @@ class RecordingReplay:
     metric_errors: dict[tuple[str, str], str] = field(default_factory=dict)
     diverged: dict[str, bool] = field(default_factory=dict)
     output_bag: Path | None = None
+    set_choices: list[SetChoice] = field(default_factory=list)  # where each lane's set comes from
+    configs: list[ModelConfig] = field(default_factory=list)  # each lane's configuration as run
 
     @property
     def name(self) -> str:
@@ -116,7 +119,7 @@ def _chunks(samples: Iterator[np.ndarray], size: int) -> Iterator[np.ndarray]:
 def replay_recording(
     path: Path,
     model: str,
-    sets: list[str],
+    sets: list[str | SetChoice],
     drive: str = DEFAULT_DRIVE,
     overrides: dict[str, Any] | None = None,
     output_bag: Path | None = None,
@@ -130,6 +133,8 @@ def replay_recording(
     kernels release the GIL.
     """
     path = Path(path)
+    choices = as_choices(list(sets))
+    sets = [c.label for c in choices]
     with ExitStack() as stack:
         rec = stack.enter_context(open_recording(path))
         meta = rec.metadata
@@ -141,7 +146,7 @@ def replay_recording(
             present = ", ".join(sorted(topics)) or "none"
             raise RecordingError(f"{path}: no reference mean topic (/reference/<body>_displacement/mean or "
                                  f"/reference/belt_force/mean) to compare with (topics present: {present})")
-        configs = recording_configs(meta, model, sets, drive, dict(overrides or {}),
+        configs = recording_configs(meta, model, choices, drive, dict(overrides or {}),
                                     has_err_topic=topics.get(cv.ERR_TOPIC) == cv.BOOL_TYPE)
         stepper = Stepper(configs)
 
@@ -194,7 +199,7 @@ def replay_recording(
         t0=t0, samples=count, duration_s=t_last, channels=channels,
         plot_t=plot_t, plot_values=values[:, [index[t] for t in plot_t], :],
         diverged={name: bool(d) for name, d in zip(sets, diverged)},
-        output_bag=output_bag,
+        output_bag=output_bag, set_choices=choices, configs=list(configs),
     )
     start = float(meta.onset_s)
     jobs = []
@@ -216,6 +221,12 @@ def replay_recording(
         else:
             result.metric_errors[key] = outcome
     return result
+
+
+def topic_token(label: str) -> str:
+    """A set label as one ROS name token: letters, digits and _, not starting with a digit."""
+    token = re.sub(r"[^A-Za-z0-9_]", "_", label)
+    return token if token and not token[0].isdigit() else f"s{token}"
 
 
 def _compare(args: tuple) -> ChannelMetrics | str:
@@ -254,7 +265,7 @@ class _BagCopier:
         self._writer = RecordingWriter(out, meta)
         stack.callback(self._writer.abort)  # no-op after a successful finish()
         self._t0 = t0
-        prefix = ["/occupant"] if len(sets) == 1 else [f"/occupant/{name}" for name in sets]
+        prefix = ["/occupant"] if len(sets) == 1 else [f"/occupant/{topic_token(name)}" for name in sets]
         self._prefixes = prefix
 
     def _copy(self, topic: str, log_time_ns: int, msg: Any) -> None:

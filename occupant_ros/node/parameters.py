@@ -14,6 +14,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
@@ -46,7 +47,7 @@ DISABLED_ACTIVATION_TIME = -1.0  # s: err_activation_time < 0 = no time trigger
 # Parameters whose change needs a new Stepper (and so resets the occupant state).
 STRUCTURAL = frozenset({
     "model", "parameter_set", "occupant", "drive", "belt", "family", "sensor_to_hip",
-    "err_peak_force", "err_ramp_slope", "err_duration", "err_activation_time",
+    "err_peak_force", "err_ramp_slope", "err_duration", "err_activation_time", "parameter_sets_file",
 })
 
 
@@ -72,6 +73,7 @@ class NodeSettings:
     frame_id: str
     marker_rate: float  # Hz, 0 = no markers
     family: tuple[str, ...]  # parameter set names; empty = single-set mode
+    parameter_sets_file: str = ""  # parameter-set file; "" = the bundled config/parameter_sets.yaml
 
     @property
     def set_names(self) -> tuple[str, ...]:
@@ -123,6 +125,7 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("frame_id", "-", "frame_id of the published displacements and markers (vehicle frame)"),
     ParamSpec("marker_rate", "Hz", "marker publication rate on the input time axis; 0 = no markers", lo=0.0, hi=1000.0),
     ParamSpec("family", "-", "parameter set names simulated together (family mode); empty = single-set mode"),
+    ParamSpec("parameter_sets_file", "-", "parameter-set file (as `occupant tune` writes); '' = config/parameter_sets.yaml"),
 )
 SPEC_BY_NAME = {s.name: s for s in SPECS}
 
@@ -241,7 +244,8 @@ def build_configs(s: NodeSettings) -> list[ModelConfig]:
     """One ModelConfig per lane. Raises ConfigError naming the bad value."""
     return [
         load_model_config(model=s.model, parameter_set=name, occupant=s.occupant, belt=s.belt,
-                          drive=s.drive, overrides=s.overrides())
+                          drive=s.drive, overrides=s.overrides(),
+                          parameter_sets_yaml=Path(s.parameter_sets_file) if s.parameter_sets_file else None)
         for name in s.set_names
     ]
 

@@ -1,0 +1,178 @@
+"""--parameter-sets FILE on simulate, replay and tune, and the node's parameter_sets_file."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from occupant_ros import cli
+from occupant_ros.config import ConfigError, choose_parameter_sets, load_model_config, parse_parameter_sets
+from occupant_ros.paths import config_dir
+from occupant_ros.recording import open_recording
+
+REPO = Path(__file__).resolve().parents[1]
+BAG = REPO / "bags" / "safer_longitudinal_braking_standard.mcap"
+TUNING_BAG = REPO / "bags" / "safer_lateral_combined_standard.mcap"
+
+
+def run_cli(argv: list[str]) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = cli.main(argv)
+    return code, err.getvalue()
+
+
+def sets_file(path: Path, rename: dict[str, str] | None = None, scale_k_phi: float = 1.0) -> Path:
+    """A copy of the bundled file with double sets renamed and k_phi scaled (inside the bounds)."""
+    tree = yaml.safe_load((config_dir() / "parameter_sets.yaml").read_text())
+    tree.pop("provenance", None)
+    out = {}
+    for name, values in tree["double"].items():
+        v = dict(values)
+        v["k_phi"] = min(v["k_phi"] * scale_k_phi, tree["bounds"]["double"]["k_phi"][1])
+        out[(rename or {}).get(name, name)] = v
+    tree["double"] = out
+    path.write_text(yaml.safe_dump(tree, sort_keys=False))
+    return path
+
+
+# --------------------------------------------------------------------------- choosing sets
+def test_one_file_keeps_the_names_and_its_default(tmp_path: Path) -> None:
+    f = sets_file(tmp_path / "tuned.yaml", rename={n: "T" + n[1] for n in "DA DB DC DD DE DF DG".split()})
+    family = choose_parameter_sets("double", [f], family=True)
+    assert [c.label for c in family] == ["TA", "TB", "TC", "TD", "TE", "TF", "TG"]
+    assert all(c.file == f and c.label == c.name for c in family)
+    # no DD in this file: the middle set of its family is the default
+    assert [c.label for c in choose_parameter_sets("double", [f])] == ["TD"]
+
+
+def test_several_files_label_clashing_names_by_file_stem(tmp_path: Path) -> None:
+    a = sets_file(tmp_path / "shipped.yaml")
+    b = sets_file(tmp_path / "tuned.yaml", scale_k_phi=0.9)
+    labels = [c.label for c in choose_parameter_sets("double", [a, b], family=True)]
+    assert labels[:2] == ["shipped:DA", "shipped:DB"] and labels[7:9] == ["tuned:DA", "tuned:DB"]
+    assert len(set(labels)) == 14
+    (one,) = choose_parameter_sets("double", [a, b], parameter_set="tuned:DC")
+    assert (one.name, one.file) == ("DC", b)
+    with pytest.raises(ConfigError, match="several files"):
+        choose_parameter_sets("double", [a, b], parameter_set="DC")
+    # distinct names stay as they are
+    c = sets_file(tmp_path / "t2.yaml", rename={"DA": "XA"})
+    labels = [x.label for x in choose_parameter_sets("double", [a, c], family=True)]
+    assert "XA" in labels and "shipped:DB" in labels and "t2:DB" in labels
+
+
+def test_the_same_file_twice_or_two_files_of_one_stem_are_refused(tmp_path: Path) -> None:
+    a = sets_file(tmp_path / "sets.yaml")
+    with pytest.raises(ConfigError, match="given twice"):
+        choose_parameter_sets("double", [a, a])
+    (tmp_path / "other").mkdir()
+    b = sets_file(tmp_path / "other" / "sets.yaml")
+    with pytest.raises(ConfigError, match="rename"):
+        choose_parameter_sets("double", [a, b], family=True)
+
+
+# --------------------------------------------------------------------------- simulate
+def test_simulate_runs_the_sets_of_the_given_file(tmp_path: Path) -> None:
+    f = sets_file(tmp_path / "soft.yaml", scale_k_phi=0.5)
+    outs = []
+    for extra in ([], ["--parameter-sets", str(f)]):
+        out = tmp_path / f"out{len(outs)}.csv"
+        code, err = run_cli(["simulate", "--manoeuvre", "braking", "--output", str(out), *extra])
+        assert code == 0, err
+        outs.append(np.genfromtxt(out, delimiter=",", names=True))
+    assert not np.allclose(outs[0]["head_x"], outs[1]["head_x"])
+    # the file's DD, not the bundled one
+    cfg = load_model_config(parameter_set="DD", parameter_sets_yaml=f)
+    assert cfg.parameters.stiffness[1] == pytest.approx(
+        0.5 * load_model_config(parameter_set="DD").parameters.stiffness[1])
+
+
+@settings(max_examples=25)
+@given(text=st.text(max_size=200))
+def test_an_unreadable_sets_file_is_one_line_naming_it_and_writes_nothing(tmp_path_factory, text: str) -> None:
+    tmp = tmp_path_factory.mktemp("bad")
+    bad = tmp / "bad.yaml"
+    bad.write_text(text, encoding="utf-8")
+    for argv in (["simulate", "--manoeuvre", "braking", "--output", str(tmp / "o.csv")],
+                 ["replay", str(BAG), "--report", str(tmp / "r")]):
+        code, err = run_cli([*argv, "--parameter-sets", str(bad)])
+        assert code == 2, err
+        assert len(err.strip().splitlines()) == 1 and str(bad) in err and "Traceback" not in err
+    assert not (tmp / "o.csv").exists() and not (tmp / "r").exists()
+
+
+def test_a_missing_sets_file_is_refused(tmp_path: Path) -> None:
+    code, err = run_cli(["simulate", "--manoeuvre", "braking", "--output", str(tmp_path / "o.csv"),
+                         "--parameter-sets", str(tmp_path / "none.yaml")])
+    assert code == 2 and "none.yaml" in err and "cannot read" in err
+
+
+# --------------------------------------------------------------------------- replay
+def test_replay_compares_two_files_in_one_run(tmp_path: Path) -> None:
+    a = sets_file(tmp_path / "shipped.yaml")
+    b = sets_file(tmp_path / "tuned.yaml", scale_k_phi=0.6)
+    out = tmp_path / "r" / "pred.mcap"
+    code, err = run_cli(["replay", str(BAG), "--report", str(tmp_path / "r"), "--parameter-sets", str(a),
+                         "--parameter-sets", str(b), "--parameter-set", "shipped:DD", "--output-bag", str(out)])
+    assert code == 0, err  # one set named
+    code, err = run_cli(["replay", str(BAG), "--report", str(tmp_path / "r2"), "--parameter-sets", str(a),
+                         "--parameter-sets", str(b), "--output-bag", str(out.with_name("two.mcap"))])
+    assert code == 0, err  # default: each file's default set
+    doc = json.loads((tmp_path / "r2" / "metrics.json").read_text())
+    entries = {(e["parameter_set"], e["channel"]): e["metrics"] for e in doc["results"]}
+    assert {s for s, _ in entries} == {"shipped:DD", "tuned:DD"}
+    assert entries[("shipped:DD", "head_x")]["rmse"] != entries[("tuned:DD", "head_x")]["rmse"]
+    with open_recording(out.with_name("two.mcap")) as rec:
+        assert {"/occupant/shipped_DD/head_displacement", "/occupant/tuned_DD/head_displacement"} <= set(rec.topics())
+
+
+# --------------------------------------------------------------------------- tune
+def test_tune_reads_bounds_from_the_file_and_names_sets_with_the_prefix(tmp_path: Path) -> None:
+    base = tmp_path / "narrow.yaml"
+    tree = yaml.safe_load(sets_file(tmp_path / "tmp.yaml").read_text())
+    tree["bounds"]["double"]["k_phi"] = [900.0, 1300.0]
+    for v in tree["double"].values():
+        v["k_phi"] = 1000.0
+    base.write_text(yaml.safe_dump(tree, sort_keys=False))
+    out = tmp_path / "tuned.yaml"
+    code, err = run_cli(["tune", str(TUNING_BAG), "--model", "double", "--particles", "4", "--iterations", "2",
+                         "--target", "mean", "--parameter-sets", str(base), "--prefix", "T", "--output", str(out)])
+    assert code == 0, err
+    sets = parse_parameter_sets(yaml.safe_load(out.read_text()))["double"]
+    assert "TM" in sets and "DD" in sets  # the base's sets are kept beside the tuned one
+    assert 900.0 <= sets["TM"].stiffness[1] <= 1300.0
+    # the tuned file replays beside the shipped one, without name clashes
+    code, err = run_cli(["replay", str(BAG), "--report", str(tmp_path / "r"), "--parameter-sets", str(out),
+                         "--parameter-set", "TM"])
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("prefix", ["", "1T", "T-", "T" * 17, "T/"])
+def test_tune_refuses_a_bad_prefix(tmp_path: Path, prefix: str) -> None:
+    code, err = run_cli(["tune", str(TUNING_BAG), "--model", "double", "--prefix", prefix,
+                         "--output", str(tmp_path / "o.yaml")])
+    assert code == 2 and "--prefix" in err and not (tmp_path / "o.yaml").exists()
+
+
+# --------------------------------------------------------------------------- node
+def test_node_parameter_points_at_a_sets_file(tmp_path: Path) -> None:
+    from occupant_ros.node import parameters as P
+
+    f = sets_file(tmp_path / "soft.yaml", scale_k_phi=0.5)
+    s = P.settings_from_values({"parameter_sets_file": str(f)})
+    assert "parameter_sets_file" in P.STRUCTURAL
+    cfg = P.build_configs(s)[0]
+    assert cfg.parameters.stiffness[1] == pytest.approx(load_model_config(parameter_sets_yaml=f).parameters.stiffness[1])
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("double: [")
+    with pytest.raises(ConfigError, match="bad.yaml"):
+        P.build_configs(P.settings_from_values({"parameter_sets_file": str(bad)}))
