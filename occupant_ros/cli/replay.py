@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -66,9 +67,27 @@ def run(args: argparse.Namespace) -> int:
               f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
               file=sys.stderr)
     if results:
-        report.write_report(args.report, results, failures)
+        report.write_report(args.report, results, failures, run=_run_record(args, sets, overrides))
         print(f"occupant replay: report in {args.report}", file=sys.stderr)
     return 2 if failures else 0
+
+
+def _run_record(args: argparse.Namespace, sets: list, overrides: dict) -> dict:
+    """What the report needs to say how it was made: the options as one command line, and its inputs."""
+    cmd = ["occupant", "replay", *map(str, args.bags), "--report", str(args.report), "--model", args.model]
+    for f in args.parameter_sets or []:
+        cmd += ["--parameter-sets", str(f)]
+    if args.family:
+        cmd.append("--family")
+    elif args.parameter_set is not None:
+        cmd += ["--parameter-set", args.parameter_set]
+    cmd += ["--drive", args.drive]
+    for text in args.overrides:
+        cmd += ["--set", text]
+    if args.output_bag is not None:
+        cmd += ["--output-bag", str(args.output_bag)]
+    return {"command": shlex.join(cmd), "model": args.model, "drive": args.drive, "overrides": overrides,
+            "sets": sets}
 
 
 def _prepare_output_bag(path: Path) -> None:

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
+from dataclasses import asdict, dataclass, field
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import __version__
+from ..config import PARAMETER_KEYS, PARAMETER_UNITS, parameter_set_values
 from ..errors import OccupantError
 from ..evaluation import OUTPUT_COLUMNS, RecordingReplay
+from ..evaluation.rating import GRADES, RATE_HZ, grade
+from ..model import ModelConfig
+from ..paths import config_dir
 
 REFERENCE_BANNER = (
     "**Reference data: reconstructed from published figures — values marked assumed are not measured.**"
@@ -74,7 +82,55 @@ def _version(dist: str) -> str | None:
         return None
 
 
-def metrics_document(results: list[RecordingReplay], failures: list[tuple[Path, str]]) -> dict[str, Any]:
+def sha256_of(path: Path) -> str | None:
+    try:
+        h = hashlib.sha256()
+        with open(path, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+        return h.hexdigest()
+    except OSError:
+        return None
+
+
+def _restraints(cfg: ModelConfig) -> dict[str, Any]:
+    """The belt and ERR settings a lane ran with (SI: m, N, s; ERR activation null = no time trigger)."""
+    belt = asdict(cfg.belt)
+    err = asdict(cfg.err)
+    return {"belt": cfg.belt_kind, "belt_settings": belt, "err": err, "occupant": cfg.occupant, "drive": cfg.drive,
+            "sensor_to_hip_m": list(cfg.sensor_to_hip), "seat_back_angle_deg": math.degrees(cfg.seat.back_angle)}
+
+
+def provenance(results: list[RecordingReplay], run: dict[str, Any] | None) -> dict[str, Any]:
+    """How the report was made: command, package versions, input files with sha256, set values."""
+    run = dict(run or {})
+    files: dict[str, Path] = {}
+    sets: list[dict[str, Any]] = []
+    rec0 = results[0] if results else None
+    if rec0 is not None:
+        for choice, cfg in zip(rec0.set_choices, rec0.configs):
+            files.setdefault(str(choice.path), choice.path)
+            sets.append({"label": choice.label, "name": choice.name, "file": str(choice.path),
+                         "values": parameter_set_values(rec0.model, cfg.parameters),
+                         "units": {k: PARAMETER_UNITS[k] for k in PARAMETER_KEYS[rec0.model]}})
+    model_yaml = config_dir() / "model.yaml"
+    return {
+        "command": run.get("command"),
+        "model": run.get("model", rec0.model if rec0 else None),
+        "drive": run.get("drive"),
+        "overrides": run.get("overrides", {}),
+        "packages": {"occupant_ros": __version__, "numpy": _version("numpy"), "numba": _version("numba"),
+                     "mcap": _version("mcap"), "mcap-ros2-support": _version("mcap-ros2-support")},
+        "iso18571": f"occupant_ros.evaluation.rating at {RATE_HZ:g} Hz (definitions of objective-rating-metrics 1.3)",
+        "parameter_set_files": [{"path": k, "sha256": sha256_of(p)} for k, p in files.items()],
+        "model_yaml": {"path": str(model_yaml), "sha256": sha256_of(model_yaml)},
+        "recordings": [{"path": str(r.path), "sha256": sha256_of(r.path)} for r in results],
+        "parameter_sets": sets,
+    }
+
+
+def metrics_document(results: list[RecordingReplay], failures: list[tuple[Path, str]],
+                     run: dict[str, Any] | None = None) -> dict[str, Any]:
     """The content of metrics.json."""
     entries: list[dict[str, Any]] = []
     recordings: list[dict[str, Any]] = []
@@ -85,6 +141,7 @@ def metrics_document(results: list[RecordingReplay], failures: list[tuple[Path, 
             "channels": [c.name for c in rec.channels], "diverged": rec.diverged,
             "output_bag": None if rec.output_bag is None else str(rec.output_bag),
             "metadata": _metadata_summary(rec),
+            "restraints": _restraints(rec.configs[0]) if rec.configs else None,
         })
         for ch in rec.channels:
             for name in rec.parameter_sets:
@@ -101,8 +158,9 @@ def metrics_document(results: list[RecordingReplay], failures: list[tuple[Path, 
                     entry["error"] = rec.metric_errors.get((name, ch.name), "not computed")
                 entries.append(entry)
     return {
-        "format_version": 1,
-        "generator": {"occupant_ros": __version__, "objective_rating_metrics": _version("objective_rating_metrics")},
+        "format_version": 2,
+        "generator": {"occupant_ros": __version__, "iso18571": f"occupant_ros.evaluation.rating, {RATE_HZ:g} Hz"},
+        "provenance": provenance(results, run),
         "reference_note": "reconstructed from published figures; values listed as assumed are not measured",
         "model_seat_back_angle_note": BACK_ANGLE_NOTE,
         "recordings": recordings,
@@ -123,23 +181,32 @@ def _json_safe(value: Any) -> Any:
 
 
 # --------------------------------------------------------------------------- plots
+def _reference_note(rec: RecordingReplay) -> str:
+    m = rec.metadata
+    made = "reconstructed from published figures" if m.reconstruction else "measured"
+    return f"reference: {m.corridor_definition} corridor (grey), {made}"
+
+
 def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
-    """One PNG per recording x body (x/y/z subplots), in the style of thesis Figs 4.1-4.10."""
+    """PNGs of one recording: an overview (input pulse, head, T1, belt force), then one per body
+    with a reference (x/y/z subplots, in the style of thesis Figs 4.1-4.10). Every figure says
+    which corridor definition it shows and whether the reference is reconstructed."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    written: list[Path] = []
+    written = [_plot_overview(rec, directory, plt)]
+    note = _reference_note(rec)
     for body, (label, unit, scale) in _BODIES.items():
         chans = [c for c in rec.channels if _body_of(c.name) == body]
         if not chans:
             continue
-        fig, axes = plt.subplots(len(chans), 1, figsize=(7.0, 2.8 * len(chans)), sharex=True, squeeze=False)
+        fig, axes = plt.subplots(len(chans), 1, figsize=(7.0, 2.8 * len(chans) + 0.4), sharex=True, squeeze=False)
         for ax, ch in zip(axes[:, 0], chans):
             if ch.lower is not None and ch.upper is not None:
                 ax.fill_between(ch.t, ch.lower * scale, ch.upper * scale, color="0.85", label="corridor", lw=0)
-            ax.plot(ch.t, ch.mean * scale, "k--", lw=1.5, label="mean")
+            ax.plot(ch.t, ch.mean * scale, "k--", lw=1.5, label="reference mean")
             for lane, name in enumerate(rec.parameter_sets):
                 ax.plot(rec.plot_t, rec.plot_values[lane, :, OUTPUT_COLUMNS.index(ch.name)] * scale, lw=1.0,
                         label=name)
@@ -148,7 +215,7 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
             ax.set_ylabel(f"{label}{axis} [{unit}]")
             ax.grid(True, lw=0.3)
         axes[-1, 0].set_xlabel("time since first IMU stamp [s]")
-        axes[0, 0].set_title(f"{rec.name}: {label} ({rec.model} pendulum)")
+        axes[0, 0].set_title(f"{rec.name}: {label} ({rec.model} pendulum)\n{note}", fontsize=9)
         axes[0, 0].legend(fontsize=7, ncol=4, loc="best")
         fig.tight_layout()
         path = directory / f"{rec.name}_{body}.png"
@@ -158,10 +225,67 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
     return written
 
 
+def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
+    """Input pulse, head and T1 x/y against the reference, and the model's belt force, on one page."""
+    fig, axes = plt.subplots(4, 1, figsize=(7.5, 9.5), sharex=True)
+    onset = rec.metadata.onset_s
+    ax = axes[0]
+    if rec.plot_inputs is not None:
+        ax.plot(rec.plot_t, rec.plot_inputs[:, 0], color="C0", lw=1.2, label="a_x")
+        ax.plot(rec.plot_t, rec.plot_inputs[:, 1], color="C1", lw=2.0, label="a_y")
+        ax.set_ylabel("vehicle accel. [m/s²]")
+        yaw = ax.twinx()
+        yaw.plot(rec.plot_t, rec.plot_inputs[:, 2], color="C2", lw=1.0, ls=":", label="yaw rate")
+        yaw.set_ylabel("yaw rate [rad/s]", color="C2")
+        lines = ax.get_lines() + yaw.get_lines()
+        ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, ncol=3, loc="best")
+    ax.set_title(f"{rec.name}: input pulse and response ({rec.model} pendulum)\n{_reference_note(rec)}",
+                 fontsize=9)
+    by_name = {c.name: c for c in rec.channels}
+    for ax, body, label in ((axes[1], "head", "head"), (axes[2], "t1", "T1")):
+        for axis, style in (("x", "-"), ("y", "-.")):
+            name = f"{body}_{axis}"
+            ch = by_name.get(name)
+            if ch is not None and np.any(np.abs(ch.mean[np.isfinite(ch.mean)]) > 1e-4):
+                if ch.lower is not None and ch.upper is not None:
+                    ax.fill_between(ch.t, ch.lower * 1000, ch.upper * 1000, color="0.88", lw=0)
+                ax.plot(ch.t, ch.mean * 1000, "k", ls="--" if axis == "x" else ":", lw=1.4,
+                        label=f"reference {axis}")
+            for lane, set_name in enumerate(rec.parameter_sets):
+                ax.plot(rec.plot_t, rec.plot_values[lane, :, OUTPUT_COLUMNS.index(name)] * 1000, lw=0.9,
+                        ls=style, color=f"C{lane % 10}", label=f"{set_name} {axis}" if len(rec.parameter_sets) <= 3
+                        else (set_name if axis == "x" else None))
+        ax.set_ylabel(f"{label} displacement [mm]\n(x solid, y dash-dot)")
+        ax.legend(fontsize=6, ncol=4, loc="best")
+    ax = axes[3]
+    ch = by_name.get("belt_force")
+    if ch is not None:
+        ax.plot(ch.t, ch.mean, "k--", lw=1.4, label="reference")
+    for lane, set_name in enumerate(rec.parameter_sets):
+        ax.plot(rec.plot_t, rec.plot_values[lane, :, OUTPUT_COLUMNS.index("belt_force")], lw=0.9,
+                color=f"C{lane % 10}", label=set_name)
+    err = rec.configs[0].err if rec.configs else None
+    belt = rec.configs[0].belt_kind if rec.configs else rec.metadata.belt
+    err_txt = f", ERR {err.peak_force:g} N" if err is not None and err.enabled else ""
+    ax.set_ylabel("shoulder-belt force [N]")
+    ax.set_title(f"belt force (model{'' if ch is not None else '; no reference in this recording'}), "
+                 f"belt: {belt}{err_txt}", fontsize=8)
+    ax.legend(fontsize=6, ncol=4, loc="best")
+    for ax in axes:
+        ax.axvline(onset, color="0.4", lw=0.8, ls=":")
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("time since first IMU stamp [s] (dotted: manoeuvre onset)")
+    fig.tight_layout()
+    path = directory / f"{rec.name}_overview.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 # --------------------------------------------------------------------------- markdown
 def _recording_markdown(rec: RecordingReplay, plots: list[Path]) -> list[str]:
     m = rec.metadata
-    lines = [f"## {rec.name}", ""]
+    lines = [f"### {rec.name}", ""]
     err = "none" if m.err_settings is None else (
         f"{m.err_settings.force_N:g} N, triggered {m.err_settings.trigger_before_onset_s:g} s before onset")
     lines += [
@@ -228,24 +352,206 @@ def _recording_markdown(rec: RecordingReplay, plots: list[Path]) -> list[str]:
     return lines
 
 
-def write_report(directory: Path, results: list[RecordingReplay], failures: list[tuple[Path, str]]) -> None:
+# --------------------------------------------------------------------------- first page
+@dataclass
+class SetStanding:
+    """One parameter set across all recordings: what the first page ranks."""
+
+    label: str
+    ratings: list[tuple[str, str, float]] = field(default_factory=list)  # (recording, channel, ISO overall)
+    peak_errors_mm: list[float] = field(default_factory=list)  # |model - reference| peak, displacement channels
+    timing_errors_ms: list[float] = field(default_factory=list)
+    shares: list[float] = field(default_factory=list)
+    diverged: list[str] = field(default_factory=list)
+
+    @property
+    def mean_iso(self) -> float:
+        return float(np.mean([r for _, _, r in self.ratings])) if self.ratings else math.nan
+
+    @property
+    def worst(self) -> tuple[str, str, float] | None:
+        return min(self.ratings, key=lambda r: r[2]) if self.ratings else None
+
+    def count(self, *grades: str) -> int:
+        return sum(1 for _, _, r in self.ratings if grade(r) in grades)
+
+
+def standings(results: list[RecordingReplay]) -> list[SetStanding]:
+    """Sets ranked by their mean ISO/TS 18571 overall rating over every rated recording x channel
+    (then by mean corridor share); sets never rated come last."""
+    labels = list(dict.fromkeys(label for rec in results for label in rec.parameter_sets))
+    table = {label: SetStanding(label) for label in labels}
+    for rec in results:
+        for label in rec.parameter_sets:
+            st = table[label]
+            if rec.diverged.get(label):
+                st.diverged.append(rec.name)
+            for ch in rec.channels:
+                m = rec.metrics.get((label, ch.name))
+                if m is None:
+                    continue
+                if m.iso is not None:
+                    st.ratings.append((rec.name, ch.name, m.iso.overall))
+                if ch.unit == "m":
+                    st.peak_errors_mm.append(abs(m.peak_error) * 1000.0)
+                st.timing_errors_ms.append(abs(m.time_of_peak_error_s) * 1000.0)
+                if m.corridor_share is not None:
+                    st.shares.append(m.corridor_share)
+
+    def key(st: SetStanding) -> tuple[float, float]:
+        iso = st.mean_iso
+        return (-(iso if math.isfinite(iso) else -1.0), -(float(np.mean(st.shares)) if st.shares else 0.0))
+
+    return sorted(table.values(), key=key)
+
+
+def _anchor(name: str) -> str:
+    return name.lower().replace(" ", "-")
+
+
+def _plot_links(rec: RecordingReplay, plots: list[Path]) -> str:
+    names = {"overview": "overview (input, belt force)", "head": "head", "t1": "T1", "belt_force": "belt force"}
+    links = [f"[{names.get(p.stem[len(rec.name) + 1:], p.stem)}]({p.name})" for p in plots]
+    return " · ".join(links + [f"[details](#{_anchor(rec.name)})"])
+
+
+def _mean(values: list[float], digits: int = 0) -> str:
+    return _fmt(float(np.mean(values)) if values else None, 1.0, digits)
+
+
+def first_page(results: list[RecordingReplay], plots: dict[str, list[Path]]) -> list[str]:
+    """Which set, how good, where not: ranking, grades per recording, the best set's shortfalls."""
+    ranked = standings(results)
+    md = ["## Decision", ""]
+    best = ranked[0] if ranked and ranked[0].ratings else None
+    if best is None:
+        md += ["No channel could be rated (ISO/TS 18571 undefined everywhere); see the details below.", ""]
+    else:
+        total = len(best.ratings)
+        worst = best.worst
+        md += [f"**Best set: {best.label}**: mean ISO/TS 18571 rating {best.mean_iso:.3f} "
+               f"(**{grade(best.mean_iso)}**) over {total} channel ratings in "
+               f"{len({r for r, _, _ in best.ratings})} recording(s); good or excellent in "
+               f"{best.count('good', 'excellent')} of {total}, poor in {best.count('poor')}. "
+               f"Weakest: {worst[1]} in {worst[0]} ({worst[2]:.3f}, {grade(worst[2])}).", ""]
+        if len(ranked) > 1 and ranked[1].ratings:
+            gap = best.mean_iso - ranked[1].mean_iso
+            md += [f"Next: {ranked[1].label} ({ranked[1].mean_iso:.3f}), {gap:.3f} lower.", ""]
+    md += [f"ISO/TS 18571 grades of the overall rating: excellent > {GRADES[0][1]:.2f}, good > {GRADES[1][1]:.2f}, "
+           f"fair > {GRADES[2][1]:.2f}, else poor. Ratings at 10 kHz against the reference mean over the "
+           "evaluation window (onset to the end of the reference); docs/replay.md.", ""]
+    md += ["### Ranking of sets across recordings", "",
+           r"| rank | set | mean ISO | grade | good+ / fair / poor | worst channel | mean \|peak err\| [mm] "
+           r"| mean \|t-peak err\| [ms] | in corridor [%] |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for i, st in enumerate(ranked, 1):
+        w = st.worst
+        worst = f"{w[1]} in {w[0]} ({w[2]:.2f})" if w else "–"
+        iso = st.mean_iso
+        flag = f" (diverged in {', '.join(st.diverged)})" if st.diverged else ""
+        md.append(f"| {i} | {st.label}{flag} | {_fmt(iso, 1.0, 3)} | {grade(iso) if math.isfinite(iso) else '–'} | "
+                  f"{st.count('good', 'excellent')} / {st.count('fair')} / {st.count('poor')} | {worst} | "
+                  f"{_mean(st.peak_errors_mm, 1)} | {_mean(st.timing_errors_ms)} | "
+                  f"{_fmt(float(np.mean(st.shares)) if st.shares else None, 100.0, 0)} |")
+    md.append("")
+    md += ["### Grades per recording", "", "Mean ISO overall over the recording's rated channels, and its grade.", ""]
+    md += ["| set | " + " | ".join(f"[{r.name}](#{_anchor(r.name)})" for r in results) + " |",
+           "|---|" + "---|" * len(results)]
+    for st in ranked:
+        cells = []
+        for rec in results:
+            vals = [v for r, _, v in st.ratings if r == rec.name]
+            cells.append(f"{np.mean(vals):.2f} {grade(float(np.mean(vals)))}" if vals else "–")
+        md.append(f"| {st.label} | " + " | ".join(cells) + " |")
+    md.append("")
+    if best is not None:
+        md += [f"### {best.label}: peak and timing errors, where it falls short", "",
+               "| recording | channel | ISO | grade | reference peak | model peak | peak err | t-peak err [ms] "
+               "| in corridor [%] | plots |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for rec in results:
+            for ch in rec.channels:
+                m = rec.metrics.get((best.label, ch.name))
+                if m is None:
+                    continue
+                scale, unit = (1000.0, "mm") if ch.unit == "m" else (1.0, "N")
+                iso = None if m.iso is None else m.iso.overall
+                g = grade(iso) if iso is not None else "undefined"
+                mark = "**" if g in ("fair", "poor") else ""
+                md.append(f"| {rec.name} | {ch.name} | {mark}{_fmt(iso, 1.0, 3)}{mark} | {mark}{g}{mark} | "
+                          f"{_fmt(m.peak_reference, scale)} {unit} | {_fmt(m.peak_model, scale)} {unit} | "
+                          f"{_fmt(m.peak_error, scale)} {unit} | {_fmt(m.time_of_peak_error_s, 1000.0, 0)} | "
+                          f"{_fmt(m.corridor_share, 100.0, 0)} | [plots](#{_anchor(rec.name)}) |")
+        md.append("")
+    md += ["### Plots", ""]
+    md += [f"- {rec.name}: {_plot_links(rec, plots[rec.name])}" for rec in results]
+    md.append("")
+    return md
+
+
+def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -> list[str]:
+    md = ["## How this report was made", "",
+          "Everything needed to reproduce it; metrics.json holds the same under `provenance` and per recording "
+          "under `restraints`.", ""]
+    if prov.get("command"):
+        md += ["```sh", prov["command"], "```", ""]
+    pk = prov["packages"]
+    md += ["| | |", "|---|---|",
+           "| packages | " + ", ".join(f"{k} {v}" for k, v in pk.items() if v) + " |",
+           f"| ISO/TS 18571 | {prov['iso18571']} |",
+           f"| model, drive | {prov['model']}, {prov.get('drive') or '–'} |",
+           "| overrides (--set) | " + (", ".join(f"`{k}={v}`" for k, v in prov["overrides"].items()) or "none") + " |"]
+    for f in prov["parameter_set_files"]:
+        md.append(f"| parameter-set file | `{f['path']}` sha256 `{f['sha256']}` |")
+    md.append(f"| model constants | `{prov['model_yaml']['path']}` sha256 `{prov['model_yaml']['sha256']}` |")
+    for r in prov["recordings"]:
+        md.append(f"| recording | `{r['path']}` sha256 `{r['sha256']}` |")
+    md.append("")
+    if prov["parameter_sets"]:
+        keys = list(prov["parameter_sets"][0]["values"])
+        units = prov["parameter_sets"][0]["units"]
+        md += ["Parameter values as run:", "",
+               "| set | file | " + " | ".join(f"{k} [{units[k]}]" for k in keys) + " |",
+               "|---|---|" + "---|" * len(keys)]
+        for ps in prov["parameter_sets"]:
+            md.append(f"| {ps['label']} | {Path(ps['file']).name}:{ps['name']} | "
+                      + " | ".join(f"{ps['values'][k]:.6g}" for k in keys) + " |")
+        md.append("")
+    md += ["Restraints as run (per recording: its belt, the ERR settings after the recording's metadata and "
+           "--set):", "", "| recording | belt | lock accel. [m/s²] | film-spool slack [m] | ERR | ERR force [N] "
+           "| ERR activation [s] | ERR ramp [N/s] | ERR duration [s] |", "|---|---|---|---|---|---|---|---|---|"]
+    for rec in results:
+        if not rec.configs:
+            continue
+        c = rec.configs[0]
+        act = "signal" if math.isnan(c.err.activation_time) else f"{c.err.activation_time:g}"
+        md.append(f"| {rec.name} | {c.belt_kind} | {c.belt.lock_acceleration:g} | {c.belt.film_spool_slack:g} | "
+                  f"{'on' if c.err.enabled else 'off'} | {c.err.peak_force:g} | {act} | {c.err.ramp_slope:g} | "
+                  f"{c.err.duration:g} |")
+    md.append("")
+    return md
+
+
+def write_report(directory: Path, results: list[RecordingReplay], failures: list[tuple[Path, str]],
+                 run: dict[str, Any] | None = None) -> None:
     """Write metrics.json, report.md and the plots into `directory` (created)."""
     directory = Path(directory)
     try:
         directory.mkdir(parents=True, exist_ok=True)
         plots = {rec.name: plot_recording(rec, directory) for rec in results}
-        doc = _json_safe(metrics_document(results, failures))
+        doc = _json_safe(metrics_document(results, failures, run))
         _atomic_write(directory / "metrics.json", json.dumps(doc, indent=2, allow_nan=False) + "\n")
-        md = ["# Replay report", "", REFERENCE_BANNER, "",
-              f"occupant_ros {__version__}, objective-rating-metrics {_version('objective_rating_metrics')}. "
-              "Metric definitions: docs/replay.md. Evaluation window: manoeuvre onset to the end of each reference.",
-              "", BACK_ANGLE_NOTE, ""]
+        md = ["# Replay report", "", REFERENCE_BANNER, ""]
         if failures:
             md += ["**Recordings that could not be replayed:**", ""]
             md += [f"- `{p}`: {e}" for p, e in failures]
             md.append("")
+        md += first_page(results, plots)
+        md += ["## Details per recording", "",
+               f"occupant_ros {__version__}. Metric definitions: docs/replay.md. Evaluation window: manoeuvre "
+               "onset to the end of each reference.", "", BACK_ANGLE_NOTE, ""]
         for rec in results:
             md += _recording_markdown(rec, plots[rec.name])
+        md += _provenance_markdown(doc["provenance"], results)
         _atomic_write(directory / "report.md", "\n".join(md))
     except OSError as exc:
         raise ReportError(f"cannot write the report to {directory}: {exc.strerror or exc}") from None

@@ -59,6 +59,7 @@ class RecordingReplay:
     metric_errors: dict[tuple[str, str], str] = field(default_factory=dict)
     diverged: dict[str, bool] = field(default_factory=dict)
     output_bag: Path | None = None
+    plot_inputs: np.ndarray | None = None  # (M, 3) ax, ay [m/s^2], yaw rate [rad/s] on plot_t
     set_choices: list[SetChoice] = field(default_factory=list)  # where each lane's set comes from
     configs: list[ModelConfig] = field(default_factory=list)  # each lane's configuration as run
 
@@ -165,6 +166,7 @@ def replay_recording(
         plot_t = np.linspace(ref_lo, ref_hi, n_plot)
         targets = np.unique(np.concatenate([plot_t, *[c.t for c in channels]]))
         resampler = StreamingResampler(targets, stepper.n, len(OUTPUT_COLUMNS))
+        input_resampler = StreamingResampler(plot_t, 1, 3)  # the input pulse, for the report's plots
 
         writer = _BagCopier(stack, path, output_bag, meta, sets, t0) if output_bag is not None else None
         diverged = np.zeros(stepper.n, dtype=bool)
@@ -181,6 +183,7 @@ def replay_recording(
             res = stepper.run(chunk)
             out = np.concatenate((res.head, res.t1, res.belt_force[..., None]), axis=2)
             resampler.feed(res.t, out)
+            input_resampler.feed(res.t, chunk[None, :, 1:4])
             diverged |= res.diverged.any(axis=1)
             if writer is not None:
                 writer.write_chunk(res.t, out)
@@ -199,7 +202,7 @@ def replay_recording(
         t0=t0, samples=count, duration_s=t_last, channels=channels,
         plot_t=plot_t, plot_values=values[:, [index[t] for t in plot_t], :],
         diverged={name: bool(d) for name, d in zip(sets, diverged)},
-        output_bag=output_bag, set_choices=choices, configs=list(configs),
+        output_bag=output_bag, set_choices=choices, configs=list(configs), plot_inputs=input_resampler.values[0],
     )
     start = float(meta.onset_s)
     jobs = []

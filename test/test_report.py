@@ -1,0 +1,101 @@
+"""The replay report: provenance that reproduces it, and a first page that ranks and grades the sets."""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import io
+import json
+import re
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from occupant_ros import cli
+from occupant_ros.config import load_parameter_sets, parameter_set_values
+from occupant_ros.evaluation.rating import grade
+from occupant_ros.paths import config_dir
+
+REPO = Path(__file__).resolve().parents[1]
+BAGS = [REPO / "bags" / "safer_longitudinal_braking_err.mcap", REPO / "bags" / "safer_lateral_combined_err.mcap"]
+
+
+def run_cli(argv: list[str]) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = cli.main(argv)
+    return code, err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    tmp = tmp_path_factory.mktemp("report")
+    tree = yaml.safe_load((config_dir() / "parameter_sets.yaml").read_text())
+    tree.pop("provenance")
+    tree["double"] = {"T" + k[1]: v for k, v in tree["double"].items() if k in ("DB", "DD", "DF")}
+    sets = tmp / "tuned.yaml"
+    sets.write_text(yaml.safe_dump(tree))
+    code, err = run_cli(["replay", *map(str, BAGS), "--report", str(tmp / "r"), "--family",
+                         "--parameter-sets", str(config_dir() / "parameter_sets.yaml"), "--parameter-sets", str(sets),
+                         "--set", "err.ramp_slope=2500"])
+    assert code == 0, err
+    return tmp / "r"
+
+
+def test_metrics_record_files_values_restraints_and_versions(report: Path) -> None:
+    doc = json.loads((report / "metrics.json").read_text())
+    prov = doc["provenance"]
+    files = {f["path"]: f["sha256"] for f in prov["parameter_set_files"]}
+    assert len(files) == 2
+    for path, digest in files.items():
+        assert digest == hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    assert prov["packages"]["occupant_ros"] and prov["packages"]["numba"]
+    assert prov["overrides"] == {"err.ramp_slope": 2500}
+    for r in prov["recordings"]:
+        assert r["sha256"] == hashlib.sha256(Path(r["path"]).read_bytes()).hexdigest()
+    by_label = {s["label"]: s for s in prov["parameter_sets"]}
+    assert set(by_label) == {"DA", "DB", "DC", "DD", "DE", "DF", "DG", "TB", "TD", "TF"}
+    shipped = load_parameter_sets()["double"]
+    assert by_label["DC"]["values"] == pytest.approx(parameter_set_values("double", shipped["DC"]))
+    assert by_label["TD"]["values"] == pytest.approx(parameter_set_values("double", shipped["DD"]))
+    for rec in doc["recordings"]:
+        r = rec["restraints"]
+        assert r["belt"] == "err" and r["err"]["enabled"] is True
+        assert r["err"]["ramp_slope"] == 2500.0 and r["err"]["peak_force"] == rec["metadata"]["err_settings"]["force_N"]
+
+
+def test_the_recorded_command_reproduces_the_metrics(report: Path, tmp_path: Path) -> None:
+    doc = json.loads((report / "metrics.json").read_text())
+    argv = shlex.split(doc["provenance"]["command"])
+    assert argv[:2] == ["occupant", "replay"]
+    i = argv.index("--report")
+    argv[i + 1] = str(tmp_path / "again")
+    code, err = run_cli(argv[1:])
+    assert code == 0, err
+    again = json.loads((tmp_path / "again" / "metrics.json").read_text())
+    assert again["results"] == doc["results"]
+
+
+def test_first_page_ranks_every_set_by_mean_iso_and_grades_it(report: Path) -> None:
+    doc = json.loads((report / "metrics.json").read_text())
+    iso: dict[str, list[float]] = {}
+    for e in doc["results"]:
+        if e["metrics"] and e["metrics"]["iso"]:
+            iso.setdefault(e["parameter_set"], []).append(e["metrics"]["iso"]["overall"])
+    expected = sorted(iso, key=lambda s: -np.mean(iso[s]))
+    md = (report / "report.md").read_text()
+    first = md[:md.index("## Details per recording")]
+    assert first.index("## Decision") < first.index("### Ranking of sets across recordings")
+    assert f"**Best set: {expected[0]}**" in first
+    rows = re.findall(r"^\| (\d+) \| (\w+) \| ([0-9.]+) \| (\w+) \|", first, flags=re.M)
+    assert [r[1] for r in rows] == expected
+    for _, label, mean, g in rows:
+        assert float(mean) == pytest.approx(np.mean(iso[label]), abs=5e-4)
+        assert g == grade(np.mean(iso[label]))
+    # links to each recording's overview plot (input pulse, belt force), which exists
+    for bag in BAGS:
+        assert f"]({bag.stem}_overview.png)" in first and (report / f"{bag.stem}_overview.png").is_file()
+    assert "## How this report was made" in md and doc["provenance"]["command"] in md
