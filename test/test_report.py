@@ -52,6 +52,7 @@ def test_metrics_record_files_values_restraints_and_versions(report: Path) -> No
     assert len(files) == 2
     for path, digest in files.items():
         assert digest == hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    assert prov["model_yaml"]["sha256"] == hashlib.sha256((config_dir() / "model.yaml").read_bytes()).hexdigest()
     assert prov["packages"]["occupant_ros"] and prov["packages"]["numba"]
     assert prov["overrides"] == {"err.ramp_slope": 2500}
     for r in prov["recordings"]:

@@ -19,6 +19,7 @@ COMMANDS = {
     "replay": ("occupant_ros.cli.replay", "replay MCAP volunteer recordings and score the model"),
     "play": ("occupant_ros.cli.play", "publish a recording on live ROS topics"),
     "tune": ("occupant_ros.cli.tune", "tune parameter sets by particle swarm optimisation"),
+    "corridor": ("occupant_ros.cli.corridor", "build a reference recording (corridors) from a lab's own runs"),
 }
 
 

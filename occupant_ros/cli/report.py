@@ -33,6 +33,10 @@ _BODIES = {"head": ("head displacement", "mm", 1000.0), "t1": ("T1 displacement"
            "belt_force": ("belt force", "N", 1.0)}
 
 
+BUNDLED_SETS = "config/parameter_sets.yaml (bundled)"
+BUNDLED_MODEL = "config/model.yaml (bundled)"
+
+
 class ReportError(OccupantError):
     """The report directory cannot be written."""
 
@@ -109,8 +113,10 @@ def provenance(results: list[RecordingReplay], run: dict[str, Any] | None) -> di
     rec0 = results[0] if results else None
     if rec0 is not None:
         for choice, cfg in zip(rec0.set_choices, rec0.configs):
-            files.setdefault(str(choice.path), choice.path)
-            sets.append({"label": choice.label, "name": choice.name, "file": str(choice.path),
+            # the bundled file by its place in the package, a user's file as given
+            shown = BUNDLED_SETS if choice.file is None else str(choice.file)
+            files.setdefault(shown, choice.path)
+            sets.append({"label": choice.label, "name": choice.name, "file": shown,
                          "values": parameter_set_values(rec0.model, cfg.parameters),
                          "units": {k: PARAMETER_UNITS[k] for k in PARAMETER_KEYS[rec0.model]}})
     model_yaml = config_dir() / "model.yaml"
@@ -123,7 +129,7 @@ def provenance(results: list[RecordingReplay], run: dict[str, Any] | None) -> di
                      "mcap": _version("mcap"), "mcap-ros2-support": _version("mcap-ros2-support")},
         "iso18571": f"occupant_ros.evaluation.rating at {RATE_HZ:g} Hz (definitions of objective-rating-metrics 1.3)",
         "parameter_set_files": [{"path": k, "sha256": sha256_of(p)} for k, p in files.items()],
-        "model_yaml": {"path": str(model_yaml), "sha256": sha256_of(model_yaml)},
+        "model_yaml": {"path": BUNDLED_MODEL, "sha256": sha256_of(model_yaml)},
         "recordings": [{"path": str(r.path), "sha256": sha256_of(r.path)} for r in results],
         "parameter_sets": sets,
     }
@@ -513,7 +519,7 @@ def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -
                "| set | file | " + " | ".join(f"{k} [{units[k]}]" for k in keys) + " |",
                "|---|---|" + "---|" * len(keys)]
         for ps in prov["parameter_sets"]:
-            md.append(f"| {ps['label']} | {Path(ps['file']).name}:{ps['name']} | "
+            md.append(f"| {ps['label']} | {Path(ps['file'].split(' ')[0]).name}:{ps['name']} | "
                       + " | ".join(f"{ps['values'][k]:.6g}" for k in keys) + " |")
         md.append("")
     md += ["Restraints as run (per recording: its belt, the ERR settings after the recording's metadata and "

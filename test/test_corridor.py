@@ -1,0 +1,165 @@
+"""`occupant corridor` on synthetic runs whose corridor is known, and bad input."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from occupant_ros import cli
+from occupant_ros.evaluation.corridor import CorridorError, time_corridor
+from occupant_ros.recording import RecordingWriter, open_recording, read_reference_channels
+from occupant_ros.recording import convention as cv
+from occupant_ros.recording.reader import stamp_seconds
+
+REPO = Path(__file__).resolve().parents[1]
+VEHICLE = REPO / "bags" / "safer_longitudinal_braking_standard.mcap"
+T = np.arange(401) / 100.0  # s after the first IMU stamp
+
+
+def base(t: np.ndarray) -> np.ndarray:
+    return 0.12 / (1.0 + np.exp(-(t - 1.3) / 0.05))
+
+
+def spread(t: np.ndarray) -> np.ndarray:
+    return 0.01 + 0.02 * np.exp(-0.5 * ((t - 1.6) / 0.3) ** 2)
+
+
+def run_cli(argv: list[str]) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = cli.main(argv)
+    return code, err.getvalue()
+
+
+def write_runs(path: Path, offsets: dict[str, float], t: np.ndarray = T, bodies=("head", "t1")) -> Path:
+    """A recording with the vehicle input of a bundled bag and one run per id: base + offset * spread."""
+    with open_recording(VEHICLE) as rec:
+        meta = rec.metadata
+        types = rec.topics()
+        msgs = list(rec.messages([tp for tp in types if tp.startswith("/vehicle/")]))
+    t0 = stamp_seconds(next(m for tp, _, m in msgs if tp == cv.IMU_TOPIC))
+    with RecordingWriter(path, meta) as w:
+        for topic, log_time, msg in msgs:
+            w.write_copy(topic, types[topic], log_time, msg)
+        for vid, d in offsets.items():
+            for body in bodies:
+                scale = 1.0 if body == "head" else 0.5
+                y = scale * (base(t) + d * spread(t))
+                for tk, yk in zip(t, y):
+                    w.write_point(cv.volunteer_topic(vid, body), t0 + tk, float(yk), float(-0.5 * yk), float("nan"))
+    return path
+
+
+def references(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    with open_recording(path) as rec:
+        return read_reference_channels(rec)
+
+
+def test_mean_sd_corridor_of_runs_is_the_known_one(tmp_path: Path) -> None:
+    # offsets -1, 0, +1: mean = base, sample SD = spread exactly
+    runs = [write_runs(tmp_path / f"run{i}.mcap", {f"P{i}": d}) for i, d in enumerate((-1.0, 0.0, 1.0))]
+    out = tmp_path / "ref" / "REF.mcap"
+    code, err = run_cli(["corridor", *map(str, runs), "--output", str(out)])
+    assert code == 0, err
+    assert "[3/3]" in err  # a progress line per input file
+    ref = references(out)
+    t_abs, mean = ref[cv.REFERENCE_DISPLACEMENT_TOPICS[("head", "mean")]]
+    _, lower = ref[cv.REFERENCE_DISPLACEMENT_TOPICS[("head", "lower")]]
+    _, upper = ref[cv.REFERENCE_DISPLACEMENT_TOPICS[("head", "upper")]]
+    t = t_abs - t_abs[0]
+    assert np.allclose(mean[:, 0], base(t), atol=1e-12)
+    assert np.allclose(upper[:, 0] - mean[:, 0], spread(t), atol=1e-12)
+    assert np.allclose(mean[:, 0] - lower[:, 0], spread(t), atol=1e-12)
+    assert np.allclose(mean[:, 1], -0.5 * base(t), atol=1e-12) and np.all(np.isnan(mean[:, 2]))
+    with open_recording(out) as rec:
+        assert rec.metadata.corridor_definition == "mean_sd" and rec.metadata.subjects.tests == 3
+        assert {cv.volunteer_topic(f"P{i}", "head") for i in range(3)} <= set(rec.topics())
+    # it replays like the bundled bags
+    code, err = run_cli(["replay", str(out), "--report", str(tmp_path / "r")])
+    assert code == 0, err
+
+
+def test_quantile_corridor_of_runs_in_one_file(tmp_path: Path) -> None:
+    offsets = {f"V{i}": d for i, d in enumerate((-2.0, -1.0, 0.0, 1.0, 2.0))}
+    run = write_runs(tmp_path / "lab.mcap", offsets)
+    out = tmp_path / "REF.mcap"
+    code, err = run_cli(["corridor", str(run), "--method", "median_q16_q84", "--output", str(out)])
+    assert code == 0, err
+    ref = references(out)
+    t_abs, mean = ref[cv.REFERENCE_DISPLACEMENT_TOPICS[("t1", "mean")]]
+    _, lower = ref[cv.REFERENCE_DISPLACEMENT_TOPICS[("t1", "lower")]]
+    t = t_abs - t_abs[0]
+    # linear quantiles of -2..2: the 16 % one sits 0.64 of the way from -2 to -1
+    assert np.allclose(mean[:, 0], 0.5 * base(t), atol=1e-12)
+    assert np.allclose(lower[:, 0], 0.5 * (base(t) - 1.36 * spread(t)), atol=1e-12)
+
+
+def test_csv_runs_with_a_vehicle_bag(tmp_path: Path) -> None:
+    runs = []
+    for i, d in enumerate((-1.0, 1.0)):
+        p = tmp_path / f"run{i}.csv"
+        y = base(T) + d * spread(T)
+        np.savetxt(p, np.column_stack((T, y, -y)), delimiter=",", header="t,head_x,head_y", comments="")
+        runs.append(p)
+    out = tmp_path / "REF.mcap"
+    code, err = run_cli(["corridor", *map(str, runs), "--vehicle", str(VEHICLE), "--output", str(out)])
+    assert code == 0, err
+    _, upper = references(out)[cv.REFERENCE_DISPLACEMENT_TOPICS[("head", "upper")]]
+    assert np.allclose(upper[:, 0], base(T) + np.sqrt(2.0) * spread(T), atol=1e-12)  # SD of +-1 is sqrt(2)
+    code, err = run_cli(["corridor", *map(str, runs), "--output", str(tmp_path / "x.mcap")])
+    assert code == 2 and "--vehicle" in err
+
+
+def test_arc_length_corridor_of_paths_on_one_line_stays_on_it(tmp_path: Path) -> None:
+    # every run moves along y = -x / 2, only the reach differs: the average must stay on that line
+    runs = [write_runs(tmp_path / f"run{i}.mcap", {f"P{i}": d}, bodies=("head",)) for i, d in enumerate((-1, 0, 1))]
+    out = tmp_path / "REF.mcap"
+    code, err = run_cli(["corridor", *map(str, runs), "--arc-length", "--output", str(out)])
+    assert code == 0, err
+    ref = references(out)
+    _, avg = ref["/reference/head_trajectory/mean"]
+    # every point of the average lies on the path y = -x / 2 of the runs
+    assert np.allclose(avg[:, 1], -0.5 * avg[:, 0], atol=1e-6)
+    assert avg[:, 0].max() == pytest.approx((base(T) + 0.0 * spread(T)).max(), rel=0.1)
+    _, outer = ref["/reference/head_trajectory/outer"]
+    assert outer.shape[0] > 10
+
+
+# --------------------------------------------------------------------------- bad input
+def _refused(tmp_path: Path, argv: list[str], name: str) -> None:
+    out = tmp_path / "REF.mcap"
+    code, err = run_cli(["corridor", *argv, "--output", str(out)])
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert lines[-1].startswith("occupant corridor: error:") and name in lines[-1] and "Traceback" not in err
+    assert not out.exists() and not list(tmp_path.glob("*.partial"))
+
+
+def test_a_run_with_other_topics_is_refused_naming_the_file(tmp_path: Path) -> None:
+    a = write_runs(tmp_path / "a.mcap", {"P1": 0.0})
+    b = write_runs(tmp_path / "b.mcap", {"P2": 1.0}, bodies=("head",))
+    _refused(tmp_path, [str(a), str(b)], "b.mcap")
+
+
+def test_runs_of_different_lengths_are_refused_naming_the_file(tmp_path: Path) -> None:
+    a = write_runs(tmp_path / "a.mcap", {"P1": 0.0})
+    b = write_runs(tmp_path / "short.mcap", {"P2": 1.0}, t=T[:300])
+    _refused(tmp_path, [str(a), str(b)], "short.mcap")
+
+
+def test_a_corridor_from_one_run_is_refused(tmp_path: Path) -> None:
+    a = write_runs(tmp_path / "only.mcap", {"P1": 0.0})
+    _refused(tmp_path, [str(a)], "only.mcap")
+    with pytest.raises(CorridorError):
+        time_corridor(T, base(T)[None, :], "mean_sd")
+
+
+def test_a_recording_without_runs_or_a_bad_csv_is_refused(tmp_path: Path) -> None:
+    _refused(tmp_path, [str(VEHICLE), str(VEHICLE)], "volunteer")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,knee_x\n0,1\n0.1,2\n")
+    _refused(tmp_path, [str(bad), str(bad)], "bad.csv")
