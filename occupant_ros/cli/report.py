@@ -241,8 +241,8 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
         ax.plot(rec.plot_t, rec.plot_inputs[:, 1], color="C1", lw=2.0, label="a_y")
         ax.set_ylabel("vehicle accel. [m/s²]")
         yaw = ax.twinx()
-        yaw.plot(rec.plot_t, rec.plot_inputs[:, 2], color="C2", lw=1.0, ls=":", label="yaw rate")
-        yaw.set_ylabel("yaw rate [rad/s]", color="C2")
+        yaw.plot(rec.plot_t, rec.plot_inputs[:, 2], color="darkgreen", lw=1.6, ls=(0, (1, 1.5)), label="yaw rate")
+        yaw.set_ylabel("yaw rate [rad/s]", color="darkgreen")
         lines = ax.get_lines() + yaw.get_lines()
         ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, ncol=3, loc="best")
     ax.set_title(f"{rec.name}: input pulse and response ({rec.model} pendulum)\n{_reference_note(rec)}",
