@@ -193,6 +193,10 @@ def _reference_note(rec: RecordingReplay) -> str:
     return f"reference: {m.corridor_definition} corridor (grey), {made}"
 
 
+def _centre_label(rec: RecordingReplay) -> str:
+    return "reference median" if rec.metadata.corridor_definition.startswith("median") else "reference mean"
+
+
 def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
     """PNGs of one recording: an overview (input pulse, head, T1, belt force), then one per body
     with a reference (x/y/z subplots, in the style of thesis Figs 4.1-4.10). Every figure says
@@ -212,7 +216,7 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
         for ax, ch in zip(axes[:, 0], chans):
             if ch.lower is not None and ch.upper is not None:
                 ax.fill_between(ch.t, ch.lower * scale, ch.upper * scale, color="0.85", label="corridor", lw=0)
-            ax.plot(ch.t, ch.mean * scale, "k--", lw=1.5, label="reference mean")
+            ax.plot(ch.t, ch.mean * scale, "k--", lw=1.5, label=_centre_label(rec))
             for lane, name in enumerate(rec.parameter_sets):
                 ax.plot(rec.plot_t, rec.plot_values[lane, :, OUTPUT_COLUMNS.index(ch.name)] * scale, lw=1.0,
                         label=name)
@@ -244,7 +248,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
         yaw.plot(rec.plot_t, rec.plot_inputs[:, 2], color="darkgreen", lw=1.6, ls=(0, (1, 1.5)), label="yaw rate")
         yaw.set_ylabel("yaw rate [rad/s]", color="darkgreen")
         lines = ax.get_lines() + yaw.get_lines()
-        ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, ncol=3, loc="best")
+        ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, ncol=3, loc="best", framealpha=0.95)
     ax.set_title(f"{rec.name}: input pulse and response ({rec.model} pendulum)\n{_reference_note(rec)}",
                  fontsize=9)
     by_name = {c.name: c for c in rec.channels}
@@ -256,7 +260,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
                 if ch.lower is not None and ch.upper is not None:
                     ax.fill_between(ch.t, ch.lower * 1000, ch.upper * 1000, color="0.88", lw=0)
                 ax.plot(ch.t, ch.mean * 1000, "k", ls="--" if axis == "x" else ":", lw=1.4,
-                        label=f"reference {axis}")
+                        label=f"{_centre_label(rec)} {axis}")
             for lane, set_name in enumerate(rec.parameter_sets):
                 ax.plot(rec.plot_t, rec.plot_values[lane, :, OUTPUT_COLUMNS.index(name)] * 1000, lw=0.9,
                         ls=style, color=f"C{lane % 10}", label=f"{set_name} {axis}" if len(rec.parameter_sets) <= 3
