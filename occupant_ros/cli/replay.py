@@ -6,6 +6,7 @@ import argparse
 import shlex
 import sys
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 from ..config import choose_parameter_sets, load_model_config
@@ -51,24 +52,34 @@ def run(args: argparse.Namespace) -> int:
         _prepare_output_bag(args.output_bag)
     results: list[RecordingReplay] = []
     failures: list[tuple[Path, str]] = []
-    for i, path in enumerate(args.bags, 1):
-        out_bag = _output_bag_path(args.output_bag, path, len(args.bags))
-        started = time.monotonic()
-        try:
-            result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
-                                      output_bag=out_bag, progress=_progress_printer(path))
-        except OccupantError as exc:
-            text = " ".join(str(exc).split())
-            print(f"occupant replay: error: {text}", file=sys.stderr)
-            failures.append((path, text))
-            continue
-        results.append(result)
-        print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
-              f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
-              file=sys.stderr)
-    if results:
-        report.write_report(args.report, results, failures, run=_run_record(args, sets, overrides))
-        print(f"occupant replay: report in {args.report}", file=sys.stderr)
+    # Plots of one recording are drawn on a thread of their own while the next one is rated
+    # (the rating kernels release the GIL), not all at the end.
+    plotter = ThreadPoolExecutor(max_workers=1)
+    plots: dict[str, Future] = {}
+    try:
+        for i, path in enumerate(args.bags, 1):
+            out_bag = _output_bag_path(args.output_bag, path, len(args.bags))
+            started = time.monotonic()
+            try:
+                result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
+                                          output_bag=out_bag, progress=_progress_printer(path))
+            except OccupantError as exc:
+                text = " ".join(str(exc).split())
+                print(f"occupant replay: error: {text}", file=sys.stderr)
+                failures.append((path, text))
+                continue
+            results.append(result)
+            if not plots:
+                report.prepare_directory(args.report)
+            plots[result.name] = plotter.submit(report.plot_recording, result, Path(args.report))
+            print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
+                  f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
+                  file=sys.stderr)
+        if results:
+            report.write_report(args.report, results, failures, run=_run_record(args, sets, overrides), plots=plots)
+            print(f"occupant replay: report in {args.report}", file=sys.stderr)
+    finally:
+        plotter.shutdown(wait=True)
     return 2 if failures else 0
 
 

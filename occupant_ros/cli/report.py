@@ -541,13 +541,28 @@ def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -
     return md
 
 
+def prepare_directory(directory: Path) -> None:
+    try:
+        Path(directory).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReportError(f"cannot write the report to {directory}: {exc.strerror or exc}") from None
+
+
 def write_report(directory: Path, results: list[RecordingReplay], failures: list[tuple[Path, str]],
-                 run: dict[str, Any] | None = None) -> None:
-    """Write metrics.json, report.md and the plots into `directory` (created)."""
+                 run: dict[str, Any] | None = None, plots: dict[str, Any] | None = None) -> None:
+    """Write metrics.json, report.md and the plots into `directory` (created).
+
+    plots: recording name -> its plot paths, or a Future of them (drawn meanwhile); drawn here if missing.
+    """
     directory = Path(directory)
     try:
         directory.mkdir(parents=True, exist_ok=True)
-        plots = {rec.name: plot_recording(rec, directory) for rec in results}
+        given = plots or {}
+        plots = {}
+        for rec in results:
+            p = given.get(rec.name)
+            plots[rec.name] = plot_recording(rec, directory) if p is None else (
+                p.result() if hasattr(p, "result") else p)
         doc = _json_safe(metrics_document(results, failures, run))
         _atomic_write(directory / "metrics.json", json.dumps(doc, indent=2, allow_nan=False) + "\n")
         md = ["# Replay report", "", REFERENCE_BANNER, ""]
