@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from occupant_ros import cli
 from occupant_ros.evaluation.corridor import CorridorError, time_corridor
@@ -163,3 +165,20 @@ def test_a_recording_without_runs_or_a_bad_csv_is_refused(tmp_path: Path) -> Non
     bad = tmp_path / "bad.csv"
     bad.write_text("t,knee_x\n0,1\n0.1,2\n")
     _refused(tmp_path, [str(bad), str(bad)], "bad.csv")
+
+
+@settings(max_examples=30)
+@given(text=st.text(max_size=300), rows=st.integers(0, 5))
+def test_generated_bad_csv_runs_exit_2_with_one_line_and_no_output(tmp_path_factory, text: str, rows: int) -> None:
+    tmp = tmp_path_factory.mktemp("csv")
+    good = tmp / "good.csv"
+    np.savetxt(good, np.column_stack((T, base(T))), delimiter=",", header="t,head_x", comments="")
+    bad = tmp / "bad.csv"
+    lines = text.splitlines()[:rows] if rows else [text]
+    bad.write_text("t,head_x\n" + "\n".join(lines) if rows else text, encoding="utf-8")
+    out = tmp / "REF.mcap"
+    code, err = run_cli(["corridor", str(good), str(bad), "--vehicle", str(VEHICLE), "--output", str(out)])
+    assert code == 2, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("occupant corridor: error:")
+    assert "bad.csv" in err.strip().splitlines()[-1]
+    assert not out.exists() and not list(tmp.glob("*.partial"))

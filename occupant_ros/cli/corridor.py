@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import csv
 import dataclasses
 import sys
 from pathlib import Path
@@ -78,25 +79,39 @@ def _mcap_runs(path: Path) -> list[Run]:
 
 
 def _csv_run(path: Path) -> Run:
-    try:
-        data = np.genfromtxt(path, delimiter=",", names=True, dtype=float, encoding="utf-8")
-    except (OSError, ValueError) as exc:
-        raise CorridorError(f"{path}: cannot read as CSV ({exc})") from None
-    names = data.dtype.names or ()
     columns = [f"{b}_{a}" for b in cv.BODIES for a in _AXES]
+    try:
+        with open(path, encoding="utf-8", newline="") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise CorridorError(f"{path}: cannot read as CSV ({getattr(exc, 'strerror', None) or exc})") from None
+    rows = [r for r in rows if any(cell.strip() for cell in r)]
+    if not rows:
+        raise CorridorError(f"{path}: empty CSV (expected a header t, {', '.join(columns)})")
+    names = [c.strip() for c in rows[0]]
     if "t" not in names or not any(c in names for c in columns):
         raise CorridorError(f"{path}: a CSV run needs a header with t and some of {', '.join(columns)}")
     unknown = [n for n in names if n != "t" and n not in columns]
-    if unknown:
-        raise CorridorError(f"{path}: unknown column {unknown[0]!r} (expected t, {', '.join(columns)})")
-    data = np.atleast_1d(data)
-    t = np.asarray(data["t"], dtype=float)
+    if unknown or len(set(names)) != len(names):
+        what = f"unknown column {unknown[0]!r}" if unknown else "a column twice"
+        raise CorridorError(f"{path}: {what} (expected t, {', '.join(columns)})")
+    values = np.empty((len(rows) - 1, len(names)))
+    for k, row in enumerate(rows[1:], 2):
+        if len(row) != len(names):
+            raise CorridorError(f"{path}: line {k}: {len(row)} fields, the header has {len(names)}")
+        try:
+            values[k - 2] = [float(cell) for cell in row]
+        except ValueError:
+            raise CorridorError(f"{path}: line {k}: not a number") from None
+    t = values[:, names.index("t")]
     if t.size < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
         raise CorridorError(f"{path}: t must be finite and increasing, at least 2 rows")
+    if not np.all(np.isfinite(values)):
+        raise CorridorError(f"{path}: values must be finite")
     bodies = {}
     for b in cv.BODIES:
         if any(f"{b}_{a}" in names for a in _AXES):
-            bodies[b] = np.column_stack([np.asarray(data[f"{b}_{a}"], dtype=float) if f"{b}_{a}" in names
+            bodies[b] = np.column_stack([values[:, names.index(f"{b}_{a}")] if f"{b}_{a}" in names
                                          else np.full(t.size, np.nan) for a in _AXES])
     return Run(path, path.stem, t, bodies)
 
