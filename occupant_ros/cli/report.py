@@ -212,7 +212,7 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
         chans = [c for c in rec.channels if _body_of(c.name) == body]
         if not chans:
             continue
-        fig, axes = plt.subplots(len(chans), 1, figsize=(7.0, 2.8 * len(chans) + 0.4), sharex=True, squeeze=False)
+        fig, axes = plt.subplots(len(chans), 1, figsize=(8.2, 2.8 * len(chans) + 0.4), sharex=True, squeeze=False)
         for ax, ch in zip(axes[:, 0], chans):
             if ch.lower is not None and ch.upper is not None:
                 ax.fill_between(ch.t, ch.lower * scale, ch.upper * scale, color="0.85", label="corridor", lw=0)
@@ -226,7 +226,7 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
             ax.grid(True, lw=0.3)
         axes[-1, 0].set_xlabel("time since first IMU stamp [s]")
         axes[0, 0].set_title(f"{rec.name}: {label} ({rec.model} pendulum)\n{note}", fontsize=9)
-        axes[0, 0].legend(fontsize=7, ncol=4, loc="best")
+        axes[0, 0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         path = directory / f"{rec.name}_{body}.png"
         fig.savefig(path, dpi=110)
@@ -237,7 +237,7 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
 
 def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
     """Input pulse, head and T1 x/y against the reference, and the model's belt force, on one page."""
-    fig, axes = plt.subplots(4, 1, figsize=(7.5, 9.5), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(9.0, 9.5), sharex=True)
     onset = rec.metadata.onset_s
     ax = axes[0]
     if rec.plot_inputs is not None:
@@ -248,7 +248,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
         yaw.plot(rec.plot_t, rec.plot_inputs[:, 2], color="darkgreen", lw=1.6, ls=(0, (1, 1.5)), label="yaw rate")
         yaw.set_ylabel("yaw rate [rad/s]", color="darkgreen")
         lines = ax.get_lines() + yaw.get_lines()
-        ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, ncol=3, loc="best", framealpha=0.95)
+        ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper left", bbox_to_anchor=(1.09, 1.0))
     ax.set_title(f"{rec.name}: input pulse and response ({rec.model} pendulum)\n{_reference_note(rec)}",
                  fontsize=9)
     by_name = {c.name: c for c in rec.channels}
@@ -266,7 +266,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
                         ls=style, color=f"C{lane % 10}", label=f"{set_name} {axis}" if len(rec.parameter_sets) <= 3
                         else (set_name if axis == "x" else None))
         ax.set_ylabel(f"{label} displacement [mm]\n(x solid, y dash-dot)")
-        ax.legend(fontsize=6, ncol=4, loc="best")
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax = axes[3]
     ch = by_name.get("belt_force")
     if ch is not None:
@@ -280,7 +280,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
     ax.set_ylabel("shoulder-belt force [N]")
     ax.set_title(f"belt force (model{'' if ch is not None else '; no reference in this recording'}), "
                  f"belt: {belt}{err_txt}", fontsize=8)
-    ax.legend(fontsize=6, ncol=4, loc="best")
+    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     for ax in axes:
         ax.axvline(onset, color="0.4", lw=0.8, ls=":")
         ax.grid(True, lw=0.3)
