@@ -31,8 +31,9 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- a pip key; the pip package pulls in mcap, which has no key of its own -->
   <exec_depend>mcap-ros2-support</exec_depend>
-  <!-- objective-rating-metrics and mcap have no rosdep key: the workspace route installs them with
-       the pip step in the README (test/test_dependencies.py checks that the step names them) -->
+  <!-- mcap, arcgen-python and (for the tests) objective-rating-metrics have no rosdep key: the
+       workspace route installs them with the pip step in the README (test/test_dependencies.py checks
+       that the step names them) -->
   <!-- optional: the launch file; rclpy wheels on PyPI have no launch, its test skips without it -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>

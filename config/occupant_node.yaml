@@ -24,3 +24,4 @@
     family: []                 # - : parameter set names for family mode, e.g. [DA, DB, DC, DD, DE, DF, DG]; [] = single set
     max_input_loss: 0.001      # - : share of input lost before the node (sequence numbers or stamp gaps) -> diagnostics WARN (assumed)
     max_latency_p99: 0.01      # s : stamp-to-publish p99 above this -> diagnostics WARN (assumed: ten 1 kHz samples)
+    parameter_sets_file: ''    # - : parameter-set file (as occupant tune writes); '' = config/parameter_sets.yaml

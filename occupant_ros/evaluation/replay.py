@@ -9,7 +9,10 @@ kept, so memory does not grow with the length of a recording.
 from __future__ import annotations
 
 import math
+import os
+import re
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,12 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from ..config import DEFAULT_DRIVE
+from ..config import DEFAULT_DRIVE, SetChoice
 from ..errors import RecordingError
-from ..model import Stepper
+from ..model import ModelConfig, Stepper
 from ..recording import DatasetMetadata, RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from ..recording import convention as cv
-from .inputs import OUTPUT_COLUMNS, ReferenceChannel, recording_configs, reference_channels
+from .inputs import OUTPUT_COLUMNS, ReferenceChannel, as_choices, recording_configs, reference_channels
 from .metrics import ChannelMetrics, MetricsError, compare_channel
 
 CHUNK_SAMPLES = 1000
@@ -40,7 +43,7 @@ class RecordingReplay:
     path: Path
     metadata: DatasetMetadata
     model: str
-    parameter_sets: list[str]
+    parameter_sets: list[str]  # set labels, one per lane
     configured_back_angle_deg: float
     t0: float  # first /vehicle/imu stamp [s]; all times below are relative to it
     samples: int
@@ -52,6 +55,9 @@ class RecordingReplay:
     metric_errors: dict[tuple[str, str], str] = field(default_factory=dict)
     diverged: dict[str, bool] = field(default_factory=dict)
     output_bag: Path | None = None
+    plot_inputs: np.ndarray | None = None  # (M, 3) ax, ay [m/s^2], yaw rate [rad/s] on plot_t
+    set_choices: list[SetChoice] = field(default_factory=list)  # where each lane's set comes from
+    configs: list[ModelConfig] = field(default_factory=list)  # each lane's configuration as run
 
     @property
     def name(self) -> str:
@@ -126,15 +132,22 @@ def _chunks(samples: Iterator[np.ndarray], size: int) -> Iterator[np.ndarray]:
 def replay_recording(
     path: Path,
     model: str,
-    sets: list[str],
+    sets: list[str | SetChoice],
     drive: str = DEFAULT_DRIVE,
     overrides: dict[str, Any] | None = None,
     output_bag: Path | None = None,
     progress: Any = None,
     chunk_samples: int = CHUNK_SAMPLES,
+    workers: int | None = None,
 ) -> RecordingReplay:
-    """Replay one recording through all `sets` in one batched Stepper and compute every channel's metrics."""
+    """Replay one recording through all `sets` in one batched Stepper and compute every channel's metrics.
+
+    The channel ratings run on `workers` threads (default: one per CPU); the ISO/TS 18571
+    kernels release the GIL.
+    """
     path = Path(path)
+    choices = as_choices(list(sets))
+    sets = [c.label for c in choices]
     with ExitStack() as stack:
         rec = stack.enter_context(open_recording(path))
         meta = rec.metadata
@@ -146,7 +159,7 @@ def replay_recording(
             present = ", ".join(sorted(topics)) or "none"
             raise RecordingError(f"{path}: no reference mean topic (/reference/<body>_displacement/mean or "
                                  f"/reference/belt_force/mean) to compare with (topics present: {present})")
-        configs = recording_configs(meta, model, sets, drive, dict(overrides or {}),
+        configs = recording_configs(meta, model, choices, drive, dict(overrides or {}),
                                     has_err_topic=topics.get(cv.ERR_TOPIC) == cv.BOOL_TYPE)
         stepper = Stepper(configs)
 
@@ -165,6 +178,7 @@ def replay_recording(
         plot_t = np.linspace(ref_lo, ref_hi, n_plot)
         targets = np.unique(np.concatenate([plot_t, *[c.t for c in channels]]))
         resampler = StreamingResampler(targets, stepper.n, len(OUTPUT_COLUMNS))
+        input_resampler = StreamingResampler(plot_t, 1, 3)  # the input pulse, for the report's plots
 
         writer = _BagCopier(stack, path, output_bag, meta, sets, t0) if output_bag is not None else None
         diverged = np.zeros(stepper.n, dtype=bool)
@@ -181,6 +195,7 @@ def replay_recording(
             res = stepper.run(chunk)
             out = np.concatenate((res.head, res.t1, res.belt_force[..., None]), axis=2)
             resampler.feed(res.t, out)
+            input_resampler.feed(res.t, chunk[None, :, 1:4])
             diverged |= res.diverged.any(axis=1)
             if writer is not None:
                 writer.write_chunk(res.t, out)
@@ -199,9 +214,10 @@ def replay_recording(
         t0=t0, samples=count, duration_s=t_last, channels=channels,
         plot_t=plot_t, plot_values=values[:, [index[t] for t in plot_t], :],
         diverged={name: bool(d) for name, d in zip(sets, diverged)},
-        output_bag=output_bag,
+        output_bag=output_bag, set_choices=choices, configs=list(configs), plot_inputs=input_resampler.values[0],
     )
     start = float(meta.onset_s)
+    jobs = []
     for ch in channels:
         ref_idx = [index[t] for t in ch.t]
         in_window = (plot_t >= start) & (plot_t <= ch.t[-1])
@@ -212,14 +228,36 @@ def replay_recording(
             if fine.size and np.all(np.isfinite(fine)):
                 i = int(np.argmax(np.abs(fine)))
                 model_peak = (float(fine[i]), float(plot_t[in_window][i]))
-            try:
-                result.metrics[(name, ch.name)] = compare_channel(
-                    ch.t, ch.mean, predicted, ch.lower, ch.upper, start=start, end=float(ch.t[-1]),
-                    model_peak=model_peak,
-                )
-            except MetricsError as exc:
-                result.metric_errors[(name, ch.name)] = str(exc)
+            jobs.append(((name, ch.name), (ch.t, ch.mean, predicted, ch.lower, ch.upper, start, float(ch.t[-1]),
+                                           model_peak)))
+    for key, outcome in zip((k for k, _ in jobs), _map_parallel(_compare, [a for _, a in jobs], workers)):
+        if isinstance(outcome, ChannelMetrics):
+            result.metrics[key] = outcome
+        else:
+            result.metric_errors[key] = outcome
     return result
+
+
+def topic_token(label: str) -> str:
+    """A set label as one ROS name token: letters, digits and _, not starting with a digit."""
+    token = re.sub(r"[^A-Za-z0-9_]", "_", label)
+    return token if token and not token[0].isdigit() else f"s{token}"
+
+
+def _compare(args: tuple) -> ChannelMetrics | str:
+    t, mean, predicted, lower, upper, start, end, model_peak = args
+    try:
+        return compare_channel(t, mean, predicted, lower, upper, start=start, end=end, model_peak=model_peak)
+    except MetricsError as exc:
+        return str(exc)
+
+
+def _map_parallel(fn, items: list, workers: int | None) -> list:
+    workers = min(len(items), workers or os.cpu_count() or 1)
+    if workers <= 1:
+        return [fn(a) for a in items]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(fn, items))
 
 
 # --------------------------------------------------------------------------- output bag
@@ -242,7 +280,7 @@ class _BagCopier:
         self._writer = RecordingWriter(out, meta, inputs=(source,))
         stack.callback(self._writer.abort)  # no-op after a successful finish()
         self._t0 = t0
-        prefix = ["/occupant"] if len(sets) == 1 else [f"/occupant/{name}" for name in sets]
+        prefix = ["/occupant"] if len(sets) == 1 else [f"/occupant/{topic_token(name)}" for name in sets]
         self._prefixes = prefix
 
     def _copy(self, topic: str, log_time_ns: int, msg: Any) -> None:
