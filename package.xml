@@ -11,7 +11,12 @@
   <maintainer email="occupant_ros@example.com">occupant_ros maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Every import of occupant_ros/ has a key here (test/test_dependencies.py checks it). -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
@@ -21,14 +26,24 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- occupant sweep needs dask[distributed] and pyarrow, which have no rosdep keys:
-       pip install "dask[distributed]" pyarrow (versions as in requirements.txt) -->
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- a pip key; the pip package pulls in mcap, which has no key of its own -->
+  <exec_depend>mcap-ros2-support</exec_depend>
+  <!-- mcap, arcgen-python and (for the tests) objective-rating-metrics have no rosdep key: the
+       workspace route installs them with the pip step in the README (test/test_dependencies.py checks
+       that the step names them) -->
+  <!-- optional: the launch file; rclpy wheels on PyPI have no launch, its test skips without it -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <!-- occupant sweep needs dask[distributed] and pyarrow, which have no rosdep keys either: the
+       README's workspace pip step installs them -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-sympy</test_depend>
-  <!-- rosbags (test/test_interop.py) has no rosdep key: pip install rosbags; the test skips without it -->
+  <test_depend>python3-rosbags-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

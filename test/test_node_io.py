@@ -10,6 +10,7 @@ import yaml
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import AccelStamped
+from helpers import braking_signal
 from hypothesis import given
 from hypothesis import strategies as st
 from sensor_msgs.msg import Imu
@@ -131,15 +132,9 @@ def live_model(cfg, kind: str = "imu") -> live.LiveModel:
     return live.LiveModel(Stepper([cfg]), kind, 0.1, 1.0, 15.0)
 
 
-def braking(n: int, dt: float = 0.001) -> np.ndarray:
-    t = np.arange(n) * dt
-    ax = -8.0 * np.clip((t - 0.1) / 0.2, 0.0, 1.0)
-    return np.column_stack([t, ax, 0.3 * np.sin(3 * t), 0.05 * np.sin(2 * t)])
-
-
 def test_live_model_equals_offline_run(default_cfg):
     lm = live_model(default_cfg)
-    sig = braking(600)
+    sig = braking_signal(600)
     base = 1_700_000_123 * conversion.NS_PER_S
     heads = []
     for k, (_t, ax, ay, w) in enumerate(sig):
@@ -239,7 +234,7 @@ def test_marker_head_moves_by_the_published_displacement(default_cfg):
     st_ = Stepper([default_cfg])
     geo = [messages.LaneGeometry.from_config("DD", default_cfg)]
     q0 = st_.initial_q
-    res = st_.run(np.column_stack([braking(400), np.full(400, np.nan), np.full(400, np.nan)]))
+    res = st_.run(np.column_stack([braking_signal(400), np.full(400, np.nan), np.full(400, np.nan)]))
     painter = messages.MarkerMessage("base_link", geo)
     def head(q):
         arr = painter.fill(Time(), q)
@@ -298,9 +293,25 @@ def test_defaults_are_occupant_simulates():
 
 def test_node_yaml_lists_every_parameter_with_its_default():
     tree = yaml.safe_load((config_dir() / "occupant_node.yaml").read_text())
-    params = tree["occupant_node"]["ros__parameters"]
+    assert list(tree) == ["/**"]  # any namespace and node name
+    params = tree["/**"]["ros__parameters"]
     assert params == P.default_values()
     assert set(params) == set(P.SPEC_BY_NAME)
+
+
+def test_integers_for_doubles_become_doubles_and_ranges_hold():
+    from rclpy.parameter import Parameter
+
+    got = P.numbers_as_doubles([Parameter("marker_rate", value=10), Parameter("sensor_to_hip", value=[1, 0]),
+                                Parameter("model", value="single"), Parameter("err_duration", value=True)])
+    assert [(p.type_, p.value) for p in got[:2]] == [(Parameter.Type.DOUBLE, 10.0),
+                                                     (Parameter.Type.DOUBLE_ARRAY, [1.0, 0.0])]
+    assert got[2].value == "single" and got[3].value is True  # not numbers: left to the validation
+    assert P.settings_from_values({"err_peak_force": 200}).err_peak_force == 200.0
+    with pytest.raises(ConfigError, match=r"^err_peak_force: 5000 is outside \[1, 1000\] N$"):
+        P.settings_from_values({"err_peak_force": 5000})
+    with pytest.raises(ConfigError, match="err_duration"):
+        P.settings_from_values({"err_duration": True})
 
 
 def test_overrides_reach_the_config():
@@ -353,3 +364,74 @@ def test_structural_change_lists_names():
     a = P.default_settings()
     b = P.settings_from_values({"parameter_set": "DA", "frame_id": "x"}, base=a)
     assert P.structural_change(a, b) == ["parameter_set"] and set(P.changed(a, b)) == {"parameter_set", "frame_id"}
+
+
+# --------------------------------------------------------------------------- lost input
+def test_loss_from_sequence_numbers_counts_the_missing_ones():
+    from occupant_ros.node.loss import LossCounter
+
+    c = LossCounter(max_gap_ns=100_000_000)
+    ms = 1_000_000
+    got = [c.observe(seq, seq * ms, 1) for seq in (1, 2, 3, 7, 8, 20)]
+    assert got == [0, 0, 0, 3, 0, 11] and c.lost == 14
+    # a new publisher starts again at 1: nothing counted, it becomes the baseline
+    assert c.observe(1, 21 * ms, 1) == 0 and c.observe(3, 23 * ms, 1) == 1 and c.lost == 15
+
+
+def test_loss_from_stamps_when_sequence_numbers_are_ambiguous():
+    from occupant_ros.node.loss import LossCounter
+
+    c = LossCounter(max_gap_ns=100_000_000)
+    ms = 1_000_000
+    # two publishers interleave their numbers: the stamps decide (1 ms nominal period)
+    stamps = [0, 1, 2, 3, 6, 7, 8, 9, 10, 60, 61, 261, 262]  # 2 missing at 4-5, 49 at 11-59; 261: a reset gap
+    got = [c.observe(k % 2 + 1, t * ms, 2) for k, t in enumerate(stamps)]
+    assert got[4] == 2 and got[9] == 49 and got[11] == 0 and c.lost == 51
+    # a 1.4-period jitter is no loss
+    c2 = LossCounter(max_gap_ns=100_000_000)
+    assert sum(c2.observe(None, t, 1) for t in (0, 1_000_000, 2_400_000, 3_400_000)) == 0
+
+
+def test_diagnostics_warn_on_loss_and_latency_above_their_limits():
+    w = live.Window(accepted=990, lost=10, latency_s=[0.001] * 98 + [0.05, 0.05])
+    base = dict(name="n", hardware_id="/n", period_s=1.0, set_names=["DD"], belt="standard", diverged=False,
+                locked=None, err_force=None, err_signal=math.nan,
+                total_rejected=dict.fromkeys(conversion.REJECT_REASONS, 0),
+                total_restarts=dict.fromkeys(gate.RESTART_REASONS, 0), validity_acceleration=15.0, total_lost=12)
+    st = diagnostics.diagnostic_status(w, diagnostics.ReportContext(**base, max_input_loss=0.001,
+                                                                   max_latency_p99=0.01))
+    kv = {k.key: k.value for k in st.values}
+    assert st.level == DiagnosticStatus.WARN and kv["input.lost"] == "10" and kv["input.lost_total"] == "12"
+    assert "10 input samples lost before the node (of 1000)" in st.message and "latency p99 50 ms" in st.message
+    quiet = diagnostics.diagnostic_status(w, diagnostics.ReportContext(**base, max_input_loss=0.02,
+                                                                      max_latency_p99=0.1))
+    assert quiet.level == DiagnosticStatus.OK, quiet.message
+
+
+# --------------------------------------------------------------------------- command line
+_ARG = st.one_of(st.sampled_from(["--ros-args", "-p", "-r", "--params-file", "--help", "-h", "--", "--log-level",
+                                  "model:=double", "__ns:=/car", "x:=", ":=", "--remap", "-e"]),
+                 st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12))
+
+
+@given(st.lists(_ARG, max_size=6))
+def test_generated_command_lines_are_run_help_or_one_line_exit_2(args):
+    import contextlib
+    import io
+
+    from occupant_ros.node.occupant_node import USAGE, parse_command_line
+
+    out_buf, err_buf = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out_buf), contextlib.redirect_stderr(err_buf):
+        try:
+            parse_command_line("occupant_node", USAGE, args)
+            code = None
+        except SystemExit as exc:
+            code = exc.code
+    out, err = out_buf.getvalue(), err_buf.getvalue()
+    if code == 2:
+        lines = err.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("occupant_node: error: "), err
+    else:
+        assert code in (None, 0) and err == ""
+        assert (code == 0) == out.startswith("usage: occupant_node")

@@ -7,8 +7,6 @@ pipeline's time alignment and metrics, not the model.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import math
 import shutil
@@ -17,34 +15,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import dataset_metadata, run_cli
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from mcap.reader import make_reader
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
-from occupant_ros import cli
 from occupant_ros.config import load_model_config
 from occupant_ros.evaluation import replay_recording
 from occupant_ros.model import Stepper
-from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects, open_recording
+from occupant_ros.recording import RecordingWriter, open_recording
 from occupant_ros.recording import convention as cv
 
 G = 9.81
 ONSET = 1.0
 T0 = 100.0  # first IMU stamp [s]: a non-zero clock origin, to check time alignment
-
-
-def metadata(belt: str = "standard", onset: float = ONSET) -> DatasetMetadata:
-    prov = {key: Provenance("assumed", "assumed", "test") for key in
-            ("seat_back_angle_deg", "sensor_to_hip_m", "onset_s", "subjects")}
-    prov["reference.head.x.peak_m"] = Provenance("assumed", "assumed", "test shape")
-    prov["reference.t1.x.peak_m"] = Provenance("published", "S test", "")
-    return DatasetMetadata(
-        study="test", dataset_no=None, manoeuvre="braking", occupant="passenger", belt=belt, err_settings=None,
-        seat_back_angle_deg=112.0, sensor_to_hip_m=(0.0, 0.0, 0.0), subjects=Subjects(1, 0),
-        corridor_definition="mean_sd", onset_s=onset, sources=("test",), provenance=prov, reconstruction=True,
-        generator="test_replay",
-    )
 
 
 def braking(t_rel: np.ndarray) -> np.ndarray:
@@ -75,7 +60,7 @@ def write_recording(
         head_x = lobe(ref_times, ONSET + 0.1, 1.5, 0.15)
     t1_x = lobe(ref_times, ONSET + 0.1, 1.4, 0.08)
     refs = [(ref_times[i], i) for i in range(ref_times.size)]
-    with RecordingWriter(path, metadata()) as w:
+    with RecordingWriter(path, dataset_metadata()) as w:
         j = 0
         for i in range(n):
             while j < len(refs) and refs[j][0] <= t_rel[i]:
@@ -93,16 +78,6 @@ def write_recording(
             else:
                 w.write_accel(T0 + t_rel[i], float(ax[i]), 0.0, 0.0)
     return path
-
-
-def run_cli(argv: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        try:
-            code = cli.main(argv)
-        except SystemExit as exc:  # argparse errors
-            code = int(exc.code)
-    return code, err.getvalue()
 
 
 def error_lines(stderr: str) -> list[str]:
@@ -144,16 +119,17 @@ def test_self_consistency_reference_equal_to_model_output_scores_one(tmp_path: P
 
 def test_shifted_reference_scores_lower_by_the_iso_phase_formula(tmp_path: Path) -> None:
     # Self-consistency variant with a known time shift of k reference samples: the ISO
-    # phase score must be (0.2 N - k) / (0.2 N) over the N samples of the window.
+    # phase score must be (0.2 N - lag) / (0.2 N) over the N samples of the window, both
+    # counted at the 10 kHz the curves are rated at (lag = 100 k for 100 Hz samples).
     rate = 100.0
     t_rel, own = own_braking_response(rate)
     k = 8
     shifted = np.concatenate((np.full(k, own[0]), own[:-k]))  # the same curve k samples later
     path = write_recording(tmp_path / "shifted.mcap", head_x=shifted, ref_times=t_rel, t1=False)
     m = replay_recording(path, "double", ["DD"]).metrics[("DD", "head_x")]
-    n = int(np.sum(t_rel >= ONSET))
+    n = (int(np.sum(t_rel >= ONSET)) - 1) * 100 + 1
     assert m.iso is not None
-    assert m.iso.phase == pytest.approx((0.2 * n - k) / (0.2 * n), abs=1e-9)
+    assert m.iso.phase == pytest.approx((0.2 * n - 100 * k) / (0.2 * n), abs=1e-9)
     assert m.iso.overall < 1.0
     assert m.rmse > 0.0
     # model peak minus reference peak (-k/rate when the peak is inside the window; the
@@ -216,6 +192,25 @@ def test_single_set_output_bag_uses_the_node_topic_names(bag: Path, tmp_path: Pa
     # the last predicted x equals the replay's model value at the last reference time (4 s)
     assert last is not None and last.header.stamp.sec == int(T0 + 4)
     assert {e["parameter_set"] for e in doc["results"]} == {"DC"}
+
+
+def test_output_bag_in_a_fresh_tree_creates_its_folder(bag: Path, tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    # the documented example, relative to an empty working directory
+    monkeypatch.chdir(tmp_path)
+    code, stderr = run_cli(["replay", str(bag), "--report", "report/", "--output-bag", "report/pred.mcap"])
+    assert code == 0, stderr
+    assert (tmp_path / "report" / "metrics.json").is_file() and (tmp_path / "report" / "report.md").is_file()
+    with open_recording(tmp_path / "report" / "pred.mcap") as rec:
+        assert "/occupant/head_displacement" in rec.topics()
+
+
+def test_output_bag_that_is_a_directory_is_refused_before_any_work(bag: Path, tmp_path: Path) -> None:
+    (tmp_path / "out.mcap").mkdir()
+    code, stderr = run_cli(["replay", str(bag), "--report", str(tmp_path / "r"), "--output-bag",
+                            str(tmp_path / "out.mcap")])
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and "is a directory" in stderr
+    assert not (tmp_path / "r").exists()
 
 
 # --------------------------------------------------------------------------- bad input
@@ -335,4 +330,7 @@ def test_memory_stays_bounded_on_long_recordings(tmp_path: Path) -> None:
     peak_long = _peak_replay_memory(long)
     # Keeping the 18 s stream (18k samples x 6 floats = 864 kB input alone) would break the first bound.
     assert peak_long < 1.25 * peak_short + 256 * 1024, (peak_short, peak_long)
-    assert peak_long < 16 * 1024 * 1024
+    # what is left is the ISO/TS 18571 rating's DTW: 2 bits per band cell of a window of
+    # at most 4 s at 10 kHz (n = 40 001, band half width 4000)
+    n, w = 40001, 4000
+    assert peak_long < 16 * 1024 * 1024 + (2 * n - 1) * ((w + 1 + 3) // 4)

@@ -20,6 +20,7 @@ COMMANDS = {
     "play": ("occupant_ros.cli.play", "publish a recording on live ROS topics"),
     "tune": ("occupant_ros.cli.tune", "tune parameter sets by particle swarm optimisation"),
     "sweep": ("occupant_ros.cli.sweep", "screen many cases: summaries, flags, on this machine or a Dask cluster"),
+    "corridor": ("occupant_ros.cli.corridor", "build a reference recording (corridors) from a lab's own runs"),
 }
 
 

@@ -3,15 +3,24 @@
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
-from ..config import load_model_config
+from ..config import choose_parameter_sets, load_model_config
 from ..errors import OccupantError, OutputError, one_line
-from ..evaluation import RecordingReplay, parameter_set_names, replay_recording
+from ..evaluation import RecordingReplay, replay_recording
 from ..outputs import check_output_path
-from .options import add_drive_option, add_model_option, add_override_option, add_set_options, overrides_from_args
+from .options import (
+    add_drive_option,
+    add_model_option,
+    add_override_option,
+    add_parameter_sets_option,
+    add_set_options,
+    overrides_from_args,
+)
 
 # A progress line on stderr at most this often during one recording [s wall time].
 PROGRESS_EVERY_S = 5.0
@@ -22,6 +31,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--report", type=Path, required=True, metavar="DIR",
                    help="directory for metrics.json, report.md and the plots (created)")
     add_model_option(p)
+    add_parameter_sets_option(p, several=True)
     add_set_options(p, family=True)
     add_drive_option(p)
     add_override_option(p, note="; the recording's belt, occupant and sensor_to_hip still apply")
@@ -33,13 +43,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from . import report  # matplotlib only when replay runs
 
-    sets = parameter_set_names(args.model, args.parameter_set, args.family)
-    overrides = overrides_from_args(args)
     # Bad options fail once, before any recording is read.
-    load_model_config(model=args.model, parameter_set=sets[0], drive=args.drive, overrides=overrides)
+    sets = choose_parameter_sets(args.model, args.parameter_sets, args.parameter_set, args.family)
+    overrides = overrides_from_args(args)
+    for c in sets:
+        load_model_config(model=args.model, parameter_set=c.name, drive=args.drive, overrides=overrides,
+                          parameter_sets_yaml=c.file)
     # An output that may not be written fails before any recording is read, too.
     if args.report.exists() and not args.report.is_dir():
         raise OutputError(f"--report {args.report}: exists and is not a directory")
+    if args.output_bag is not None:
+        _prepare_output_bag(args.output_bag)
     out_bags = [_output_bag_path(args.output_bag, path, len(args.bags)) for path in args.bags]
     for out_bag in out_bags:
         if out_bag is not None:
@@ -48,24 +62,62 @@ def run(args: argparse.Namespace) -> int:
         raise OutputError("--output-bag: two recordings would write the same output bag (give them different names)")
     results: list[RecordingReplay] = []
     failures: list[tuple[Path, str]] = []
-    for i, (path, out_bag) in enumerate(zip(args.bags, out_bags), 1):
-        started = time.monotonic()
-        try:
-            result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
-                                      output_bag=out_bag, progress=_progress_printer(path))
-        except OccupantError as exc:
-            text = one_line(exc)
-            print(f"occupant replay: error: {text}", file=sys.stderr)
-            failures.append((path, text))
-            continue
-        results.append(result)
-        print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
-              f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
-              file=sys.stderr)
-    if results:
-        report.write_report(args.report, results, failures)
-        print(f"occupant replay: report in {args.report}", file=sys.stderr)
+    # Plots of one recording are drawn on a thread of their own while the next one is rated
+    # (the rating kernels release the GIL), not all at the end.
+    plotter = ThreadPoolExecutor(max_workers=1)
+    plots: dict[str, Future] = {}
+    try:
+        for i, (path, out_bag) in enumerate(zip(args.bags, out_bags), 1):
+            started = time.monotonic()
+            try:
+                result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
+                                          output_bag=out_bag, progress=_progress_printer(path))
+            except OccupantError as exc:
+                text = one_line(exc)
+                print(f"occupant replay: error: {text}", file=sys.stderr)
+                failures.append((path, text))
+                continue
+            results.append(result)
+            if not plots:
+                report.prepare_directory(args.report)
+            plots[result.name] = plotter.submit(report.plot_recording, result, Path(args.report))
+            print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
+                  f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
+                  file=sys.stderr)
+        if results:
+            report.write_report(args.report, results, failures, run=_run_record(args, sets, overrides), plots=plots)
+            print(f"occupant replay: report in {args.report}", file=sys.stderr)
+    finally:
+        plotter.shutdown(wait=True)
     return 2 if failures else 0
+
+
+def _run_record(args: argparse.Namespace, sets: list, overrides: dict) -> dict:
+    """What the report needs to say how it was made: the options as one command line, and its inputs."""
+    cmd = ["occupant", "replay", *map(str, args.bags), "--report", str(args.report), "--model", args.model]
+    for f in args.parameter_sets or []:
+        cmd += ["--parameter-sets", str(f)]
+    if args.family:
+        cmd.append("--family")
+    elif args.parameter_set is not None:
+        cmd += ["--parameter-set", args.parameter_set]
+    cmd += ["--drive", args.drive]
+    for text in args.overrides:
+        cmd += ["--set", text]
+    if args.output_bag is not None:
+        cmd += ["--output-bag", str(args.output_bag)]
+    return {"command": shlex.join(cmd), "model": args.model, "drive": args.drive, "overrides": overrides,
+            "sets": sets}
+
+
+def _prepare_output_bag(path: Path) -> None:
+    """Create the output bag's folder (as --report creates its own); refuse a directory as the bag."""
+    if path.is_dir():
+        raise OutputError(f"--output-bag {path}: is a directory")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"--output-bag {path}: cannot create {path.parent} ({exc.strerror or exc})") from None
 
 
 def _progress_printer(path: Path):

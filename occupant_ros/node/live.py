@@ -13,6 +13,7 @@ import numpy as np
 from ..model import N_SAMPLE, Sample, SampleError, StepOutput, Stepper
 from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
 from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
+from .loss import LossCounter
 
 
 @dataclass
@@ -20,6 +21,7 @@ class Window:
     """What happened since the last diagnostics report."""
 
     accepted: int = 0
+    lost: int = 0  # never reached the node (LossCounter)
     first_ns: int | None = None
     last_ns: int | None = None
     rejected: dict[str, int] = field(default_factory=lambda: dict.fromkeys(REJECT_REASONS, 0))
@@ -58,6 +60,7 @@ class LiveModel:
         self.window = Window()
         self.total_rejected = dict.fromkeys(REJECT_REASONS, 0)
         self.total_restarts = dict.fromkeys(RESTART_REASONS, 0)
+        self.loss = LossCounter(int(round(max_gap_s * 1e9)))
         self.last: StepOutput | None = None
         self.diverged_since_report = False
         self._yaw_rate = 0.0
@@ -82,6 +85,16 @@ class LiveModel:
 
     def set_err(self, on: bool) -> None:
         self.err_signal = 1.0 if on else 0.0
+
+    def received(self, seq: int | None, t_ns: int | None, publishers: int) -> int:
+        """Count the samples lost before this one (see LossCounter); returns how many."""
+        missing = self.loss.observe(seq, t_ns, publishers)
+        self.window.lost += missing
+        return missing
+
+    @property
+    def total_lost(self) -> int:
+        return self.loss.lost
 
     def reject(self, reason: str) -> None:
         self.total_rejected[reason] += 1

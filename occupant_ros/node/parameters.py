@@ -1,6 +1,6 @@
 """Parameters of `occupant_node`: declarations with descriptors, validation, mapping to the config API.
 
-No rclpy Node in here beyond the descriptor message types, so the validation
+No rclpy Node in here beyond the descriptor and Parameter types, so the validation
 and the mapping to :func:`occupant_ros.config.load_model_config` are testable
 without a running node. Defaults come from occupant_ros.config (DEFAULT_*
 constants and the default model.yaml), never from literals here, so the node
@@ -14,9 +14,11 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rclpy.parameter import Parameter
 
 from ..config import (
     BELTS,
@@ -42,11 +44,13 @@ DEFAULT_VALIDITY_ACCELERATION = 15.0  # m/s^2 ~ 1.5 g: beyond the volunteer mano
 DEFAULT_FRAME_ID = "base_link"  # REP 105 vehicle frame
 DEFAULT_MARKER_RATE = 30.0  # Hz: enough for RViz, markers are heavy messages
 DISABLED_ACTIVATION_TIME = -1.0  # s: err_activation_time < 0 = no time trigger
+DEFAULT_MAX_INPUT_LOSS = 0.001  # -: 1 in 1000 samples lost before the node (the soak lost 3 in 10,000)
+DEFAULT_MAX_LATENCY_P99 = 0.01  # s: 10 ms stamp-to-publish, ten 1 kHz samples late
 
 # Parameters whose change needs a new Stepper (and so resets the occupant state).
 STRUCTURAL = frozenset({
     "model", "parameter_set", "occupant", "drive", "belt", "family", "sensor_to_hip",
-    "err_peak_force", "err_ramp_slope", "err_duration", "err_activation_time",
+    "err_peak_force", "err_ramp_slope", "err_duration", "err_activation_time", "parameter_sets_file",
 })
 
 
@@ -72,6 +76,9 @@ class NodeSettings:
     frame_id: str
     marker_rate: float  # Hz, 0 = no markers
     family: tuple[str, ...]  # parameter set names; empty = single-set mode
+    max_input_loss: float  # -, share of the input lost before the node above which diagnostics warn
+    max_latency_p99: float  # s, stamp-to-publish p99 above which diagnostics warn
+    parameter_sets_file: str = ""  # parameter-set file; "" = the bundled config/parameter_sets.yaml
 
     @property
     def set_names(self) -> tuple[str, ...]:
@@ -123,6 +130,9 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("frame_id", "-", "frame_id of the published displacements and markers (vehicle frame)"),
     ParamSpec("marker_rate", "Hz", "marker publication rate on the input time axis; 0 = no markers", lo=0.0, hi=1000.0),
     ParamSpec("family", "-", "parameter set names simulated together (family mode); empty = single-set mode"),
+    ParamSpec("max_input_loss", "-", "share of input samples lost before the node (sequence or stamp gaps) above which diagnostics warn", lo=0.0, hi=1.0),
+    ParamSpec("max_latency_p99", "s", "stamp-to-publish latency p99 above which diagnostics warn", lo=1e-4, hi=10.0),
+    ParamSpec("parameter_sets_file", "-", "parameter-set file (as `occupant tune` writes); '' = config/parameter_sets.yaml"),
 )
 SPEC_BY_NAME = {s.name: s for s in SPECS}
 
@@ -146,6 +156,7 @@ def default_settings() -> NodeSettings:
         max_input_gap=DEFAULT_MAX_INPUT_GAP, max_time_jump_back=DEFAULT_MAX_TIME_JUMP_BACK,
         validity_acceleration=DEFAULT_VALIDITY_ACCELERATION, frame_id=DEFAULT_FRAME_ID,
         marker_rate=DEFAULT_MARKER_RATE, family=(),
+        max_input_loss=DEFAULT_MAX_INPUT_LOSS, max_latency_p99=DEFAULT_MAX_LATENCY_P99,
     )
 
 
@@ -166,7 +177,31 @@ def descriptor(spec: ParamSpec, default: Any) -> ParameterDescriptor:
         desc.floating_point_range = [FloatingPointRange(from_value=spec.lo, to_value=spec.hi, step=0.0)]
     if spec.name == "family":
         desc.type = ParameterType.PARAMETER_STRING_ARRAY
+    elif is_numeric(spec.name):
+        # `-p marker_rate:=10` and `err_peak_force: 200` in YAML arrive as integers, which a
+        # statically typed double refuses before any callback sees them: the type is left
+        # open and numbers_as_doubles() makes them doubles; _coerce refuses what is no number
+        desc.dynamic_typing = True
     return desc
+
+
+def is_numeric(name: str) -> bool:
+    """A double or fixed-length double array parameter."""
+    spec = SPEC_BY_NAME[name]
+    return spec.lo is not None or spec.array_length is not None
+
+
+def numbers_as_doubles(params: Sequence[Any]) -> list[Any]:
+    """rclpy Parameters with integers (or integer arrays) for numeric parameters turned into doubles."""
+    out = []
+    for p in params:
+        if p.name in SPEC_BY_NAME and is_numeric(p.name):
+            if p.type_ == Parameter.Type.INTEGER:
+                p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            elif p.type_ == Parameter.Type.INTEGER_ARRAY:
+                p = Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in p.value])
+        out.append(p)
+    return out
 
 
 def settings_from_values(values: Mapping[str, Any], base: NodeSettings | None = None) -> NodeSettings:
@@ -222,7 +257,11 @@ def _coerce(name: str, value: Any) -> Any:
         except ConfigError:
             raise ConfigError(f"{name}: values must be finite numbers, got {list(value)!r}") from None
     if spec.lo is not None:
-        return _number(name, value)
+        v = _number(name, value)
+        assert spec.hi is not None
+        if not spec.lo <= v <= spec.hi:
+            raise ConfigError(f"{name}: {v:g} is outside [{spec.lo:g}, {spec.hi:g}] {spec.unit}")
+        return v
     if not isinstance(value, str):
         raise ConfigError(f"{name}: expected a string, got {value!r}")
     return value
@@ -241,7 +280,8 @@ def build_configs(s: NodeSettings) -> list[ModelConfig]:
     """One ModelConfig per lane. Raises ConfigError naming the bad value."""
     return [
         load_model_config(model=s.model, parameter_set=name, occupant=s.occupant, belt=s.belt,
-                          drive=s.drive, overrides=s.overrides())
+                          drive=s.drive, overrides=s.overrides(),
+                          parameter_sets_yaml=Path(s.parameter_sets_file) if s.parameter_sets_file else None)
         for name in s.set_names
     ]
 
