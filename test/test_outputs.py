@@ -320,7 +320,8 @@ def test_every_kind_of_output_path(tmp_path: Path, kind: str, command: str) -> N
         argv = ["replay", str(source), "--report", str(tmp_path / "report"), "--output-bag", str(out)]
     code, err = run_cli(argv)
     assert "Traceback" not in err
-    if kind in ("new", "regular"):
+    # replay creates a missing folder for its bag, as it creates --report; simulate does not
+    if kind in ("new", "regular") or (command, kind) == ("replay", "missing_dir"):
         assert code == 0, err
         assert out.is_file() and not out.is_symlink() and out.read_bytes() != b"previous\n"
     else:
