@@ -225,11 +225,7 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
         axes[0, 0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         path = directory / f"{rec.name}_{body}.png"
-        try:
-            with atomic_output(path, binary=True) as fh:
-                fig.savefig(fh, format="png", dpi=110)
-        finally:
-            plt.close(fig)
+        _save_png(fig, path, dpi=110)
         written.append(path)
     return written
 
@@ -286,12 +282,19 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
     axes[-1].set_xlabel("time since first IMU stamp [s] (dotted: manoeuvre onset)")
     fig.tight_layout()
     path = directory / f"{rec.name}_overview.png"
+    _save_png(fig, path, dpi=100)
+    return path
+
+
+def _save_png(fig: Any, path: Path, dpi: int) -> None:
+    """Write the figure atomically (occupant_ros.outputs) and close it, written or not."""
+    import matplotlib.pyplot as plt
+
     try:
         with atomic_output(path, binary=True) as fh:
-            fig.savefig(fh, format="png", dpi=100)
+            fig.savefig(fh, format="png", dpi=dpi)
     finally:
         plt.close(fig)
-    return path
 
 
 # --------------------------------------------------------------------------- markdown
