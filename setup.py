@@ -21,6 +21,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/occupant_ros"]),
         ("share/occupant_ros", ["package.xml"]),
         *_share("config", "*.yaml"),
+        *_share("config/thesis_protocol", "*.yaml"),
         *_share("bags", "*.mcap"),
     ],
     zip_safe=False,
