@@ -1,4 +1,4 @@
-"""The `occupant` command: simulate | replay | play | tune.
+"""The `occupant` command: simulate | replay | play | tune | calibrate.
 
 Each subcommand lives in its own module (``add_arguments`` + ``run``), imported
 only when used, so `occupant simulate` never loads rclpy.
@@ -19,6 +19,7 @@ COMMANDS = {
     "replay": ("occupant_ros.cli.replay", "replay MCAP volunteer recordings and score the model"),
     "play": ("occupant_ros.cli.play", "publish a recording on live ROS topics"),
     "tune": ("occupant_ros.cli.tune", "tune parameter sets by particle swarm optimisation"),
+    "calibrate": ("occupant_ros.cli.calibrate", "calibrate both families and the restraint against published figures"),
 }
 
 

@@ -1,0 +1,151 @@
+"""`occupant calibrate`: fit both families and the shared restraint to every published target.
+
+Stage 1 calibrates the double-pendulum family together with the restraint
+characteristics (the car's belt and the driver's arms are one hardware for
+both models); stage 2 calibrates the single-pendulum family's muscles with
+that restraint fixed. Both stages score against config/calibration_targets.yaml
+(docs/tuning.md). The run starts from a base configuration directory (default:
+the thesis-protocol configuration) and writes model.yaml and
+parameter_sets.yaml into --output-dir, each atomically and only at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..config import load_parameter_sets, parameter_set_values, parse_model_yaml
+from ..errors import ConfigError, TuningError
+from ..paths import config_dir
+from ..tuning import SwarmSettings, read_base, search_bounds
+from ..tuning.calibrated_files import calibrated_sets_tree, edit_model_yaml, run_stamp, write_calibrated
+from ..tuning.calibration import (
+    RESTRAINT_UNITS, CalibrationResult, Problem, calibrate, make_layout,
+    start_position,
+)
+from ..tuning.search import FAMILY_LETTERS, MODEL_PREFIX
+from ..tuning.targets import STUDIES, load_targets
+
+THESIS_PROTOCOL_DIR = "thesis_protocol"  # under the config directory
+CALIBRATED_SOURCE = "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--output-dir", type=Path, required=True, metavar="DIR",
+                   help="directory to write model.yaml and parameter_sets.yaml into (config/ ships them)")
+    p.add_argument("--from", dest="base_dir", type=Path, default=None, metavar="DIR",
+                   help="base configuration (model.yaml, parameter_sets.yaml) to start from "
+                        f"(default: the config directory's {THESIS_PROTOCOL_DIR}/)")
+    p.add_argument("--targets", type=Path, default=None, metavar="TARGETS.yaml",
+                   help="calibration targets (default: config/calibration_targets.yaml)")
+    p.add_argument("--exclude-study", choices=STUDIES, default=None,
+                   help="leave this study's figures and recordings out (cross-validation)")
+    p.add_argument("--particles", type=int, default=20, help="swarm size (default %(default)s)")
+    p.add_argument("--iterations", type=int, default=30,
+                   help="swarm evaluations incl. the initial one, per stage (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="random seed; same seed -> same result (default %(default)s)")
+
+
+def _check_dir(option: str, path: Path) -> None:
+    if not path.is_dir():
+        raise TuningError(f"{option} {path}: not a directory")
+
+
+def run(args: argparse.Namespace) -> int:
+    if isinstance(args.particles, bool) or not isinstance(args.particles, int) or args.particles < 2:
+        raise TuningError(f"--particles must be at least 2, got {args.particles!r}")
+    if isinstance(args.iterations, bool) or not isinstance(args.iterations, int) or args.iterations < 1:
+        raise TuningError(f"--iterations must be at least 1, got {args.iterations!r}")
+    settings = SwarmSettings(particles=args.particles, iterations=args.iterations)
+    out = Path(args.output_dir)
+    _check_dir("--output-dir", out)
+    base = Path(args.base_dir) if args.base_dir is not None else config_dir() / THESIS_PROTOCOL_DIR
+    _check_dir("--from", base)
+
+    def log(msg: str) -> None:
+        print(f"occupant calibrate: {msg}", file=sys.stderr, flush=True)
+
+    targets = load_targets(args.targets)
+    if args.exclude_study is not None:
+        targets = targets.without_study(args.exclude_study)
+        log(f"leaving out {args.exclude_study}: {len(targets.figures)} figures, {len(targets.traces)} recordings")
+    model_path, sets_path = base / "model.yaml", base / "parameter_sets.yaml"
+    try:
+        model_text = model_path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{model_path}: cannot read ({exc.strerror})") from None
+    values = parse_model_yaml(yaml.safe_load(model_text))
+    base_tree = read_base(sets_path)
+    shipped = load_parameter_sets(sets_path)
+    base_restraint = {"film_spool_slack": values["belt.film_spool_slack"], "belt_force_scale": 1.0,
+                      "arms_stiffness": values["arms.stiffness"], "arms_damping": values["arms.damping"]}
+    results: dict[str, CalibrationResult] = {}
+    fixed = None
+    for model in ("double", "single"):
+        # the problem's configurations take the base directory's model.yaml (restraint shape, geometry)
+        problem = Problem(targets, model, model_yaml=model_path)
+        bounds = search_bounds(base_tree, model)
+        layout = make_layout(model, bounds, next(iter(problem.scenarios.values())).base, fixed)
+        fam = list(shipped[model].values())
+        start = start_position(layout, base_restraint, parameter_set_values(model, fam[0]),
+                               parameter_set_values(model, fam[-1]))
+        res = calibrate(problem, bounds, settings, args.seed, start=start, fixed_restraint=fixed, log=log)
+        results[model] = res
+        fixed = res.restraint
+        log(f"{model}: objective {res.value:.4f} (start {res.initial_value:.4f}) in {res.seconds:.1f} s; "
+            + ", ".join(f"{k} {v:.4g} {RESTRAINT_UNITS[k]}" for k, v in res.restraint.items()))
+
+    r = results["double"].restraint
+    force = tuple(f * r["belt_force_scale"] for f in values["belt.force_elongation.force"])
+    leaves = {
+        "belt.film_spool_slack": (r["film_spool_slack"], CALIBRATED_SOURCE),
+        "belt.force_elongation.force": (force, f"{CALIBRATED_SOURCE}; {r['belt_force_scale']:.4g} x the "
+                                               f"assumed table of {THESIS_PROTOCOL_DIR}/model.yaml"),
+        "arms.stiffness": (r["arms_stiffness"], CALIBRATED_SOURCE),
+        "arms.damping": (r["arms_damping"], CALIBRATED_SOURCE),
+    }
+    new_model_text = edit_model_yaml(model_text, leaves)
+    stamp = run_stamp()
+    digest = hashlib.sha256(targets.path.read_bytes()).hexdigest() if targets.path else None
+    sets: dict[str, dict[str, dict[str, float]]] = {}
+    provenance: dict[str, Any] = {}
+    for model, res in results.items():
+        names = [f"{MODEL_PREFIX[model]}{FAMILY_LETTERS[j]}" for j in range(len(res.sets))]
+        sets[model] = {n: {k: _rounded(v, search_bounds(base_tree, model)[k]) for k, v in s.items()}
+                       for n, s in zip(names, res.sets)}
+        provenance[model] = {
+            **stamp,
+            "targets": {"file": targets.path.name if targets.path else None, "sha256": digest,
+                        "excluded_study": args.exclude_study},
+            "base": f"{base.name}/ (model.yaml, parameter_sets.yaml)",
+            "family": "set j = A^(1 - j/6) G^(j/6) per muscle parameter; set j follows corridor fraction j/6",
+            "stage": "1: family + restraint" if model == "double" else "2: family, restraint of stage 1 fixed",
+            "seed": args.seed,
+            "swarm": {"particles": settings.particles, "iterations": settings.iterations,
+                      "c1": settings.c1, "c2": settings.c2, "chi": round(settings.chi, 6),
+                      "vmax_fraction_of_range": settings.vmax_fraction,
+                      "search_bounds": {**{k: [float(a), float(b)] for k, (a, b) in
+                                           zip(res.layout.names, zip(res.layout.lower, res.layout.upper))}}},
+            "restraint": {k: round(v, 6) for k, v in res.restraint.items()},
+            "restraint_units": dict(RESTRAINT_UNITS),
+            "objective": round(res.value, 6),
+            "initial_objective": round(res.initial_value, 6),
+            "family_figures": {k: round(float(v[0]), 5) for k, v in res.score.figures.items()},
+            "wall_time_s": round(res.seconds, 1),
+            "reference_note": "published figures (../shared/reference) and reconstructed recordings (bags/)",
+        }
+    tree = calibrated_sets_tree(base_tree, sets, provenance)
+    write_calibrated(out / "model.yaml", new_model_text, out / "parameter_sets.yaml", tree)
+    log(f"wrote {out / 'model.yaml'} and {out / 'parameter_sets.yaml'} "
+        f"({', '.join(n for fam in sets.values() for n in fam)})")
+    return 0
+
+
+def _rounded(v: float, bound: tuple[float, float]) -> float:
+    return min(max(float(f"{v:.6g}"), bound[0]), bound[1])
+

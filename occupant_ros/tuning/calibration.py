@@ -1,0 +1,496 @@
+"""Joint calibration of a family against published figures and recording corridors.
+
+One particle of the swarm [S 2.6] is a whole family:
+
+* the restraint characteristics the family shares (film-spool slack, a scale
+  on the belt's force-elongation table, arm stiffness and damping), and
+* the muscle parameters of its stiff end (set A) and compliant end (set G).
+
+Set j (j = 0..6, A..G) takes each muscle parameter geometrically between the
+ends, v_j = v_A^(1 - f_j) v_G^(f_j), f_j = j / 6, so the seven sets span the
+volunteer spread from the inner to the outer corridor as the thesis's family
+does [S 3.4.3], and set j is scored against the corridor trace at fraction f_j
+of every trace target (inner bound for A, outer for G).
+
+Objective of a particle (minimised):
+
+    F = sum_f w_f |median_j m_fj - v_f| / v_f / sum_f w_f        published figures
+      + sum_r w_r mean_j J_rj / sum_r w_r                        trace corridors
+
+m_fj is set j's value of figure f (ratios: the ratio of the family medians),
+J_rj the thesis objective [S 3.4.1, Tables 3.4/3.5] of set j against its
+corridor trace on recording r. A lane without static equilibrium or that
+diverges makes the particle +inf.
+
+Every particle of an iteration runs in one batched Stepper per manoeuvre
+(lanes = particles x 7).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..config import PARAMETER_KEYS, load_model_config, parameter_set_from_values
+from ..model import EquilibriumError, ModelConfig, Stepper
+from ..model import manoeuvres as mv
+from ..errors import OccupantError
+from .objective import THESIS_WEIGHTS, evaluate
+from .recordings import TuningRecording, load_recording
+from .search import FAMILY_LETTERS, FAMILY_SIZE, corridor_fraction_traces
+from .swarm import Swarm, SwarmSettings
+from .targets import Figure, Manoeuvre, Targets
+
+FLAT_REFERENCE = {"head_x": 0.005, "head_y": 0.005, "t1_x": 0.005, "t1_y": 0.005, "belt_force": 5.0}  # [m], [N]
+ONSET = 0.5  # [s] manoeuvre onset in the built-in runs (after the longest ERR lead)
+PEAK_TAIL = 0.5  # [s] braking: run this long past the end of the hold
+RESTRAINT_KEYS = ("film_spool_slack", "belt_force_scale", "arms_stiffness", "arms_damping")
+RESTRAINT_UNITS = {"film_spool_slack": "m", "belt_force_scale": "1", "arms_stiffness": "N/m", "arms_damping": "N*s/m"}
+# search bounds of the shared restraint characteristics (all `assumed` in config/model.yaml)
+RESTRAINT_BOUNDS = {
+    "film_spool_slack": (0.0, 0.10),  # [m] S 2.3: qualitative only; pyrotechnic slack removal is up to 0.2 m
+    "belt_force_scale": (0.1, 4.0),  # [-] on config/model.yaml's table
+    "arms_stiffness": (500.0, 30000.0),  # [N/m]
+    "arms_damping": (20.0, 2000.0),  # [N s/m]
+}
+# a set must hold the torso up by its muscles alone: stiffness at least this many
+# times gravity's destabilising stiffness about the initial posture
+GRAVITY_MARGIN = 1.15
+
+
+class CalibrationError(OccupantError):
+    """A calibration cannot start or finish."""
+
+
+# --------------------------------------------------------------------------- scenarios
+def manoeuvre_samples(m: Manoeuvre) -> tuple[np.ndarray, float, float]:
+    """Input samples (T, 6) of a built-in manoeuvre at 1 kHz, its ERR activation time [s]
+    (NaN without ERR) and the end of its hold (braking) or manoeuvre [s]."""
+    if m.generator == "braking":
+        duration = m.rise + m.hold
+        s = mv.braking(m.severity_g, onset=ONSET, duration=duration, rise=m.rise,
+                       length=ONSET + duration + PEAK_TAIL)
+        end = ONSET + duration
+    else:
+        s = mv.lane_change(m.severity_g, onset=ONSET, duration=m.duration, left_first=m.left_first,
+                           length=ONSET + m.duration + 0.25)
+        end = ONSET + m.duration
+    t_err = ONSET - m.err_lead if m.err_lead is not None else math.nan
+    return s, t_err, end
+
+
+@dataclass
+class Scenario:
+    manoeuvre: Manoeuvre
+    samples: np.ndarray
+    base: ModelConfig
+    steady: np.ndarray  # (T,) bool, the steady-state window (braking)
+
+
+def _scenarios(targets: Targets, model: str, model_overrides: dict, model_yaml: Path | None) -> dict[str, Scenario]:
+    wanted: set[str] = set()
+    for f in targets.figures.values():
+        if True:
+            for key in ("manoeuvre", "baseline"):
+                if getattr(f, key):
+                    wanted.add(getattr(f, key))
+    out = {}
+    for name in sorted(wanted):
+        m = targets.manoeuvres[name]
+        s, t_err, end = manoeuvre_samples(m)
+        ov = dict(model_overrides)
+        if m.err_force is not None:
+            ov["err.activation_time"] = t_err
+            ov["err.peak_force"] = m.err_force
+        base = load_model_config(model, occupant=m.occupant, belt=m.belt, overrides=ov, model_yaml=model_yaml)
+        t = s[:, 0]
+        out[name] = Scenario(m, s, base, (t > end - targets.steady_window) & (t <= end))
+    return out
+
+
+# --------------------------------------------------------------------------- family from a particle
+@dataclass(frozen=True)
+class Layout:
+    """What the dimensions of a particle mean: [restraint (unless fixed), set A muscles, set G muscles]."""
+
+    model: str
+    muscle_keys: tuple[str, ...]
+    lower: np.ndarray
+    upper: np.ndarray
+    fixed_restraint: dict[str, float] | None = None
+
+    @property
+    def names(self) -> list[str]:
+        r = [] if self.fixed_restraint is not None else [*RESTRAINT_KEYS]
+        return r + [f"A.{k}" for k in self.muscle_keys] + [f"G.{k}" for k in self.muscle_keys]
+
+
+def gravity_stiffness(cfg: ModelConfig) -> tuple[float, float]:
+    """Gravity's destabilising stiffness about the initial posture [N m/rad]: (theta1, theta2).
+
+    d/dtheta of the gravity torque: m g a sin(theta) per point mass (both
+    rods in the x-z plane at phi = 90 deg); theta2 only carries the head.
+    """
+    g, b, p = cfg.gravity, cfg.body, cfg.posture
+    if cfg.model == "single":
+        return (b.sternum_mass + b.head_mass) * g * b.sternum_distance * math.sin(p.theta1), 0.0
+    k1 = (b.sternum_mass * b.sternum_distance + b.head_mass * b.t1_distance) * g * math.sin(p.theta1)
+    k2 = b.head_mass * g * b.head_distance * math.sin(p.theta2)
+    return k1, k2
+
+
+def make_layout(model: str, bounds: dict[str, tuple[float, float]], cfg: ModelConfig,
+                fixed_restraint: dict[str, float] | None = None) -> Layout:
+    """Search box: thesis bounds for the muscles (k_theta1, k_theta2 raised to hold the body up),
+    RESTRAINT_BOUNDS for the restraint unless it is fixed."""
+    keys = tuple(PARAMETER_KEYS[model])
+    k1, k2 = gravity_stiffness(cfg)
+    lo_m, hi_m = [], []
+    for k in keys:
+        lo, hi = bounds[k]
+        if k in ("k_theta", "k_theta1"):
+            lo = max(lo, GRAVITY_MARGIN * k1)
+        if k == "k_theta2":
+            lo = max(lo, GRAVITY_MARGIN * k2)
+        lo_m.append(lo)
+        hi_m.append(hi)
+    r_lo = [] if fixed_restraint is not None else [RESTRAINT_BOUNDS[k][0] for k in RESTRAINT_KEYS]
+    r_hi = [] if fixed_restraint is not None else [RESTRAINT_BOUNDS[k][1] for k in RESTRAINT_KEYS]
+    return Layout(model, keys, np.array(r_lo + lo_m + lo_m), np.array(r_hi + hi_m + hi_m),
+                  None if fixed_restraint is None else dict(fixed_restraint))
+
+
+def family_values(layout: Layout, x: np.ndarray) -> tuple[dict[str, float], list[dict[str, float]]]:
+    """(restraint values, 7 muscle-value dicts A..G) of one particle."""
+    nm = len(layout.muscle_keys)
+    if layout.fixed_restraint is not None:
+        nr, restraint = 0, dict(layout.fixed_restraint)
+    else:
+        nr = len(RESTRAINT_KEYS)
+        restraint = dict(zip(RESTRAINT_KEYS, map(float, x[:nr])))
+    a, g = x[nr:nr + nm], x[nr + nm:nr + 2 * nm]
+    sets = []
+    for j in range(FAMILY_SIZE):
+        f = j / (FAMILY_SIZE - 1)
+        v = np.exp((1.0 - f) * np.log(a) + f * np.log(g))
+        sets.append(dict(zip(layout.muscle_keys, map(float, v))))
+    return restraint, sets
+
+
+def apply_restraint(cfg: ModelConfig, r: dict[str, float]) -> ModelConfig:
+    """cfg with the restraint values r; the force table is r's scale times cfg's table."""
+    belt = replace(cfg.belt, film_spool_slack=r["film_spool_slack"],
+                   force=tuple(f * r["belt_force_scale"] for f in cfg.belt.force))
+    arms = replace(cfg.arms, stiffness=r["arms_stiffness"], damping=r["arms_damping"])
+    return replace(cfg, belt=belt, arms=arms)
+
+
+def _configs(base: ModelConfig, model: str, families: list[tuple[dict, list[dict]]]) -> list[ModelConfig]:
+    out = []
+    for i, (r, sets) in enumerate(families):
+        b = apply_restraint(base, r)
+        for j, v in enumerate(sets):
+            out.append(b.with_parameters(parameter_set_from_values(model, f"p{i}{FAMILY_LETTERS[j]}", v)))
+    return out
+
+
+def _stepper(configs: list[ModelConfig]) -> tuple[Stepper | None, np.ndarray]:
+    try:
+        return Stepper(configs), np.ones(len(configs), bool)
+    except EquilibriumError:
+        pass
+    ok = np.zeros(len(configs), bool)
+    for i, c in enumerate(configs):
+        try:
+            Stepper([c])
+            ok[i] = True
+        except EquilibriumError:
+            pass
+    good = [c for c, k in zip(configs, ok) if k]
+    return (Stepper(good) if good else None), ok
+
+
+def chest_displacement(res, configs: Sequence[ModelConfig]) -> np.ndarray:
+    """Sternum displacement (N, T, 3) [m] from the generalized coordinates."""
+    a = np.array([c.body.sternum_distance for c in configs])[:, None]
+    th, ph = res.q[..., 0], res.q[..., 1]
+    p = np.stack([a * np.cos(th), a * np.sin(th) * np.cos(ph), a * np.sin(th) * np.sin(ph)], -1)
+    return p - p[:, :1]
+
+
+@dataclass
+class Measured:
+    """Per scenario: point -> (L, T, 3) displacement traces, steady mask, and the lanes' validity."""
+
+    points: dict[str, np.ndarray]
+    ok: np.ndarray  # (L,)
+
+
+def run_scenario(sc: Scenario, model: str, families) -> Measured:
+    cfgs = _configs(sc.base, model, families)
+    st, ok = _stepper(cfgs)
+    L, T = len(cfgs), sc.samples.shape[0]
+    pts = {p: np.full((L, T, 3), np.nan) for p in ("head", "chest", "t1")}
+    if st is not None:
+        res = st.run(sc.samples)
+        good = [c for c, k in zip(cfgs, ok) if k]
+        pts["head"][ok] = res.head
+        pts["t1"][ok] = res.t1
+        pts["chest"][ok] = chest_displacement(res, good)
+        bad = res.diverged.any(axis=1)
+        idx = np.flatnonzero(ok)[bad]
+        ok = ok.copy()
+        ok[idx] = False
+    return Measured(pts, ok)
+
+
+def _resample(t_src, values, t_dst):
+    idx = np.clip(np.searchsorted(t_src, t_dst, side="right") - 1, 0, t_src.size - 2)
+    w = (t_dst - t_src[idx]) / (t_src[idx + 1] - t_src[idx])
+    return values[:, idx] * (1.0 - w) + values[:, idx + 1] * w
+
+
+def _recording_base(c: ModelConfig, model_yaml: Path | None, model_overrides: dict) -> ModelConfig:
+    ov = dict(model_overrides)
+    ov["vehicle.sensor_to_hip_x"], ov["vehicle.sensor_to_hip_y"] = c.sensor_to_hip
+    if c.belt_kind == "err":
+        ov["err.peak_force"] = c.err.peak_force
+        ov["err.activation_time"] = None if math.isnan(c.err.activation_time) else c.err.activation_time
+    return load_model_config(c.model, occupant=c.occupant, belt=c.belt_kind, drive=c.drive, overrides=ov,
+                             model_yaml=model_yaml)
+
+
+def run_recording(rec: TuningRecording, base: ModelConfig, model: str, families,
+                  ) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    cfgs = _configs(base, model, families)
+    st, ok = _stepper(cfgs)
+    L, n = len(cfgs), rec.grid.size
+    out = {ch: np.full((L, n), np.nan) for ch in ("head_x", "head_y", "t1_x", "t1_y", "belt_force")}
+    if st is not None:
+        last = int(np.searchsorted(rec.samples[:, 0], rec.grid[-1], side="left")) + 1
+        res = st.run(rec.samples[:min(last + 1, rec.samples.shape[0])])
+        tr = {"head_x": res.head[..., 0], "head_y": res.head[..., 1], "t1_x": res.t1[..., 0],
+              "t1_y": res.t1[..., 1], "belt_force": res.belt_force}
+        bad = res.diverged.any(axis=1)
+        for ch, v in tr.items():
+            g = _resample(res.t, v, rec.grid)
+            g[bad] = np.nan
+            out[ch][ok] = g
+        ok = ok.copy()
+        ok[np.flatnonzero(ok)[bad]] = False
+    return out, ok
+
+
+def figure_values(fig: Figure, measured: dict[str, Measured], scen: dict[str, Scenario],
+                  cache: dict) -> np.ndarray:
+    """(L,) model value of a non-ratio figure per lane."""
+    def measure(kind: str, man: str, point: str) -> np.ndarray:
+        key = (kind, man, point)
+        if key not in cache:
+            p = measured[man].points[point]
+            if kind == "peak_x":
+                v = p[..., 0].max(axis=1)
+            elif kind == "peak_abs_y":
+                v = np.abs(p[..., 1]).max(axis=1)
+            else:
+                v = p[:, scen[man].steady, 0].mean(axis=1)
+            cache[key] = v
+        return cache[key]
+
+    if fig.quantity == "reduction":
+        base = measure(fig.measure, fig.baseline, fig.point)
+        with_err = measure(fig.measure, fig.manoeuvre, fig.point)
+        d = base - with_err
+        return d / base if fig.unit == "1" else d
+    return measure(fig.quantity, fig.manoeuvre, fig.point)
+
+
+# --------------------------------------------------------------------------- calibration problem
+@dataclass
+class FamilyScore:
+    total: np.ndarray  # (P,)
+    figures: dict[str, np.ndarray]  # name -> (P,) family value (median or ratio of medians)
+    per_set: dict[str, np.ndarray]  # name -> (P, 7) set values (non-ratio figures)
+    traces: dict[str, np.ndarray]  # recording -> (P, 7) thesis objective per set
+
+
+class Problem:
+    """Everything to score families of one model against a set of targets."""
+
+    def __init__(self, targets: Targets, model: str, model_yaml: Path | None = None,
+                 model_overrides: dict | None = None, recordings: dict[str, TuningRecording] | None = None) -> None:
+        """model_yaml/model_overrides: the base configuration every lane starts from (default: the
+        shipped model.yaml); recordings: already loaded trace recordings by target name."""
+        self.targets, self.model = targets, model
+        self.model_overrides = dict(model_overrides or {})
+        self.scenarios = _scenarios(targets, model, self.model_overrides, model_yaml)
+        recs = recordings or {}
+        self.recordings = {k: recs[k] if k in recs else load_recording(t.file) for k, t in targets.traces.items()}
+        # each recording's lanes: its occupant, belt, sensor position and ERR, on the base configuration
+        self.recording_base = {k: _recording_base(r.configs[model], model_yaml, self.model_overrides)
+                               for k, r in self.recordings.items()}
+        self.weights = THESIS_WEIGHTS[model]
+        # a channel without excursion (x of a pure lane change) has no shape to follow: its
+        # normalised RMSE would only weigh millimetres of noise against the 1 mm floor
+        self.corridor = {}
+        for k, r in self.recordings.items():
+            keep = {ch for ch, v in r.mean.items() if float(np.max(np.abs(v))) >= FLAT_REFERENCE.get(ch, 0.0)}
+            self.corridor[k] = [{ch: v for ch, v in corridor_fraction_traces(r, j).items() if ch in keep}
+                                for j in range(FAMILY_SIZE)]
+
+    def score(self, families: list[tuple[dict, list[dict]]], fitted_only: bool = True) -> FamilyScore:
+        P = len(families)
+        measured = {name: run_scenario(sc, self.model, families) for name, sc in self.scenarios.items()}
+        ok = np.ones(P * FAMILY_SIZE, bool)
+        for m in measured.values():
+            ok &= m.ok
+        cache: dict = {}
+        per_set: dict[str, np.ndarray] = {}
+        fam: dict[str, np.ndarray] = {}
+        for name, f in self.targets.figures.items():
+            if f.quantity == "ratio":
+                continue
+            v = figure_values(f, measured, self.scenarios, cache).reshape(P, FAMILY_SIZE)
+            per_set[name] = v
+            fam[name] = np.median(v, axis=1)
+        for name, f in self.targets.figures.items():
+            if f.quantity == "ratio":
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    fam[name] = fam[f.numerator] / fam[f.denominator]
+        total = np.zeros(P)
+        wsum = 0.0
+        for name, f in self.targets.figures.items():
+            if f.fit:
+                total += f.weight * np.abs(fam[name] - f.value) / f.value
+                wsum += f.weight
+        if wsum:
+            total /= wsum
+        traces: dict[str, np.ndarray] = {}
+        tsum = 0.0
+        tr_total = np.zeros(P)
+        for key, rec in self.recordings.items():
+            sim, rok = run_recording(rec, self.recording_base[key], self.model, families)
+            ok &= rok
+            J = np.full((P, FAMILY_SIZE), np.inf)
+            for j in range(FAMILY_SIZE):
+                lanes = slice(j, P * FAMILY_SIZE, FAMILY_SIZE)
+                ref = self.corridor[key][j]
+                val = evaluate({ch: np.nan_to_num(v[lanes]) for ch, v in sim.items()}, ref, self.weights)
+                J[:, j] = val.total
+            traces[key] = J
+            w = self.targets.traces[key].weight
+            tr_total += w * J.mean(axis=1)
+            tsum += w
+        if tsum:
+            total += tr_total / tsum
+        okp = ok.reshape(P, FAMILY_SIZE).all(axis=1)
+        total = np.where(okp & np.isfinite(total), total, np.inf)
+        return FamilyScore(total, fam, per_set, traces)
+
+
+@dataclass
+class CalibrationResult:
+    """One calibrated family: restraint (shared), seven muscle-value dicts A..G, how it was found."""
+
+    model: str
+    layout: Layout
+    best: np.ndarray
+    restraint: dict[str, float]
+    sets: list[dict[str, float]]
+    value: float
+    initial_value: float
+    history: list[float]
+    seconds: float
+    score: FamilyScore
+
+
+def start_position(layout: Layout, restraint: dict[str, float], stiff: dict[str, float],
+                   compliant: dict[str, float]) -> np.ndarray:
+    """A particle from given restraint values and end sets (e.g. the shipped ones), clipped into the box."""
+    r = [] if layout.fixed_restraint is not None else [restraint[k] for k in RESTRAINT_KEYS]
+    x = np.array(r + [stiff[k] for k in layout.muscle_keys] + [compliant[k] for k in layout.muscle_keys])
+    return np.clip(x, layout.lower, layout.upper)
+
+
+def calibrate(problem: Problem, bounds: dict[str, tuple[float, float]], settings: SwarmSettings, seed: int,
+              start: np.ndarray | None = None, fixed_restraint: dict[str, float] | None = None,
+              log: Callable[[str], None] = lambda _m: None) -> CalibrationResult:
+    """PSO over families of problem.model; `start` (a full particle) replaces the first random particle."""
+    t0 = time.monotonic()
+    layout = make_layout(problem.model, bounds, next(iter(problem.scenarios.values())).base, fixed_restraint)
+    swarm = Swarm(layout.lower, layout.upper, settings, rng=seed)
+    if start is not None:
+        swarm.positions[0] = np.clip(start, layout.lower, layout.upper)
+    while not swarm.done:
+        swarm.tell(problem.score([family_values(layout, x) for x in swarm.positions]).total)
+        log(f"{problem.model}: iteration {len(swarm.history)}/{settings.iterations}: best objective "
+            f"{swarm.gbest_value:.4f} ({time.monotonic() - t0:.1f} s)")
+    if not math.isfinite(swarm.gbest_value):
+        raise CalibrationError(f"{problem.model}: no particle gave a finite objective (every family diverged "
+                               "or had no static equilibrium)")
+    r, sets = family_values(layout, swarm.gbest)
+    final = problem.score([(r, sets)])
+    return CalibrationResult(problem.model, layout, swarm.gbest.copy(), r, sets, swarm.gbest_value,
+                             swarm.initial_best_value, list(swarm.history), time.monotonic() - t0, final)
+
+
+# --------------------------------------------------------------------------- a human that sits up
+def upright_stiffness(cfg: ModelConfig) -> np.ndarray:
+    """Eigenvalues [N m/rad] of the static stiffness about the equilibrium without seat and belt.
+
+    -d(generalized force)/dq at the static equilibrium of muscles and gravity
+    alone, by central differences; all positive: the muscles hold the torso
+    (and head) up against gravity without the seat's or the belt's help.
+    Raises EquilibriumError if there is no such equilibrium near the posture.
+    """
+    from ..model import kernel
+    from ..model.layout import Param
+    from ..model.params import pack
+
+    p = pack(cfg)
+    p[Param.SEAT_ON] = 0.0
+    p[Param.BELT_ON] = 0.0
+    p[Param.ARMS_ON] = 0.0
+    q0 = np.array([p[Param.REST_THETA1], p[Param.REST_PHI], p[Param.REST_THETA2]])
+    q, ok = kernel.static_equilibrium(p, q0, 1e-9, 200)
+    if not ok or abs(q[0] - q0[0]) > 0.5:
+        raise EquilibriumError("no static equilibrium of muscles and gravity alone near the initial posture")
+    n = 3 if cfg.model == "double" else 2
+    jac = np.zeros((n, n))
+    r1, r2 = np.empty(3), np.empty(3)
+    h = 1e-6
+    for j in range(n):
+        a, b = q.copy(), q.copy()
+        a[j] += h
+        b[j] -= h
+        kernel.static_residual(a, p, r1)
+        kernel.static_residual(b, p, r2)
+        jac[:, j] = -(r1[:n] - r2[:n]) / (2 * h)
+    return np.linalg.eigvalsh(0.5 * (jac + jac.T))
+
+
+RETURN_TOLERANCE = 0.015  # [m] back within 15 mm of the initial posture ...
+RETURN_TIME = 2.0  # [s] ... within 2 s after the manoeuvre ends
+
+
+def return_displacement(configs: Sequence[ModelConfig], m: Manoeuvre) -> np.ndarray:
+    """Largest |head| and |T1| displacement [m] per config from RETURN_TIME after manoeuvre m ends
+    to 0.5 s later: (N,)."""
+    if m.generator == "braking":
+        duration = m.rise + m.hold
+        end = ONSET + duration + m.rise
+        s = mv.braking(m.severity_g, onset=ONSET, duration=duration, rise=m.rise, length=end + RETURN_TIME + 0.5)
+    else:
+        end = ONSET + m.duration
+        s = mv.lane_change(m.severity_g, onset=ONSET, duration=m.duration, left_first=m.left_first,
+                           length=end + RETURN_TIME + 0.5)
+    res = Stepper(list(configs)).run(s)
+    late = res.t >= end + RETURN_TIME
+    d = np.maximum(np.linalg.norm(res.head[:, late], axis=2).max(axis=1),
+                   np.linalg.norm(res.t1[:, late], axis=2).max(axis=1))
+    return np.where(res.diverged.any(axis=1), np.inf, d)
