@@ -17,14 +17,14 @@ import numpy as np
 import pytest
 import yaml
 
-from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
 from occupant_ros.recording import convention as cv
+from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE_PATH = ROOT / "tools" / "reconstruction.yaml"
 GENERATOR_PATH = ROOT / "tools" / "make_recordings.py"
 BAGS = ROOT / "bags"
-STUDIES_MD = Path("/work/shared/reference/volunteer-studies.md")
+STUDIES_MD = ROOT.parent / "shared" / "reference" / "volunteer-studies.md"  # beside the repository
 EXPECTED_BAGS = {
     "safer_longitudinal_braking_standard",
     "safer_lateral_combined_standard",
@@ -309,7 +309,8 @@ def test_generator_bad_input_exits_2_with_one_line_and_writes_nothing(
     assert generator.main(["--output-dir", str(tmp_path), "--dataset", "nope"]) == 2
     assert "unknown dataset nope" in capsys.readouterr().err
     broken = TABLE_PATH.read_text().replace(
-        'ramp_s: {value: 0.35, unit: s, status: assumed, source: assumed, note: "autonomous brake systems build full deceleration in ~0.3-0.4 s"}',
+        'ramp_s: {value: 0.35, unit: s, status: assumed, source: assumed, '
+        'note: "autonomous brake systems build full deceleration in ~0.3-0.4 s"}',
         "ramp_s: {value: 0.35, unit: s, status: assumed, source: assumed}",
         1,
     )

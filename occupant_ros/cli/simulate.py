@@ -10,11 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .options import add_model_options, config_from_args
-from .csvio import atomic_output, read_samples, write_rows
 from ..errors import InputError
 from ..model import Sample, Stepper
 from ..model.manoeuvres import GENERATORS
+from .csvio import atomic_output, read_samples, write_rows
+from .options import add_model_options, config_from_args
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_config(cfg) -> None:  # noqa: ANN001
+def _print_config(cfg) -> None:
     import yaml
 
     d = asdict(cfg)

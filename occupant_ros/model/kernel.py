@@ -175,7 +175,16 @@ def _eom(th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension)
     m00 = m02 = m11 = m22 = 0.0
     r0 = -p[Param.K_THETA1] * (th1 - p[Param.REST_THETA1]) - p[Param.C_THETA1] * th1_rate
     r1 = -p[Param.K_PHI] * (phi - p[Param.REST_PHI]) - p[Param.C_PHI] * phi_rate
-    r2 = -p[Param.K_THETA2] * (th2 - p[Param.REST_THETA2]) - p[Param.C_THETA2] * th2_rate
+    if p[Param.NECK_TORSO] != 0.0:
+        # neck spring-damper on the head rod's angle relative to the torso rod:
+        # V = k/2 ((th2 - th1) - (th2_0 - th1_0))^2, D = c/2 (th2_rate - th1_rate)^2,
+        # so its torque on theta2 acts with the opposite sign on theta1
+        neck = (p[Param.K_THETA2] * ((th2 - th1) - (p[Param.REST_THETA2] - p[Param.REST_THETA1]))
+                + p[Param.C_THETA2] * (th2_rate - th1_rate))
+        r0 += neck
+        r2 = -neck
+    else:
+        r2 = -p[Param.K_THETA2] * (th2 - p[Param.REST_THETA2]) - p[Param.C_THETA2] * th2_rate
     for body in range(2):
         if body == 0:
             m, a, b = p[Param.STERNUM_MASS], p[Param.STERNUM_DISTANCE], 0.0
@@ -320,7 +329,8 @@ def update_retractor(x, t, h, frame, p, aux):
     """Lock/unlock the retractor after a step (discrete state, held within steps).
 
     Locks when the hip's deceleration or |lateral acceleration| exceeds the
-    limit or the pay-out rate exceeds its limit [S 3.1.2]; the film spool then
+    limit (LOCK_RESULTANT: when the magnitude of the horizontal acceleration
+    does) or the pay-out rate exceeds its limit [S 3.1.2]; the film spool then
     pays out SPOOL_SLACK more before the force builds [S 2.3] (none if the ERR
     has already wound the spool tight). Unlocks when, for UNLOCK_HOLD, the
     accelerations and pay-out rate are below their limits and the belt is
@@ -334,7 +344,11 @@ def update_retractor(x, t, h, frame, p, aux):
                                   x[State.THETA1_RATE], x[State.PHI_RATE], 0.0)
     length, rate, _ = _belt(p, pos, vel)
     limit = p[Param.LOCK_ACC]
-    acc_trip = frame[0] < -limit or abs(frame[1]) > limit
+    if p[Param.LOCK_RESULTANT] != 0.0:
+        # a ball or pendulum sensor responds to the horizontal acceleration's magnitude
+        acc_trip = frame[0] * frame[0] + frame[1] * frame[1] > limit * limit
+    else:
+        acc_trip = frame[0] < -limit or abs(frame[1]) > limit
     rate_trip = rate > p[Param.LOCK_RATE]
     if aux[Aux.LOCKED] == 0.0:
         if acc_trip or rate_trip:
@@ -369,18 +383,22 @@ def state_diverged(x, p):
 
 @njit(**_JIT)
 def write_output(x, p, aux, out):
-    """One output row: head and T1 displacement from the initial posture, belt, q, flags."""
+    """One output row: head, T1 and sternum displacement from the initial posture, belt, q, flags."""
     c1, s1 = math.cos(x[State.THETA1]), math.sin(x[State.THETA1])
     cp, sp = math.cos(x[State.PHI]), math.sin(x[State.PHI])
     c2, s2 = math.cos(x[State.THETA2]), math.sin(x[State.THETA2])
     head = _point(p[Param.HEAD_A], p[Param.HEAD_B], c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
     t1_pos = _point(p[Param.T1_DISTANCE], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
+    sternum = _point(p[Param.STERNUM_DISTANCE], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
     out[Out.HEAD_X] = head[0] - p[Param.HEAD0_X]
     out[Out.HEAD_Y] = head[1] - p[Param.HEAD0_Y]
     out[Out.HEAD_Z] = head[2] - p[Param.HEAD0_Z]
     out[Out.T1_X] = t1_pos[0] - p[Param.T1_0_X]
     out[Out.T1_Y] = t1_pos[1] - p[Param.T1_0_Y]
     out[Out.T1_Z] = t1_pos[2] - p[Param.T1_0_Z]
+    out[Out.CHEST_X] = sternum[0] - p[Param.STERNUM0_X]
+    out[Out.CHEST_Y] = sternum[1] - p[Param.STERNUM0_Y]
+    out[Out.CHEST_Z] = sternum[2] - p[Param.STERNUM0_Z]
     out[Out.BELT_FORCE] = aux[Aux.BELT_FORCE]
     out[Out.THETA1] = x[State.THETA1]
     out[Out.PHI] = x[State.PHI]

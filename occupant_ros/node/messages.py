@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -73,7 +73,7 @@ class LaneGeometry:
     buckle: np.ndarray
 
     @classmethod
-    def from_config(cls, name: str, cfg: ModelConfig) -> "LaneGeometry":
+    def from_config(cls, name: str, cfg: ModelConfig) -> LaneGeometry:
         fixed = restraint_points(cfg)
         hip = body_points(cfg, np.array([cfg.posture.theta1, cfg.posture.phi, cfg.posture.theta2])).hip
         return cls(name, cfg, hip, fixed.d_ring, fixed.buckle)
