@@ -14,6 +14,9 @@ body:
   head_distance_single: {value: 0.72, unit: m, source: "assumed: hip point to head CoG (single pendulum line)"}
   t1_head_distance: {value: 0.20, unit: m, source: "assumed: T1 to head CoG, 50th male"}
 
+neck:
+  reference: {value: vehicle, unit: "-", source: "S 3.1.1 (the thesis's theta2 spring-damper acts on the head rod's angle against the vehicle); torso = on (theta2 - theta1) - (theta2_0 - theta1_0), the head relative to the torso (docs/model.md)"}
+
 posture:
   theta1: {value: 104.0, unit: deg, source: "S 3.1 (104 deg to the longitudinal axis)"}
   phi: {value: 90.0, unit: deg, source: "assumed: no sideways lean (rod in the vertical x-z plane)"}
@@ -35,6 +38,7 @@ belt:
   d_ring: {value: [-0.30, -0.20, 0.60], unit: m, source: "assumed: B-pillar upper anchorage behind, outboard and above the hip point"}
   buckle: {value: [-0.05, 0.20, 0.05], unit: m, source: "assumed: inboard buckle at hip height"}
   lock_acceleration: {value: 4.4145, unit: m/s^2, source: "S 2.3, 3.1.2 (0.45 g)"}
+  lock_sensing: {value: per_component, unit: "-", source: "S 3.1.2 reading: longitudinal deceleration or lateral acceleration each against the limit; resultant = the horizontal acceleration's magnitude, as a vehicle-sensitive ball or pendulum sensor reads it (docs/model.md)"}
   lock_payout_rate: {value: 0.08, unit: m/s, source: "S 3.1.2 (80 mm/s)"}
   film_spool_slack: {value: 0.015, unit: m, source: "assumed: film-spool pay-out after locking (S 2.3 qualitative)"}
   unlock_hold: {value: 0.2, unit: s, source: "assumed: release after 0.2 s of low acceleration, low pay-out rate and slack belt"}

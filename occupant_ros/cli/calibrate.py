@@ -19,19 +19,31 @@ from typing import Any
 
 import yaml
 
-from ..config import load_parameter_sets, parameter_set_values, parse_model_yaml
+from ..config import LOCK_SENSINGS, NECK_REFERENCES, load_parameter_sets, parameter_set_values, parse_model_yaml
 from ..errors import ConfigError, TuningError
 from ..paths import config_dir
 from ..tuning import SwarmSettings, read_base, search_bounds
 from ..tuning.calibrated_files import calibrated_sets_tree, edit_model_yaml, run_stamp, write_calibrated
 from ..tuning.calibration import (
-    RESTRAINT_UNITS, CalibrationResult, Problem, calibrate, make_layout,
+    RESTRAINT_UNITS,
+    SEARCH_DT,
+    CalibrationResult,
+    Problem,
+    calibrate,
+    make_layout,
     start_position,
 )
 from ..tuning.search import FAMILY_LETTERS, MODEL_PREFIX
 from ..tuning.targets import STUDIES, load_targets
 
 THESIS_PROTOCOL_DIR = "thesis_protocol"  # under the config directory
+OPTION_SOURCE = {
+    "neck.reference": "chosen by leave-one-study-out cross-validation (docs/validation/calibration.md); "
+                      "vehicle = the thesis's spring on theta2 against the vehicle (S 3.1.1), torso = on "
+                      "(theta2 - theta1) - (theta2_0 - theta1_0) (docs/model.md)",
+    "belt.lock_sensing": "chosen by cross-validation (docs/validation/calibration.md); per_component = S 3.1.2 "
+                         "reading, resultant = the horizontal acceleration's magnitude (docs/model.md)",
+}
 CALIBRATED_SOURCE = "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"
 
 
@@ -45,6 +57,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="calibration targets (default: config/calibration_targets.yaml)")
     p.add_argument("--exclude-study", choices=STUDIES, default=None,
                    help="leave this study's figures and recordings out (cross-validation)")
+    p.add_argument("--neck-reference", choices=NECK_REFERENCES, default=None,
+                   help="neck spring reference for the run and the written model.yaml (default: the base's)")
+    p.add_argument("--lock-sensing", choices=LOCK_SENSINGS, default=None,
+                   help="retractor lock sensing for the run and the written model.yaml (default: the base's)")
     p.add_argument("--particles", type=int, default=20, help="swarm size (default %(default)s)")
     p.add_argument("--iterations", type=int, default=30,
                    help="swarm evaluations incl. the initial one, per stage (default %(default)s)")
@@ -84,11 +100,16 @@ def run(args: argparse.Namespace) -> int:
     shipped = load_parameter_sets(sets_path)
     base_restraint = {"film_spool_slack": values["belt.film_spool_slack"], "belt_force_scale": 1.0,
                       "arms_stiffness": values["arms.stiffness"], "arms_damping": values["arms.damping"]}
+    options = {}
+    if args.neck_reference is not None:
+        options["neck.reference"] = args.neck_reference
+    if args.lock_sensing is not None:
+        options["belt.lock_sensing"] = args.lock_sensing
     results: dict[str, CalibrationResult] = {}
     fixed = None
     for model in ("double", "single"):
         # the problem's configurations take the base directory's model.yaml (restraint shape, geometry)
-        problem = Problem(targets, model, model_yaml=model_path)
+        problem = Problem(targets, model, model_yaml=model_path, model_overrides=options, dt=SEARCH_DT)
         bounds = search_bounds(base_tree, model)
         layout = make_layout(model, bounds, next(iter(problem.scenarios.values())).base, fixed)
         fam = list(shipped[model].values())
@@ -109,6 +130,8 @@ def run(args: argparse.Namespace) -> int:
         "arms.stiffness": (r["arms_stiffness"], CALIBRATED_SOURCE),
         "arms.damping": (r["arms_damping"], CALIBRATED_SOURCE),
     }
+    for key, value in options.items():
+        leaves[key] = (value, OPTION_SOURCE[key])
     new_model_text = edit_model_yaml(model_text, leaves)
     stamp = run_stamp()
     digest = hashlib.sha256(targets.path.read_bytes()).hexdigest() if targets.path else None
@@ -123,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
             "targets": {"file": targets.path.name if targets.path else None, "sha256": digest,
                         "excluded_study": args.exclude_study},
             "base": f"{base.name}/ (model.yaml, parameter_sets.yaml)",
+            "model_options": dict(options) or "as in the base",
             "family": "set j = A^(1 - j/6) G^(j/6) per muscle parameter; set j follows corridor fraction j/6",
             "stage": "1: family + restraint" if model == "double" else "2: family, restraint of stage 1 fixed",
             "seed": args.seed,

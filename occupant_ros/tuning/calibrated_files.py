@@ -15,8 +15,9 @@ import datetime as _dt
 import os
 import re
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 
@@ -37,6 +38,8 @@ def _leaf_pattern(section: str, key: str) -> re.Pattern[str]:
 
 
 def _format(value: Any) -> str:
+    if isinstance(value, str):
+        return value
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_format(v) for v in value) + "]"
     return f"{float(value):.6g}" if not float(value).is_integer() else f"{float(value):.1f}"
@@ -90,7 +93,7 @@ def calibrated_sets_tree(base: dict[str, Any], sets: Mapping[str, Mapping[str, M
 
 
 def run_stamp() -> dict[str, str]:
-    date = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+    date = _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
     return {"tool": f"occupant calibrate (occupant_ros {__version__})", "date_utc": date}
 
 

@@ -30,16 +30,16 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Callable, Sequence
 
 import numpy as np
 
 from ..config import PARAMETER_KEYS, load_model_config, parameter_set_from_values
-from ..model import EquilibriumError, ModelConfig, Stepper
-from ..model import manoeuvres as mv
 from ..errors import OccupantError
+from ..model import EquilibriumError, ModelConfig, Stepper, gravity_stiffness, posture_stiffness
+from ..model import manoeuvres as mv
 from .objective import THESIS_WEIGHTS, evaluate
 from .recordings import TuningRecording, load_recording
 from .search import FAMILY_LETTERS, FAMILY_SIZE, corridor_fraction_traces
@@ -47,6 +47,9 @@ from .swarm import Swarm, SwarmSettings
 from .targets import Figure, Manoeuvre, Targets
 
 FLAT_REFERENCE = {"head_x": 0.005, "head_y": 0.005, "t1_x": 0.005, "t1_y": 0.005, "belt_force": 5.0}  # [m], [N]
+# The search integrates at this step and samples the built-in manoeuvres at it (the shipped
+# numerics.dt is 1 ms): figures differ by < 0.1 mm (test_calibration.py), the search runs ~3x faster.
+SEARCH_DT = 0.004  # [s]
 ONSET = 0.5  # [s] manoeuvre onset in the built-in runs (after the longest ERR lead)
 PEAK_TAIL = 0.5  # [s] braking: run this long past the end of the hold
 RESTRAINT_KEYS = ("film_spool_slack", "belt_force_scale", "arms_stiffness", "arms_damping")
@@ -68,17 +71,18 @@ class CalibrationError(OccupantError):
 
 
 # --------------------------------------------------------------------------- scenarios
-def manoeuvre_samples(m: Manoeuvre) -> tuple[np.ndarray, float, float]:
-    """Input samples (T, 6) of a built-in manoeuvre at 1 kHz, its ERR activation time [s]
+def manoeuvre_samples(m: Manoeuvre, dt: float = 0.001) -> tuple[np.ndarray, float, float]:
+    """Input samples (T, 6) of a built-in manoeuvre every dt [s], its ERR activation time [s]
     (NaN without ERR) and the end of its hold (braking) or manoeuvre [s]."""
+    rate = 1.0 / dt
     if m.generator == "braking":
         duration = m.rise + m.hold
         s = mv.braking(m.severity_g, onset=ONSET, duration=duration, rise=m.rise,
-                       length=ONSET + duration + PEAK_TAIL)
+                       length=ONSET + duration + PEAK_TAIL, rate=rate)
         end = ONSET + duration
     else:
         s = mv.lane_change(m.severity_g, onset=ONSET, duration=m.duration, left_first=m.left_first,
-                           length=ONSET + m.duration + 0.25)
+                           length=ONSET + m.duration + 0.25, rate=rate)
         end = ONSET + m.duration
     t_err = ONSET - m.err_lead if m.err_lead is not None else math.nan
     return s, t_err, end
@@ -92,7 +96,8 @@ class Scenario:
     steady: np.ndarray  # (T,) bool, the steady-state window (braking)
 
 
-def _scenarios(targets: Targets, model: str, model_overrides: dict, model_yaml: Path | None) -> dict[str, Scenario]:
+def _scenarios(targets: Targets, model: str, model_overrides: dict, model_yaml: Path | None,
+               dt: float | None) -> dict[str, Scenario]:
     wanted: set[str] = set()
     for f in targets.figures.values():
         if True:
@@ -102,8 +107,10 @@ def _scenarios(targets: Targets, model: str, model_overrides: dict, model_yaml: 
     out = {}
     for name in sorted(wanted):
         m = targets.manoeuvres[name]
-        s, t_err, end = manoeuvre_samples(m)
         ov = dict(model_overrides)
+        if dt is not None:
+            ov["numerics.dt"] = dt
+        s, t_err, end = manoeuvre_samples(m, dt or 0.001)
         if m.err_force is not None:
             ov["err.activation_time"] = t_err
             ov["err.peak_force"] = m.err_force
@@ -130,26 +137,12 @@ class Layout:
         return r + [f"A.{k}" for k in self.muscle_keys] + [f"G.{k}" for k in self.muscle_keys]
 
 
-def gravity_stiffness(cfg: ModelConfig) -> tuple[float, float]:
-    """Gravity's destabilising stiffness about the initial posture [N m/rad]: (theta1, theta2).
-
-    d/dtheta of the gravity torque: m g a sin(theta) per point mass (both
-    rods in the x-z plane at phi = 90 deg); theta2 only carries the head.
-    """
-    g, b, p = cfg.gravity, cfg.body, cfg.posture
-    if cfg.model == "single":
-        return (b.sternum_mass + b.head_mass) * g * b.sternum_distance * math.sin(p.theta1), 0.0
-    k1 = (b.sternum_mass * b.sternum_distance + b.head_mass * b.t1_distance) * g * math.sin(p.theta1)
-    k2 = b.head_mass * g * b.head_distance * math.sin(p.theta2)
-    return k1, k2
-
-
 def make_layout(model: str, bounds: dict[str, tuple[float, float]], cfg: ModelConfig,
                 fixed_restraint: dict[str, float] | None = None) -> Layout:
     """Search box: thesis bounds for the muscles (k_theta1, k_theta2 raised to hold the body up),
     RESTRAINT_BOUNDS for the restraint unless it is fixed."""
     keys = tuple(PARAMETER_KEYS[model])
-    k1, k2 = gravity_stiffness(cfg)
+    k1, _, k2 = gravity_stiffness(cfg)
     lo_m, hi_m = [], []
     for k in keys:
         lo, hi = bounds[k]
@@ -215,14 +208,6 @@ def _stepper(configs: list[ModelConfig]) -> tuple[Stepper | None, np.ndarray]:
     return (Stepper(good) if good else None), ok
 
 
-def chest_displacement(res, configs: Sequence[ModelConfig]) -> np.ndarray:
-    """Sternum displacement (N, T, 3) [m] from the generalized coordinates."""
-    a = np.array([c.body.sternum_distance for c in configs])[:, None]
-    th, ph = res.q[..., 0], res.q[..., 1]
-    p = np.stack([a * np.cos(th), a * np.sin(th) * np.cos(ph), a * np.sin(th) * np.sin(ph)], -1)
-    return p - p[:, :1]
-
-
 @dataclass
 class Measured:
     """Per scenario: point -> (L, T, 3) displacement traces, steady mask, and the lanes' validity."""
@@ -238,10 +223,9 @@ def run_scenario(sc: Scenario, model: str, families) -> Measured:
     pts = {p: np.full((L, T, 3), np.nan) for p in ("head", "chest", "t1")}
     if st is not None:
         res = st.run(sc.samples)
-        good = [c for c, k in zip(cfgs, ok) if k]
         pts["head"][ok] = res.head
         pts["t1"][ok] = res.t1
-        pts["chest"][ok] = chest_displacement(res, good)
+        pts["chest"][ok] = res.chest
         bad = res.diverged.any(axis=1)
         idx = np.flatnonzero(ok)[bad]
         ok = ok.copy()
@@ -323,12 +307,16 @@ class Problem:
     """Everything to score families of one model against a set of targets."""
 
     def __init__(self, targets: Targets, model: str, model_yaml: Path | None = None,
-                 model_overrides: dict | None = None, recordings: dict[str, TuningRecording] | None = None) -> None:
+                 model_overrides: dict | None = None, recordings: dict[str, TuningRecording] | None = None,
+                 dt: float | None = None) -> None:
         """model_yaml/model_overrides: the base configuration every lane starts from (default: the
-        shipped model.yaml); recordings: already loaded trace recordings by target name."""
+        shipped model.yaml); recordings: already loaded trace recordings by target name; dt: integration
+        step and built-in input sampling [s] (None: the configuration's numerics.dt, inputs at 1 kHz)."""
         self.targets, self.model = targets, model
         self.model_overrides = dict(model_overrides or {})
-        self.scenarios = _scenarios(targets, model, self.model_overrides, model_yaml)
+        if dt is not None:
+            self.model_overrides["numerics.dt"] = dt
+        self.scenarios = _scenarios(targets, model, self.model_overrides, model_yaml, dt)
         recs = recordings or {}
         self.recordings = {k: recs[k] if k in recs else load_recording(t.file) for k, t in targets.traces.items()}
         # each recording's lanes: its occupant, belt, sensor position and ERR, on the base configuration
@@ -346,7 +334,9 @@ class Problem:
     def score(self, families: list[tuple[dict, list[dict]]], fitted_only: bool = True) -> FamilyScore:
         P = len(families)
         measured = {name: run_scenario(sc, self.model, families) for name, sc in self.scenarios.items()}
-        ok = np.ones(P * FAMILY_SIZE, bool)
+        # every set must hold the torso up by its muscles alone (seat and belt off)
+        any_cfg = next(iter(self.scenarios.values())).base
+        ok = np.array([posture_stiffness(c).holds for c in _configs(any_cfg, self.model, families)])
         for m in measured.values():
             ok &= m.ok
         cache: dict = {}
@@ -437,60 +427,3 @@ def calibrate(problem: Problem, bounds: dict[str, tuple[float, float]], settings
     final = problem.score([(r, sets)])
     return CalibrationResult(problem.model, layout, swarm.gbest.copy(), r, sets, swarm.gbest_value,
                              swarm.initial_best_value, list(swarm.history), time.monotonic() - t0, final)
-
-
-# --------------------------------------------------------------------------- a human that sits up
-def upright_stiffness(cfg: ModelConfig) -> np.ndarray:
-    """Eigenvalues [N m/rad] of the static stiffness about the equilibrium without seat and belt.
-
-    -d(generalized force)/dq at the static equilibrium of muscles and gravity
-    alone, by central differences; all positive: the muscles hold the torso
-    (and head) up against gravity without the seat's or the belt's help.
-    Raises EquilibriumError if there is no such equilibrium near the posture.
-    """
-    from ..model import kernel
-    from ..model.layout import Param
-    from ..model.params import pack
-
-    p = pack(cfg)
-    p[Param.SEAT_ON] = 0.0
-    p[Param.BELT_ON] = 0.0
-    p[Param.ARMS_ON] = 0.0
-    q0 = np.array([p[Param.REST_THETA1], p[Param.REST_PHI], p[Param.REST_THETA2]])
-    q, ok = kernel.static_equilibrium(p, q0, 1e-9, 200)
-    if not ok or abs(q[0] - q0[0]) > 0.5:
-        raise EquilibriumError("no static equilibrium of muscles and gravity alone near the initial posture")
-    n = 3 if cfg.model == "double" else 2
-    jac = np.zeros((n, n))
-    r1, r2 = np.empty(3), np.empty(3)
-    h = 1e-6
-    for j in range(n):
-        a, b = q.copy(), q.copy()
-        a[j] += h
-        b[j] -= h
-        kernel.static_residual(a, p, r1)
-        kernel.static_residual(b, p, r2)
-        jac[:, j] = -(r1[:n] - r2[:n]) / (2 * h)
-    return np.linalg.eigvalsh(0.5 * (jac + jac.T))
-
-
-RETURN_TOLERANCE = 0.015  # [m] back within 15 mm of the initial posture ...
-RETURN_TIME = 2.0  # [s] ... within 2 s after the manoeuvre ends
-
-
-def return_displacement(configs: Sequence[ModelConfig], m: Manoeuvre) -> np.ndarray:
-    """Largest |head| and |T1| displacement [m] per config from RETURN_TIME after manoeuvre m ends
-    to 0.5 s later: (N,)."""
-    if m.generator == "braking":
-        duration = m.rise + m.hold
-        end = ONSET + duration + m.rise
-        s = mv.braking(m.severity_g, onset=ONSET, duration=duration, rise=m.rise, length=end + RETURN_TIME + 0.5)
-    else:
-        end = ONSET + m.duration
-        s = mv.lane_change(m.severity_g, onset=ONSET, duration=m.duration, left_first=m.left_first,
-                           length=end + RETURN_TIME + 0.5)
-    res = Stepper(list(configs)).run(s)
-    late = res.t >= end + RETURN_TIME
-    d = np.maximum(np.linalg.norm(res.head[:, late], axis=2).max(axis=1),
-                   np.linalg.norm(res.t1[:, late], axis=2).max(axis=1))
-    return np.where(res.diverged.any(axis=1), np.inf, d)

@@ -10,9 +10,10 @@ non-positive weight with a one-line :class:`TargetsError` naming the key.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 
@@ -102,7 +103,7 @@ class Targets:
         found = {f.study for f in self.figures.values()} | {t.study for t in self.traces.values()}
         return tuple(s for s in STUDIES if s in found)
 
-    def without_study(self, study: str) -> "Targets":
+    def without_study(self, study: str) -> Targets:
         """The targets of every other study (for leave-one-study-out cross-validation)."""
         figs = {k: f for k, f in self.figures.items() if f.study != study}
         for f in figs.values():
@@ -111,7 +112,7 @@ class Targets:
         return Targets(self.steady_window, self.manoeuvres, figs,
                        {k: t for k, t in self.traces.items() if t.study != study}, self.path)
 
-    def only_study(self, study: str) -> "Targets":
+    def only_study(self, study: str) -> Targets:
         return Targets(self.steady_window, self.manoeuvres,
                        {k: f for k, f in self.figures.items() if f.study == study},
                        {k: t for k, t in self.traces.items() if t.study == study}, self.path)
