@@ -1,0 +1,136 @@
+"""config/calibration_targets.yaml: the shipped file loads, and bad input is one line naming the key, exit 2."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+from hypothesis import given
+from hypothesis import strategies as st
+
+from occupant_ros.cli import main
+from occupant_ros.paths import config_dir
+from occupant_ros.tuning.targets import TargetsError, load_targets, parse_targets
+
+REPO = Path(__file__).resolve().parents[1]
+SHIPPED = yaml.safe_load((config_dir() / "calibration_targets.yaml").read_text())
+FIGURES = sorted(SHIPPED["figures"])
+MANOEUVRES = sorted(SHIPPED["manoeuvres"])
+
+
+def _parse(tree: object) -> None:
+    parse_targets(tree, REPO)
+
+
+def test_shipped_targets_cover_the_published_figures() -> None:
+    t = load_targets()
+    assert set(t.studies) == {"safer_longitudinal", "safer_lateral", "graz", "m11"}
+    values = {(f.quantity, f.point, f.value) for f in t.figures.values()}
+    assert ("peak_x", "head", 0.195) in values and ("peak_x", "chest", 0.1096) in values
+    assert ("peak_x", "head", 0.111) in values and ("peak_x", "chest", 0.071) in values
+    assert {0.066, 0.051, 0.081} <= {f.value for f in t.figures.values() if f.quantity == "reduction"}
+    assert {0.09, 0.15, 0.44, 0.46} <= {f.value for f in t.figures.values() if f.unit == "1"}
+    assert all(tr.file.is_file() for tr in t.traces.values())
+    assert sorted(p.name for p in (REPO / "bags").glob("*.mcap")) == sorted(tr.file.name for tr in t.traces.values())
+
+
+def test_leaving_a_study_out_keeps_the_others() -> None:
+    t = load_targets()
+    rest = t.without_study("safer_longitudinal")
+    assert rest.figures and all(f.study != "safer_longitudinal" for f in rest.figures.values())
+    assert all(tr.study != "safer_longitudinal" for tr in rest.traces.values())
+    assert set(rest.traces) | set(t.only_study("safer_longitudinal").traces) == set(t.traces)
+
+
+# one mutation per case: (path to a mapping, key, new value or DELETE) -> the key the message must name
+DELETE = object()
+CASES = [
+    (("figures", "passenger_head_peak"), "source", DELETE, "figures.passenger_head_peak.source"),
+    (("figures", "passenger_head_peak"), "source", "  ", "figures.passenger_head_peak.source"),
+    (("figures", "passenger_head_peak"), "unit", "mm", "figures.passenger_head_peak.unit"),
+    (("figures", "passenger_driver_head_ratio"), "unit", "m", "figures.passenger_driver_head_ratio.unit"),
+    (("figures", "passenger_head_peak"), "weight", 0.0, "figures.passenger_head_peak.weight"),
+    (("figures", "passenger_head_peak"), "weight", -1.0, "figures.passenger_head_peak.weight"),
+    (("figures", "passenger_head_peak"), "colour", "red", "figures.passenger_head_peak.colour"),
+    (("figures", "passenger_head_peak"), "manoeuvre", "nope", "figures.passenger_head_peak.manoeuvre"),
+    (("figures", "passenger_driver_head_ratio"), "numerator", "nope", "figures.passenger_driver_head_ratio.numerator"),
+    (("manoeuvres", "braking_1g1", "severity"), "unit", "m/s^2", "manoeuvres.braking_1g1.severity.unit"),
+    (("manoeuvres", "braking_1g1", "severity"), "source", DELETE, "manoeuvres.braking_1g1.severity.source"),
+    (("manoeuvres", "braking_1g1_err", "err", "force"), "value", -170, "manoeuvres.braking_1g1_err.err.force.value"),
+    (("manoeuvres", "braking_1g1"), "speed", 3, "manoeuvres.braking_1g1.speed"),
+    (("traces", "graz_combined_standard"), "weight", 0, "traces.graz_combined_standard.weight"),
+    (("traces", "graz_combined_standard"), "file", "/abs/x.mcap", "traces.graz_combined_standard.file"),
+    ((), "extra", 1, "calibration targets.extra"),
+    ((), "version", 2, "version"),
+]
+
+
+@pytest.mark.parametrize("path, key, value, named", CASES)
+def test_each_bad_value_is_refused_naming_its_key(path: tuple, key: str, value: object, named: str) -> None:
+    tree = copy.deepcopy(SHIPPED)
+    node = tree
+    for p in path:
+        node = node[p]
+    if value is DELETE:
+        del node[key]
+    else:
+        node[key] = value
+    with pytest.raises(TargetsError) as exc:
+        _parse(tree)
+    msg = str(exc.value)
+    assert named in msg and "\n" not in msg, msg
+
+
+scalars = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_nan=True, allow_infinity=True),
+                    st.text(max_size=5), st.lists(st.integers(), max_size=2))
+
+
+@given(where=st.sampled_from(["figure", "manoeuvre", "top"]), name_index=st.integers(0, 100),
+       key=st.sampled_from(["quantity", "value", "unit", "source", "study", "weight", "fit", "point", "generator",
+                            "occupant", "severity", "hold", "version", "steady_window", "traces", "junk"]),
+       value=scalars)
+def test_generated_bad_values_give_a_one_line_targets_error_or_load(where: str, name_index: int, key: str,
+                                                                    value: object) -> None:
+    tree = copy.deepcopy(SHIPPED)
+    if where == "figure":
+        node = tree["figures"][FIGURES[name_index % len(FIGURES)]]
+    elif where == "manoeuvre":
+        node = tree["manoeuvres"][MANOEUVRES[name_index % len(MANOEUVRES)]]
+    else:
+        node = tree
+    node[key] = value
+    try:
+        _parse(tree)
+    except TargetsError as exc:
+        assert str(exc) and "\n" not in str(exc)
+
+
+@given(st.one_of(scalars, st.dictionaries(st.text(max_size=4), scalars, max_size=3)))
+def test_generated_garbage_trees_are_refused_in_one_line(tree: object) -> None:
+    with pytest.raises(TargetsError) as exc:
+        _parse(tree)
+    assert "\n" not in str(exc.value)
+
+
+def test_cli_refuses_a_bad_targets_file_with_exit_2_and_leaves_the_output_alone(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tree = copy.deepcopy(SHIPPED)
+    tree["figures"]["driver_head_peak"]["weight"] = 0
+    bad = tmp_path / "targets.yaml"
+    bad.write_text(yaml.safe_dump(tree))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "model.yaml").write_text("keep me\n")
+    rc = main(["calibrate", "--targets", str(bad), "--output-dir", str(out), "--particles", "2", "--iterations", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert len(err) == 1 and err[0].startswith("occupant calibrate: error: ") and "driver_head_peak.weight" in err[0]
+    assert (out / "model.yaml").read_text() == "keep me\n"
+    assert not (out / "parameter_sets.yaml").exists()
+    (tmp_path / "broken.yaml").write_text("figures: [\n")
+    rc = main(["calibrate", "--targets", str(tmp_path / "broken.yaml"), "--output-dir", str(out)])
+    assert rc == 2 and "not valid YAML" in capsys.readouterr().err
+    rc = main(["calibrate", "--output-dir", str(tmp_path / "missing")])
+    assert rc == 2 and "not a directory" in capsys.readouterr().err
