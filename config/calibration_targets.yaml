@@ -242,7 +242,7 @@ traces:
   safer_lateral_lane_change_standard:
     file: bags/safer_lateral_lane_change_standard.mcap
     study: safer_lateral
-    weight: 1.0
+    weight: 2.0  # lateral response: no published figure constrains it, only these corridors
   safer_lateral_combined_err:
     file: bags/safer_lateral_combined_err.mcap
     study: safer_lateral
@@ -250,4 +250,4 @@ traces:
   graz_combined_standard:
     file: bags/graz_combined_standard.mcap
     study: graz
-    weight: 1.0
+    weight: 2.0  # see safer_lateral_lane_change_standard
