@@ -29,12 +29,13 @@ def main() -> int:
              "the seven sets (ratios: ratio of the medians), range = min–max over the sets. Reductions in % are of "
              "the standard-belt value.", ""]
     unmet = []
+    thesis_iso = {m: lateral_iso(m, targets, ROOT / "config" / "thesis_protocol") for m in ("single", "double")}
     for label, base in CONFIGS.items():
         fams = [family_figures(targets, m, base) for m in ("single", "double")]
         lines += [f"## {label}", ""] + figures_table(targets, fams) + [""]
         lines += ["| family | requirement | required | model | met |", "|---|---|---|---|---|"]
         for f in fams:
-            for r in requirements(f, lateral_iso(f.model, ROOT / "bags", base)):
+            for r in requirements(f, lateral_iso(f.model, targets, base), thesis_iso[f.model]):
                 lines.append(f"| {r.model} | {r.what} | {r.required} | {r.value} | {'yes' if r.met else 'no'} |")
                 if not r.met and base == ROOT / "config":
                     unmet.append(f"{r.model}: {r.what}: {r.value} (required {r.required})")

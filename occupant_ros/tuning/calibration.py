@@ -71,18 +71,29 @@ class CalibrationError(OccupantError):
 
 
 # --------------------------------------------------------------------------- scenarios
-def manoeuvre_samples(m: Manoeuvre, dt: float = 0.001) -> tuple[np.ndarray, float, float]:
+def manoeuvre_end(m: Manoeuvre) -> float:
+    """Time [s] from which the vehicle acceleration of manoeuvre m is zero again."""
+    return ONSET + (2.0 * m.rise + m.hold if m.generator == "braking" else m.duration)
+
+
+def manoeuvre_samples(m: Manoeuvre, dt: float = 0.001, after_end: float | None = None,
+                      ) -> tuple[np.ndarray, float, float]:
     """Input samples (T, 6) of a built-in manoeuvre every dt [s], its ERR activation time [s]
-    (NaN without ERR) and the end of its hold (braking) or manoeuvre [s]."""
+    (NaN without ERR) and the end of its hold (braking) or manoeuvre [s].
+
+    The samples run `after_end` [s] past manoeuvre_end(m), by default just long
+    enough for the peaks and the steady state.
+    """
     rate = 1.0 / dt
     if m.generator == "braking":
         duration = m.rise + m.hold
-        s = mv.braking(m.severity_g, onset=ONSET, duration=duration, rise=m.rise,
-                       length=ONSET + duration + PEAK_TAIL, rate=rate)
+        length = ONSET + duration + PEAK_TAIL if after_end is None else manoeuvre_end(m) + after_end
+        s = mv.braking(m.severity_g, onset=ONSET, duration=duration, rise=m.rise, length=length, rate=rate)
         end = ONSET + duration
     else:
+        length = ONSET + m.duration + 0.25 if after_end is None else manoeuvre_end(m) + after_end
         s = mv.lane_change(m.severity_g, onset=ONSET, duration=m.duration, left_first=m.left_first,
-                           length=ONSET + m.duration + 0.25, rate=rate)
+                           length=length, rate=rate)
         end = ONSET + m.duration
     t_err = ONSET - m.err_lead if m.err_lead is not None else math.nan
     return s, t_err, end

@@ -9,26 +9,21 @@ checks the requirements (test/test_published_figures.py).
 
 from __future__ import annotations
 
-import math
-import os
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..config import load_model_config, load_parameter_sets, parameter_set_values
-from ..evaluation import replay_recording
-from ..paths import CONFIG_DIR_ENV, config_dir
-from .calibration import FamilyScore, Problem
+from ..evaluation.metrics import iso18571
+from ..paths import config_dir
+from .calibration import FamilyScore, Problem, run_recording
+from .objective import WINDOW_BEFORE_ONSET_S
 from .targets import Targets
 
 # lateral datasets whose family-median ISO/TS 18571 rating of head_y must not drop by more than
-# ISO_DROP_ALLOWED below the thesis-protocol families' (docs/validation/summary.md before calibration)
+# ISO_DROP_ALLOWED below the thesis-protocol family's (config/thesis_protocol/, rated the same way)
 LATERAL_ISO_BAGS = {"No. 3": "safer_lateral_lane_change_standard", "No. 5": "graz_combined_standard"}
-THESIS_PROTOCOL_ISO = {("single", "No. 3"): 0.82, ("single", "No. 5"): 0.86,
-                       ("double", "No. 3"): 0.76, ("double", "No. 5"): 0.76}
 ISO_DROP_ALLOWED = 0.04
 
 
@@ -63,33 +58,27 @@ def family_figures(targets: Targets, model: str, base: Path | None = None) -> Fa
     return FamilyFigures(model, names, problem.score([(restraint, values)]))
 
 
-@contextmanager
-def configuration(base: Path | None) -> Iterator[None]:
-    """Make `base` the configuration directory of every loader for the duration (None: unchanged)."""
-    if base is None:
-        yield
-        return
-    old = os.environ.get(CONFIG_DIR_ENV)
-    os.environ[CONFIG_DIR_ENV] = str(base)
-    try:
-        yield
-    finally:
-        if old is None:
-            os.environ.pop(CONFIG_DIR_ENV, None)
-        else:
-            os.environ[CONFIG_DIR_ENV] = old
+def lateral_iso(model: str, targets: Targets, base: Path | None = None) -> dict[str, float]:
+    """Family-median ISO/TS 18571 rating of head_y per lateral dataset (label -> rating).
 
-
-def lateral_iso(model: str, bags: Path, base: Path | None = None) -> dict[str, float]:
-    """Family-median ISO/TS 18571 rating of head_y per lateral dataset (label -> rating)."""
+    Each set's head_y on the recording's reference grid from the manoeuvre
+    onset, rated against the reference mean (as `occupant replay` rates it).
+    """
+    base = base or config_dir()
+    restraint, names, values = configured_family(model, base)
+    keys = {stem: key for key, tr in targets.traces.items() for stem in LATERAL_ISO_BAGS.values()
+            if tr.file.stem == stem}
+    sub = Targets(targets.steady_window, targets.manoeuvres, {},
+                  {k: targets.traces[k] for k in keys.values()}, targets.path)
+    problem = Problem(sub, model, model_yaml=base / "model.yaml")
     out: dict[str, float] = {}
-    with configuration(base):
-        sets = list(load_parameter_sets()[model])
-        for label, stem in LATERAL_ISO_BAGS.items():
-            r = replay_recording(bags / f"{stem}.mcap", model, sets)
-            iso = [r.metrics[(s, "head_y")].iso.overall for s in sets
-                   if (s, "head_y") in r.metrics and r.metrics[(s, "head_y")].iso is not None]
-            out[label] = float(np.median(iso)) if iso else math.nan
+    for label, stem in LATERAL_ISO_BAGS.items():
+        key = keys[stem]
+        rec = problem.recordings[key]
+        sim, _ = run_recording(rec, problem.recording_base[key], model, [(restraint, values)])
+        win = rec.grid >= rec.grid[0] + WINDOW_BEFORE_ONSET_S
+        ref = rec.mean["head_y"][win]
+        out[label] = float(np.median([iso18571(rec.grid[win], ref, y[win]).overall for y in sim["head_y"]]))
     return out
 
 
@@ -104,7 +93,8 @@ class Requirement:
     met: bool
 
 
-def requirements(figs: FamilyFigures, iso: dict[str, float] | None = None) -> list[Requirement]:
+def requirements(figs: FamilyFigures, iso: dict[str, float] | None = None,
+                 iso_thesis: dict[str, float] | None = None) -> list[Requirement]:
     """The requirements on the shipped families (docs/validation/calibration.md lists them)."""
     m = figs.model
     out: list[Requirement] = []
@@ -133,7 +123,7 @@ def requirements(figs: FamilyFigures, iso: dict[str, float] | None = None) -> li
         out.append(Requirement(m, "ERR: head reduction exceeds T1's (medians)", "head > T1",
                                f"{1e3 * dh:.1f} vs {1e3 * dt:.1f} mm", dh > dt + 1e-4))
     for label, v in (iso or {}).items():
-        ref = THESIS_PROTOCOL_ISO[(m, label)]
+        ref = (iso_thesis or {})[label]
         out.append(Requirement(m, f"{label} head_y ISO/TS 18571, family median",
                                f"≥ {ref - ISO_DROP_ALLOWED:.2f} (thesis protocol {ref:.2f})", f"{v:.2f}",
                                v >= ref - ISO_DROP_ALLOWED - 1e-9))

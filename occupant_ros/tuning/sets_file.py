@@ -117,7 +117,7 @@ def render_parameter_sets(tree: dict[str, Any]) -> str:
     """YAML text: header comment, then status/source/units/bounds, sets one per line, provenance last."""
     lines = [
         "# Muscle spring-damper and seat-width parameter sets (units below, search bounds S Tables 3.2/3.3).",
-        "# Written by `occupant tune` (docs/tuning.md); `provenance` records how each set was obtained.",
+        "# Written by `occupant tune` or `occupant calibrate` (docs/tuning.md); `provenance` records how each set was obtained.",
     ]
     head = {k: tree[k] for k in ("status", "source", "units") if k in tree}
     lines.append(yaml.safe_dump(head, sort_keys=False, width=120).rstrip())
