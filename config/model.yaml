@@ -15,7 +15,7 @@ body:
   t1_head_distance: {value: 0.20, unit: m, source: "assumed: T1 to head CoG, 50th male"}
 
 neck:
-  reference: {value: vehicle, unit: "-", source: "S 3.1.1 (the thesis's theta2 spring-damper acts on the head rod's angle against the vehicle); torso = on (theta2 - theta1) - (theta2_0 - theta1_0), the head relative to the torso (docs/model.md)"}
+  reference: {value: torso, unit: "-", source: "chosen by leave-one-study-out cross-validation (docs/validation/calibration.md); vehicle = the thesis's spring on theta2 against the vehicle (S 3.1.1), torso = on (theta2 - theta1) - (theta2_0 - theta1_0) (docs/model.md)"}
 
 posture:
   theta1: {value: 104.0, unit: deg, source: "S 3.1 (104 deg to the longitudinal axis)"}
@@ -38,13 +38,13 @@ belt:
   d_ring: {value: [-0.30, -0.20, 0.60], unit: m, source: "assumed: B-pillar upper anchorage behind, outboard and above the hip point"}
   buckle: {value: [-0.05, 0.20, 0.05], unit: m, source: "assumed: inboard buckle at hip height"}
   lock_acceleration: {value: 4.4145, unit: m/s^2, source: "S 2.3, 3.1.2 (0.45 g)"}
-  lock_sensing: {value: per_component, unit: "-", source: "S 3.1.2 reading: longitudinal deceleration or lateral acceleration each against the limit; resultant = the horizontal acceleration's magnitude, as a vehicle-sensitive ball or pendulum sensor reads it (docs/model.md)"}
+  lock_sensing: {value: resultant, unit: "-", source: "chosen by cross-validation (docs/validation/calibration.md); per_component = S 3.1.2 reading, resultant = the horizontal acceleration's magnitude (docs/model.md)"}
   lock_payout_rate: {value: 0.08, unit: m/s, source: "S 3.1.2 (80 mm/s)"}
-  film_spool_slack: {value: 0.015, unit: m, source: "assumed: film-spool pay-out after locking (S 2.3 qualitative)"}
+  film_spool_slack: {value: 0.0288348, unit: m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
   unlock_hold: {value: 0.2, unit: s, source: "assumed: release after 0.2 s of low acceleration, low pay-out rate and slack belt"}
   force_elongation:
     elongation: {value: [0.0, 0.005, 0.010, 0.020, 0.030, 0.050, 0.100], unit: m, source: "assumed: soft toe (chest and webbing settling) then stiffening webbing"}
-    force: {value: [0.0, 40.0, 120.0, 400.0, 800.0, 1800.0, 5000.0], unit: N, source: "assumed: see elongation"}
+    force: {value: [0.0, 21.3406, 64.0218, 213.406, 426.812, 960.327, 2667.58], unit: N, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md); 0.5335 x the assumed table of thesis_protocol/model.yaml"}
 
 err:
   activation_time: {value: null, unit: s, source: "assumed: none; trigger by the input's err signal or set a time"}
@@ -55,8 +55,8 @@ err:
 arms:
   enabled: {value: true, unit: "-", source: "S 3.1.2 (driver only)"}
   wheel: {value: [0.45, 0.0, 0.35], unit: m, source: "assumed: steering-wheel grip centre ahead of the sternum"}
-  stiffness: {value: 2000.0, unit: N/m, source: "assumed: not tuned in the thesis (S 5.3)"}
-  damping: {value: 150.0, unit: N*s/m, source: "assumed: not tuned in the thesis (S 5.3)"}
+  stiffness: {value: 6649.94, unit: N/m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
+  damping: {value: 681.882, unit: N*s/m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
 
 numerics:
   dt: {value: 0.001, unit: s, source: "assumed: fixed RK4 step (thesis: ODE4, S 3); convergence shown by test"}

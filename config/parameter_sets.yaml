@@ -1,7 +1,8 @@
 # Muscle spring-damper and seat-width parameter sets (units below, search bounds S Tables 3.2/3.3).
-# Written by `occupant tune` (docs/tuning.md); `provenance` records how each set was obtained.
-status: tuned
-source: 'occupant tune: PSO [S 2.6, 3.4] against the bundled reconstructed recordings; see provenance'
+# Written by `occupant tune` or `occupant calibrate` (docs/tuning.md); `provenance` records how each set was obtained.
+status: calibrated
+source: 'occupant calibrate: PSO [S 2.6] of each family''s muscle parameters and the shared restraint characteristics against
+  config/calibration_targets.yaml; see provenance'
 units:
   k_theta: N*m/rad
   k_phi: N*m/rad
@@ -28,206 +29,103 @@ bounds:
     c_theta2: [10, 400]
     gamma_seat: [0.1, 10]
 single:
-  SA: {k_theta: 776.674, k_phi: 1138.92, c_theta: 137.718, c_phi: 116.502, gamma_seat: 9.43424}
-  SB: {k_theta: 633.405, k_phi: 1007.99, c_theta: 130.666, c_phi: 101.075, gamma_seat: 7.2079}
-  SC: {k_theta: 499.035, k_phi: 903.702, c_theta: 124.835, c_phi: 90.6644, gamma_seat: 9.17497}
-  SD: {k_theta: 349.028, k_phi: 813.724, c_theta: 122.296, c_phi: 81.6622, gamma_seat: 9.29584}
-  SE: {k_theta: 178.418, k_phi: 735.114, c_theta: 114.938, c_phi: 77.0418, gamma_seat: 9.96186}
-  SF: {k_theta: 50.0, k_phi: 672.018, c_theta: 102.906, c_phi: 72.97, gamma_seat: 9.98549}
-  SG: {k_theta: 50.0, k_phi: 648.241, c_theta: 91.2029, c_phi: 69.9262, gamma_seat: 10.0}
+  SA: {k_theta: 201.414, k_phi: 994.945, c_theta: 98.8473, c_phi: 67.1409, gamma_seat: 9.95765}
+  SB: {k_theta: 201.414, k_phi: 927.538, c_theta: 93.6414, c_phi: 65.9423, gamma_seat: 9.9647}
+  SC: {k_theta: 201.414, k_phi: 864.698, c_theta: 88.7097, c_phi: 64.7651, gamma_seat: 9.97175}
+  SD: {k_theta: 201.414, k_phi: 806.116, c_theta: 84.0378, c_phi: 63.6089, gamma_seat: 9.9788}
+  SE: {k_theta: 201.414, k_phi: 751.502, c_theta: 79.6119, c_phi: 62.4734, gamma_seat: 9.98586}
+  SF: {k_theta: 201.414, k_phi: 700.588, c_theta: 75.4191, c_phi: 61.3581, gamma_seat: 9.99293}
+  SG: {k_theta: 201.414, k_phi: 653.124, c_theta: 71.4471, c_phi: 60.2627, gamma_seat: 10.0}
 double:
-  DA: {k_theta1: 1141.44, k_phi: 1500.0, k_theta2: 49.7093, c_theta1: 137.703, c_phi: 154.239, c_theta2: 10.0015, gamma_seat: 5.21517}
-  DB: {k_theta1: 1013.71, k_phi: 1486.59, k_theta2: 45.9792, c_theta1: 99.4597, c_phi: 130.993, c_theta2: 11.2948, gamma_seat: 6.34404}
-  DC: {k_theta1: 860.998, k_phi: 1320.03, k_theta2: 45.0891, c_theta1: 101.669, c_phi: 111.844, c_theta2: 10.3341, gamma_seat: 7.65251}
-  DD: {k_theta1: 741.73, k_phi: 1191.35, k_theta2: 42.7486, c_theta1: 96.7337, c_phi: 99.3558, c_theta2: 10.0, gamma_seat: 6.33627}
-  DE: {k_theta1: 579.263, k_phi: 1078.33, k_theta2: 42.029, c_theta1: 101.011, c_phi: 88.9199, c_theta2: 10.0015, gamma_seat: 8.40896}
-  DF: {k_theta1: 413.967, k_phi: 989.189, k_theta2: 41.4638, c_theta1: 105.972, c_phi: 82.3699, c_theta2: 10.0931, gamma_seat: 8.55144}
-  DG: {k_theta1: 206.25, k_phi: 894.311, k_theta2: 41.807, c_theta1: 104.666, c_phi: 76.726, c_theta2: 10.0, gamma_seat: 9.74834}
+  DA: {k_theta1: 1159.16, k_phi: 1253.1, k_theta2: 116.357, c_theta1: 49.2332, c_phi: 133.495, c_theta2: 12.7567, gamma_seat: 6.77402}
+  DB: {k_theta1: 980.444, k_phi: 1227.64, k_theta2: 124.708, c_theta1: 58.6474, c_phi: 99.5393, c_theta2: 12.2494, gamma_seat: 6.86143}
+  DC: {k_theta1: 829.283, k_phi: 1202.69, k_theta2: 133.659, c_theta1: 69.8617, c_phi: 74.2208, c_theta2: 11.7623, gamma_seat: 6.94998}
+  DD: {k_theta1: 701.428, k_phi: 1178.24, k_theta2: 143.253, c_theta1: 83.2204, c_phi: 55.3422, c_theta2: 11.2945, gamma_seat: 7.03967}
+  DE: {k_theta1: 593.285, k_phi: 1154.3, k_theta2: 153.534, c_theta1: 99.1335, c_phi: 41.2656, c_theta2: 10.8454, gamma_seat: 7.13051}
+  DF: {k_theta1: 501.814, k_phi: 1130.84, k_theta2: 164.554, c_theta1: 118.089, c_phi: 30.7694, c_theta2: 10.4141, gamma_seat: 7.22253}
+  DG: {k_theta1: 424.447, k_phi: 1107.85, k_theta2: 176.365, c_theta1: 140.67, c_phi: 22.943, c_theta2: 10.0, gamma_seat: 7.31574}
 provenance:
   single:
-    units: rmse in m (displacement) and N (belt force)
-    runs:
-      single-corridor-seed1-2026-12-12T05:07:02+00:00:
-        tool: occupant tune (occupant_ros 0.1.0)
-        package_version: 0.1.0
-        date_utc: '2026-12-12T05:07:02+00:00'
-        recordings:
-        - {file: safer_lateral_combined_standard.mcap, sha256: b8eccc42c52f66e7d6da752168dc19d179ca22d17363bf43dae7d46df61af4b0}
-        target: corridor
-        seed: 1
-        swarm:
-          particles: 50
-          iterations: 40
-          evaluations_per_set: 2000
-          c1: 2.05
-          c2: 2.05
-          chi: 0.729844
-          vmax_fraction_of_range: 0.2
-          bounds_handling: clip to the bound and zero that velocity component
-          search_bounds:
-            k_theta: [50.0, 1500.0]
-            k_phi: [50.0, 1500.0]
-            c_theta: [10.0, 400.0]
-            c_phi: [10.0, 400.0]
-            gamma_seat: [0.1, 10.0]
-        objective:
-          definition: sum of w * RMSE / peak|reference| over time traces and |rfft|/n spectra (docs/tuning.md)
-          window: manoeuvre onset - 0.5 s to the end of the references, reference time step
-          weights_source: S Table 3.4
-          weights_used: {head_x spectrum: 0.253731, head_x time: 0.402985, head_y spectrum: 0.074627, head_y time: 0.268657}
-          dropped_channels: {belt_force: no reference topic in safer_lateral_combined_standard.mcap}
-        candidates_tuned: 7
-        wall_time_s: 54.2
-        reference_note: bundled recordings are reconstructions (docs/recording-convention.md), not measured data
-    sets:
-      SA:
-        run: single-corridor-seed1-2026-12-12T05:07:02+00:00
-        target: corridor 0/6
-        objective: 0.079908
-        initial_swarm_best: 0.083122
-        rmse: {head_x: 0.008087, head_y: 0.009076}
-        spectrum_rmse: {head_x: 0.00029597, head_y: 0.00043584}
-        peak_head_x_m: 0.06662
-      SB:
-        run: single-corridor-seed1-2026-12-12T05:07:02+00:00
-        target: corridor 1/6
-        objective: 0.075954
-        initial_swarm_best: 0.084692
-        rmse: {head_x: 0.008682, head_y: 0.009455}
-        spectrum_rmse: {head_x: 0.00031401, head_y: 0.00044947}
-        peak_head_x_m: 0.07467
-      SC:
-        run: single-corridor-seed1-2026-12-12T05:07:02+00:00
-        target: corridor 2/6
-        objective: 0.070832
-        initial_swarm_best: 0.081148
-        rmse: {head_x: 0.008927, head_y: 0.009767}
-        spectrum_rmse: {head_x: 0.00031474, head_y: 0.00046173}
-        peak_head_x_m: 0.08094
-      SD:
-        run: single-corridor-seed1-2026-12-12T05:07:02+00:00
-        target: corridor 3/6
-        objective: 0.066278
-        initial_swarm_best: 0.093964
-        rmse: {head_x: 0.009148, head_y: 0.010023}
-        spectrum_rmse: {head_x: 0.0003025, head_y: 0.0004657}
-        peak_head_x_m: 0.08881
-      SE:
-        run: single-corridor-seed1-2026-12-12T05:07:02+00:00
-        target: corridor 4/6
-        objective: 0.061381
-        initial_swarm_best: 0.119199
-        rmse: {head_x: 0.009024, head_y: 0.010506}
-        spectrum_rmse: {head_x: 0.0002586, head_y: 0.00048254}
-        peak_head_x_m: 0.09544
-      SF:
-        run: single-corridor-seed1-2026-12-12T05:07:02+00:00
-        target: corridor 5/6
-        objective: 0.058014
-        initial_swarm_best: 0.120407
-        rmse: {head_x: 0.008914, head_y: 0.01137}
-        spectrum_rmse: {head_x: 0.00021979, head_y: 0.00051633}
-        peak_head_x_m: 0.10109
-      SG:
-        run: single-corridor-seed1-2026-12-12T05:07:02+00:00
-        target: corridor 6/6
-        objective: 0.063249
-        initial_swarm_best: 0.104511
-        rmse: {head_x: 0.010387, head_y: 0.013001}
-        spectrum_rmse: {head_x: 0.00043513, head_y: 0.00060281}
-        peak_head_x_m: 0.10159
+    tool: occupant calibrate (occupant_ros 0.1.0)
+    date_utc: '2026-12-14T16:52:15+00:00'
+    targets: {file: calibration_targets.yaml, sha256: e8e6768000bd67cb90375faacdc598cda7a6b8f6b77f7ac098117cbc0ded03c3, excluded_study: null}
+    base: thesis_protocol/ (model.yaml, parameter_sets.yaml)
+    model_options: {neck.reference: torso, belt.lock_sensing: resultant}
+    family: set j = A^(1 - j/6) G^(j/6) per muscle parameter; set j follows corridor fraction j/6
+    stage: '2: family, restraint of stage 1 fixed'
+    seed: 0
+    swarm:
+      particles: 20
+      iterations: 30
+      c1: 2.05
+      c2: 2.05
+      chi: 0.729844
+      vmax_fraction_of_range: 0.2
+      search_bounds:
+        A.k_theta: [201.41359874208086, 1500.0]
+        A.k_phi: [50.0, 1500.0]
+        A.c_theta: [10.0, 400.0]
+        A.c_phi: [10.0, 400.0]
+        A.gamma_seat: [0.1, 10.0]
+        G.k_theta: [201.41359874208086, 1500.0]
+        G.k_phi: [50.0, 1500.0]
+        G.c_theta: [10.0, 400.0]
+        G.c_phi: [10.0, 400.0]
+        G.gamma_seat: [0.1, 10.0]
+    restraint: {film_spool_slack: 0.028835, belt_force_scale: 0.533515, arms_stiffness: 6649.942441, arms_damping: 681.881553}
+    restraint_units: {film_spool_slack: m, belt_force_scale: '1', arms_stiffness: N/m, arms_damping: N*s/m}
+    objective: 0.280335
+    initial_objective: 0.309264
+    family_figures: {passenger_head_peak: 0.19326, passenger_chest_peak: 0.10737, driver_head_peak: 0.10755, driver_chest_peak: 0.05975,
+      plotted_head_peak_no1: 0.19326, err_head_reduction_male: 0.08228, err_t1_reduction_male: 0.06057, err_head_reduction_female: 0.08228,
+      err_t1_reduction_female: 0.06057, lateral_err_head_reduction_right: 0.08683, lateral_err_head_reduction_left: 0.07038,
+      lateral_err_chest_reduction_right: 0.08683, lateral_err_chest_reduction_left: 0.07038, passenger_driver_head_ratio: 1.79697,
+      passenger_driver_chest_ratio: 1.79697}
+    wall_time_s: 279.3
+    reference_note: published figures (../shared/reference) and reconstructed recordings (bags/)
   double:
-    units: rmse in m (displacement) and N (belt force)
-    runs:
-      double-corridor-seed1-2026-12-12T05:07:42+00:00:
-        tool: occupant tune (occupant_ros 0.1.0)
-        package_version: 0.1.0
-        date_utc: '2026-12-12T05:07:42+00:00'
-        recordings:
-        - {file: safer_lateral_combined_standard.mcap, sha256: b8eccc42c52f66e7d6da752168dc19d179ca22d17363bf43dae7d46df61af4b0}
-        target: corridor
-        seed: 1
-        swarm:
-          particles: 50
-          iterations: 40
-          evaluations_per_set: 2000
-          c1: 2.05
-          c2: 2.05
-          chi: 0.729844
-          vmax_fraction_of_range: 0.2
-          bounds_handling: clip to the bound and zero that velocity component
-          search_bounds:
-            k_theta1: [50.0, 1500.0]
-            k_phi: [50.0, 1500.0]
-            k_theta2: [10.0, 400.0]
-            c_theta1: [10.0, 400.0]
-            c_phi: [10.0, 400.0]
-            c_theta2: [10.0, 400.0]
-            gamma_seat: [0.1, 10.0]
-        objective:
-          definition: sum of w * RMSE / peak|reference| over time traces and |rfft|/n spectra (docs/tuning.md)
-          window: manoeuvre onset - 0.5 s to the end of the references, reference time step
-          weights_source: S Table 3.5
-          weights_used: {head_x spectrum: 0.1, head_x time: 0.15, head_y spectrum: 0.1, head_y time: 0.15, t1_x spectrum: 0.1,
-            t1_x time: 0.15, t1_y spectrum: 0.1, t1_y time: 0.15}
-          dropped_channels: {belt_force: no reference topic in safer_lateral_combined_standard.mcap}
-        candidates_tuned: 7
-        wall_time_s: 39.2
-        reference_note: bundled recordings are reconstructions (docs/recording-convention.md), not measured data
-    sets:
-      DA:
-        run: double-corridor-seed1-2026-12-12T05:07:42+00:00
-        target: corridor 0/6
-        objective: 0.089518
-        initial_swarm_best: 0.130583
-        rmse: {head_x: 0.006561, head_y: 0.010891, t1_x: 0.005073, t1_y: 0.007343}
-        spectrum_rmse: {head_x: 0.00024425, head_y: 0.00054619, t1_x: 0.00019289, t1_y: 0.00036706}
-        peak_head_x_m: 0.06536
-      DB:
-        run: double-corridor-seed1-2026-12-12T05:07:42+00:00
-        target: corridor 1/6
-        objective: 0.083443
-        initial_swarm_best: 0.129976
-        rmse: {head_x: 0.007289, head_y: 0.014366, t1_x: 0.006046, t1_y: 0.005727}
-        spectrum_rmse: {head_x: 0.00027853, head_y: 0.00072091, t1_x: 0.00022789, t1_y: 0.00027518}
-        peak_head_x_m: 0.07223
-      DC:
-        run: double-corridor-seed1-2026-12-12T05:07:42+00:00
-        target: corridor 2/6
-        objective: 0.079532
-        initial_swarm_best: 0.105266
-        rmse: {head_x: 0.008029, head_y: 0.015261, t1_x: 0.006638, t1_y: 0.005864}
-        spectrum_rmse: {head_x: 0.00029836, head_y: 0.0007605, t1_x: 0.00023954, t1_y: 0.00027921}
-        peak_head_x_m: 0.07914
-      DD:
-        run: double-corridor-seed1-2026-12-12T05:07:42+00:00
-        target: corridor 3/6
-        objective: 0.076559
-        initial_swarm_best: 0.123387
-        rmse: {head_x: 0.008717, head_y: 0.016233, t1_x: 0.007309, t1_y: 0.005926}
-        spectrum_rmse: {head_x: 0.00032121, head_y: 0.00080756, t1_x: 0.00026569, t1_y: 0.00028003}
-        peak_head_x_m: 0.08568
-      DE:
-        run: double-corridor-seed1-2026-12-12T05:07:42+00:00
-        target: corridor 4/6
-        objective: 0.073472
-        initial_swarm_best: 0.101064
-        rmse: {head_x: 0.009375, head_y: 0.017029, t1_x: 0.007815, t1_y: 0.006021}
-        spectrum_rmse: {head_x: 0.00033534, head_y: 0.00084342, t1_x: 0.00027184, t1_y: 0.00028123}
-        peak_head_x_m: 0.09237
-      DF:
-        run: double-corridor-seed1-2026-12-12T05:07:42+00:00
-        target: corridor 5/6
-        objective: 0.070799
-        initial_swarm_best: 0.124228
-        rmse: {head_x: 0.010051, head_y: 0.018246, t1_x: 0.008287, t1_y: 0.005866}
-        spectrum_rmse: {head_x: 0.00035202, head_y: 0.00090607, t1_x: 0.00027994, t1_y: 0.00026799}
-        peak_head_x_m: 0.09887
-      DG:
-        run: double-corridor-seed1-2026-12-12T05:07:42+00:00
-        target: corridor 6/6
-        objective: 0.067751
-        initial_swarm_best: 0.084348
-        rmse: {head_x: 0.010292, head_y: 0.019233, t1_x: 0.00856, t1_y: 0.00597}
-        spectrum_rmse: {head_x: 0.0003331, head_y: 0.00095268, t1_x: 0.0002802, t1_y: 0.00026631}
-        peak_head_x_m: 0.10463
+    tool: occupant calibrate (occupant_ros 0.1.0)
+    date_utc: '2026-12-14T16:52:15+00:00'
+    targets: {file: calibration_targets.yaml, sha256: e8e6768000bd67cb90375faacdc598cda7a6b8f6b77f7ac098117cbc0ded03c3, excluded_study: null}
+    base: thesis_protocol/ (model.yaml, parameter_sets.yaml)
+    model_options: {neck.reference: torso, belt.lock_sensing: resultant}
+    family: set j = A^(1 - j/6) G^(j/6) per muscle parameter; set j follows corridor fraction j/6
+    stage: '1: family + restraint'
+    seed: 0
+    swarm:
+      particles: 20
+      iterations: 30
+      c1: 2.05
+      c2: 2.05
+      chi: 0.729844
+      vmax_fraction_of_range: 0.2
+      search_bounds:
+        film_spool_slack: [0.0, 0.1]
+        belt_force_scale: [0.1, 4.0]
+        arms_stiffness: [500.0, 30000.0]
+        arms_damping: [20.0, 2000.0]
+        A.k_theta1: [209.95178390614728, 1500.0]
+        A.k_phi: [50.0, 1500.0]
+        A.k_theta2: [13.332130398728669, 400.0]
+        A.c_theta1: [10.0, 400.0]
+        A.c_phi: [10.0, 400.0]
+        A.c_theta2: [10.0, 400.0]
+        A.gamma_seat: [0.1, 10.0]
+        G.k_theta1: [209.95178390614728, 1500.0]
+        G.k_phi: [50.0, 1500.0]
+        G.k_theta2: [13.332130398728669, 400.0]
+        G.c_theta1: [10.0, 400.0]
+        G.c_phi: [10.0, 400.0]
+        G.c_theta2: [10.0, 400.0]
+        G.gamma_seat: [0.1, 10.0]
+    restraint: {film_spool_slack: 0.028835, belt_force_scale: 0.533515, arms_stiffness: 6649.942441, arms_damping: 681.881553}
+    restraint_units: {film_spool_slack: m, belt_force_scale: '1', arms_stiffness: N/m, arms_damping: N*s/m}
+    objective: 0.27315
+    initial_objective: 0.479285
+    family_figures: {passenger_head_peak: 0.19648, passenger_chest_peak: 0.09582, driver_head_peak: 0.11356, driver_chest_peak: 0.05112,
+      plotted_head_peak_no1: 0.19648, err_head_reduction_male: 0.06991, err_t1_reduction_male: 0.05146, err_head_reduction_female: 0.06991,
+      err_t1_reduction_female: 0.05146, lateral_err_head_reduction_right: 0.07716, lateral_err_head_reduction_left: 0.04819,
+      lateral_err_chest_reduction_right: 0.07806, lateral_err_chest_reduction_left: 0.04911, passenger_driver_head_ratio: 1.73027,
+      passenger_driver_chest_ratio: 1.8743}
+    wall_time_s: 272.6
+    reference_note: published figures (../shared/reference) and reconstructed recordings (bags/)

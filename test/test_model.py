@@ -27,6 +27,9 @@ from occupant_ros.model.params import pack
 from occupant_ros.model.stepper import SimulationResult, initial_state
 
 OFF = {"seat.enabled": False, "belt.enabled": False}
+# seat off: the reclined posture hangs on the springs; a k_theta well above gravity's (175 N m/rad)
+# keeps the equilibrium near it (the shipped single sets, near that floor, lean on the seat there)
+SINGLE_OFF = {**OFF, "parameters.k_theta": 800.0}
 
 
 def _samples(t: np.ndarray, ax=0.0, ay=0.0, w=0.0) -> np.ndarray:
@@ -67,7 +70,8 @@ def _energy(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
 
 @pytest.mark.parametrize("model, neck", [("single", "vehicle"), ("double", "vehicle"), ("double", "torso")])
 def test_energy_is_conserved_without_damping_and_restraints(model: str, neck: str) -> None:
-    cfg = load_model_config(model=model, overrides={**OFF, "neck.reference": neck})
+    cfg = load_model_config(model=model, overrides={**(SINGLE_OFF if model == "single" else OFF),
+                                                     "neck.reference": neck})
     p = pack(cfg)
     p[L.DAMPING] = 0.0
     x, p = initial_state(p)
@@ -90,7 +94,7 @@ def test_energy_is_conserved_without_damping_and_restraints(model: str, neck: st
 @pytest.mark.parametrize("ax, ay", [(-3.0, 0.0), (0.0, 2.0), (-2.0, -1.5)])
 def test_static_equilibrium_under_constant_acceleration_matches_analytic_balance(ax: float, ay: float) -> None:
     # single pendulum, springs only: k (q - q0) = m r d e/dq . (g_vec - a)
-    cfg = load_model_config(model="single", overrides=OFF)
+    cfg = load_model_config(model="single", overrides=SINGLE_OFF)
     st = Stepper(cfg)
     t = np.arange(0, 12.0, 0.001)
     res = st.run(_samples(t, ax=ax, ay=ay))
@@ -112,7 +116,7 @@ def test_static_equilibrium_under_constant_acceleration_matches_analytic_balance
 
 def test_single_pendulum_braking_balance_with_brentq() -> None:
     # the same balance in the sagittal plane, as one scalar equation
-    cfg = load_model_config(model="single", overrides=OFF)
+    cfg = load_model_config(model="single", overrides=SINGLE_OFF)
     ax = -4.0
     st = Stepper(cfg)
     res = st.run(_samples(np.arange(0, 12.0, 0.001), ax=ax))
@@ -325,12 +329,12 @@ def test_resultant_lock_sensing_locks_on_combined_braking_and_steering() -> None
 def test_lock_sensing_is_settable_from_the_command_line_form() -> None:
     from occupant_ros.config import parse_override
 
-    key, value = parse_override("belt.lock_sensing=resultant")
-    assert load_model_config(overrides={key: value}).belt.lock_sensing == "resultant"
-    key, value = parse_override("neck.reference=torso")
-    assert load_model_config(overrides={key: value}).neck_reference == "torso"
-    assert load_model_config().neck_reference == "vehicle"
-    assert load_model_config().belt.lock_sensing == "per_component"
+    key, value = parse_override("belt.lock_sensing=per_component")
+    assert load_model_config(overrides={key: value}).belt.lock_sensing == "per_component"
+    key, value = parse_override("neck.reference=vehicle")
+    assert load_model_config(overrides={key: value}).neck_reference == "vehicle"
+    assert load_model_config().neck_reference == "torso"  # the shipped default (docs/model.md)
+    assert load_model_config().belt.lock_sensing == "resultant"
 
 
 def _err_pull_back(neck: str):

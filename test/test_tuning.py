@@ -283,10 +283,11 @@ def test_existing_output_is_left_alone_when_the_run_fails(tmp_path: Path, capsys
 
 
 # --------------------------------------------------------------------------- shipped file
-def test_shipped_parameter_sets_are_tuned_and_inside_the_search_bounds() -> None:
-    tree = yaml.safe_load((config_dir() / "parameter_sets.yaml").read_text())
+@pytest.mark.parametrize("where", ["", "thesis_protocol"])
+def test_shipped_parameter_sets_are_tuned_and_inside_the_search_bounds(where: str) -> None:
+    tree = yaml.safe_load((config_dir() / where / "parameter_sets.yaml").read_text())
     parse_parameter_sets(tree)
-    assert tree["status"] == "tuned"
+    assert tree["status"] == ("tuned" if where else "calibrated")
     for model, prefix in (("single", "S"), ("double", "D")):
         bounds = tuning.search_bounds(tree, model)
         assert list(tree[model]) == [f"{prefix}{c}" for c in "ABCDEFG"]
@@ -294,7 +295,10 @@ def test_shipped_parameter_sets_are_tuned_and_inside_the_search_bounds() -> None
             assert set(values) == set(PARAMETER_KEYS[model])
             for key, v in values.items():
                 assert bounds[key][0] <= v <= bounds[key][1], (name, key, v)
-            assert tree["provenance"][model]["sets"][name]["run"], name
+            if where:  # occupant tune: one run per set
+                assert tree["provenance"][model]["sets"][name]["run"], name
+        if not where:  # occupant calibrate: one run per family
+            assert tree["provenance"][model]["targets"]["file"] == "calibration_targets.yaml"
 
 
 @pytest.mark.parametrize("model", ["single", "double"])
