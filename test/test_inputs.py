@@ -174,7 +174,9 @@ def test_every_shipped_constant_has_unit_and_source() -> None:
     for leaf in leaves(tree):
         assert leaf["unit"] and leaf["source"].strip()
         src = leaf["source"]
-        assert src.startswith(("S ", "assumed", "ref")), src
+        assert src.startswith(("S ", "assumed", "ref", "calibrated: ")), src
+        if src.startswith("calibrated: "):  # a calibrated value says where its evidence is
+            assert "docs/validation/" in src, src
 
 
 def test_simulate_cli_refuses_bad_input_with_one_line_and_keeps_the_old_output(tmp_path: Path, capsys) -> None:

@@ -153,7 +153,9 @@ def symbolic() -> dict[str, SymbolicModel]:
 
 # --- helpers ---------------------------------------------------------------------
 def _params(model: str, occupant: str = "passenger", overrides: dict | None = None) -> np.ndarray:
-    cfg = load_model_config(model=model, occupant=occupant, overrides=overrides or {})
+    # derive(3) is the vehicle-relative neck; the torso-relative tests ask for theirs explicitly
+    cfg = load_model_config(model=model, occupant=occupant,
+                            overrides={"neck.reference": "vehicle", **(overrides or {})})
     return pack(cfg)
 
 
@@ -397,6 +399,7 @@ def test_driver_arms_spring_damper(symbolic):
 
 # --- model options ------------------------------------------------------------------
 TORSO_NECK = {"neck.reference": "torso"}
+VEHICLE_NECK = {"neck.reference": "vehicle"}
 
 
 def test_torso_relative_neck_matches_lagrangian(symbolic):
@@ -420,7 +423,7 @@ def test_posture_stiffness_is_the_hessian_of_the_potentials(symbolic, variant):
     """model.posture_stiffness against d2V/dq2 of the symbolic gravity and spring potentials."""
     sym = symbolic[variant]
     model = variant.split("-")[0]
-    cfg = load_model_config(model=model, overrides=TORSO_NECK if variant.endswith("torso") else {})
+    cfg = load_model_config(model=model, overrides=TORSO_NECK if variant.endswith("torso") else VEHICLE_NECK)
     p = pack(cfg)
     n = sym.ndof
     q0 = p[L.REST_POSTURE][:n]

@@ -310,6 +310,8 @@ def test_shipped_family_is_ordered_stiff_to_compliant_in_a_combined_manoeuvre(mo
     sets = load_parameter_sets()[model]
     cfg = load_model_config(model=model)
     res = Stepper([cfg.with_parameters(ps) for ps in sets.values()]).run(combined())
-    peaks = np.max(res.head[:, :, 0], axis=1)
+    # horizontal head excursion: the calibrated single family spreads laterally (its k_theta is one
+    # value for all seven sets, docs/model.md "Sitting up"), the double one in both directions
+    peaks = np.max(np.linalg.norm(res.head[:, :, :2], axis=2), axis=1)
     assert not res.diverged.any()
     assert np.all(np.diff(peaks) > 0), dict(zip(sets, peaks))  # A < B < ... < G

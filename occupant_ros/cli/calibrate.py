@@ -38,10 +38,10 @@ from ..tuning.targets import STUDIES, load_targets
 
 THESIS_PROTOCOL_DIR = "thesis_protocol"  # under the config directory
 OPTION_SOURCE = {
-    "neck.reference": "chosen by leave-one-study-out cross-validation (docs/validation/calibration.md); "
+    "neck.reference": "calibrated: chosen by leave-one-study-out cross-validation (docs/validation/calibration.md); "
                       "vehicle = the thesis's spring on theta2 against the vehicle (S 3.1.1), torso = on "
                       "(theta2 - theta1) - (theta2_0 - theta1_0) (docs/model.md)",
-    "belt.lock_sensing": "chosen by cross-validation (docs/validation/calibration.md); per_component = S 3.1.2 "
+    "belt.lock_sensing": "calibrated: chosen with the cross-validation (docs/validation/calibration.md); per_component = S 3.1.2 "
                          "reading, resultant = the horizontal acceleration's magnitude (docs/model.md)",
 }
 CALIBRATED_SOURCE = "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"
@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         # the problem's configurations take the base directory's model.yaml (restraint shape, geometry)
         problem = Problem(targets, model, model_yaml=model_path, model_overrides=options, dt=SEARCH_DT)
         bounds = search_bounds(base_tree, model)
-        layout = make_layout(model, bounds, next(iter(problem.scenarios.values())).base, fixed)
+        layout = make_layout(model, bounds, problem.base_config, fixed)
         fam = list(shipped[model].values())
         start = start_position(layout, base_restraint, parameter_set_values(model, fam[0]),
                                parameter_set_values(model, fam[-1]))

@@ -333,6 +333,10 @@ class Problem:
         # each recording's lanes: its occupant, belt, sensor position and ERR, on the base configuration
         self.recording_base = {k: _recording_base(r.configs[model], model_yaml, self.model_overrides)
                                for k, r in self.recordings.items()}
+        bases = [sc.base for sc in self.scenarios.values()] + list(self.recording_base.values())
+        if not bases:
+            raise CalibrationError("no target to calibrate against (no figure, no trace)")
+        self.base_config = bases[0]  # any lane's configuration: the family's posture and bounds
         self.weights = THESIS_WEIGHTS[model]
         # a channel without excursion (x of a pure lane change) has no shape to follow: its
         # normalised RMSE would only weigh millimetres of noise against the 1 mm floor
@@ -346,8 +350,7 @@ class Problem:
         P = len(families)
         measured = {name: run_scenario(sc, self.model, families) for name, sc in self.scenarios.items()}
         # every set must hold the torso up by its muscles alone (seat and belt off)
-        any_cfg = next(iter(self.scenarios.values())).base
-        ok = np.array([posture_stiffness(c).holds for c in _configs(any_cfg, self.model, families)])
+        ok = np.array([posture_stiffness(c).holds for c in _configs(self.base_config, self.model, families)])
         for m in measured.values():
             ok &= m.ok
         cache: dict = {}
@@ -423,7 +426,7 @@ def calibrate(problem: Problem, bounds: dict[str, tuple[float, float]], settings
               log: Callable[[str], None] = lambda _m: None) -> CalibrationResult:
     """PSO over families of problem.model; `start` (a full particle) replaces the first random particle."""
     t0 = time.monotonic()
-    layout = make_layout(problem.model, bounds, next(iter(problem.scenarios.values())).base, fixed_restraint)
+    layout = make_layout(problem.model, bounds, problem.base_config, fixed_restraint)
     swarm = Swarm(layout.lower, layout.upper, settings, rng=seed)
     if start is not None:
         swarm.positions[0] = np.clip(start, layout.lower, layout.upper)

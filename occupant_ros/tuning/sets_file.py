@@ -99,8 +99,10 @@ def merged_tree(base: dict[str, Any], result: TuningResult, base_path: Path) -> 
             set_prov[name] = {"run": None, "note": f"not tuned; kept from {base_path.name}"}
     prov[model] = {"units": "rmse in m (displacement) and N (belt force)", "runs": runs, "sets": set_prov}
     tree["provenance"] = prov
+    # a family written by `occupant calibrate` has one run for the whole family (no per-set entries)
     tuned_all = all(
-        isinstance(prov.get(m), dict) and all(isinstance(v, dict) and v.get("run") for v in prov[m]["sets"].values())
+        isinstance(prov.get(m), dict) and all(isinstance(v, dict) and v.get("run")
+                                              for v in (prov[m].get("sets") or {}).values())
         for m in MODELS if m in tree
     )
     tree["status"] = "tuned" if tuned_all else f"partially tuned ({', '.join(m for m in MODELS if m in prov)})"
