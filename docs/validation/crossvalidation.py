@@ -67,10 +67,11 @@ def score(base: Path, study: str, targets) -> dict[str, dict[str, float]]:
         row: dict[str, float] = {}
         restraint, names, values = configured_family(model, base)
         problem = Problem(held, model, model_yaml=base / "model.yaml")
-        sc = problem.score([(restraint, values)])
-        for name, f in held.figures.items():
-            if f.fit:
-                row[f"{name} error [%]"] = 100.0 * (float(sc.figures[name][0]) - f.value) / f.value
+        if any(f.fit for f in held.figures.values()):
+            sc = problem.score([(restraint, values)])
+            for name, f in held.figures.items():
+                if f.fit:
+                    row[f"{name} error [%]"] = 100.0 * (float(sc.figures[name][0]) - f.value) / f.value
         for key, rec in problem.recordings.items():
             sim, _ = run_recording(rec, problem.recording_base[key], model, [(restraint, values)])
             bounds = corridor_bounds(rec)
@@ -140,7 +141,7 @@ def main() -> int:
                     if v is not None and "ISO" in k:
                         summary.setdefault(f"{model}: {label}", []).append(v)
             lines.append("")
-    lines += ["## Mean held-out ISO rating over every held-out channel", "",
+    lines += ["## Mean ISO rating over the rated head channels of the three studies (held out where the column says so)", "",
               "| family: calibration | mean ISO | channels |", "|---|---|---|"]
     for k, v in summary.items():
         lines.append(f"| {k} | {np.mean(v):.3f} | {len(v)} |")
