@@ -17,38 +17,34 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PointStamped, Vector3Stamped
+from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
+from helpers import braking_signal
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from ros_helpers import ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, wait_for
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from occupant_ros.config import load_model_config
-from occupant_ros.model import Stepper
+from occupant_ros.model import SimulationResult, Stepper, body_points, restraint_points
 from occupant_ros.node import OccupantNode
 
 pytestmark = pytest.mark.ros
 
 NS = 1_000_000_000
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 BASE_SEC = 1_700_000_000
 
 
-def braking(n: int, dt: float = 0.001) -> np.ndarray:
-    """(n, 4): t, ax, ay, yaw rate of a braking manoeuvre with a little steering."""
-    t = np.arange(n) * dt
-    ax = -8.0 * np.clip((t - 0.1) / 0.2, 0.0, 1.0)
-    return np.column_stack([t, ax, 0.5 * np.sin(4 * t), 0.05 * np.sin(3 * t)])
+def offline_result(signal: np.ndarray, **cfg_kw: Any) -> SimulationResult:
+    n = len(signal)
+    samples = np.column_stack([signal, np.full(n, np.nan), np.full(n, np.nan)])
+    return Stepper([load_model_config(**cfg_kw)]).run(samples)
 
 
 def offline(signal: np.ndarray, **cfg_kw: Any) -> np.ndarray:
-    n = len(signal)
-    samples = np.column_stack([signal, np.full(n, np.nan), np.full(n, np.nan)])
-    return Stepper([load_model_config(**cfg_kw)]).run(samples).head[0]
+    return offline_result(signal, **cfg_kw).head[0]
 
 
 class Harness:
@@ -142,41 +138,79 @@ def values(st: DiagnosticStatus) -> dict[str, str]:
     return {kv.key: kv.value for kv in st.values}
 
 
-def head_by_stamp(box: list[PointStamped]) -> dict[int, np.ndarray]:
-    return {m.header.stamp.sec * NS + m.header.stamp.nanosec: np.array([m.point.x, m.point.y, m.point.z]) for m in box}
+def head_by_stamp(box: list[Any]) -> dict[int, np.ndarray]:
+    """Vector3Stamped (displacements) or PointStamped (positions) by stamp."""
+    return {m.header.stamp.sec * NS + m.header.stamp.nanosec:
+            np.array(_xyz(m.vector if hasattr(m, "vector") else m.point)) for m in box}
+
+
+def _xyz(v: Any) -> list[float]:
+    return [v.x, v.y, v.z]
 
 
 def test_braking_at_1khz_equals_the_offline_run(ros):
     h = ros("live")
-    heads = h.listen("head_displacement", PointStamped)
-    belts = h.listen("belt_force", Vector3Stamped)
-    joints = h.listen("joint_states", JointState)
+    heads = h.listen("head_displacement", Vector3Stamped)
+    chests = h.listen("chest_displacement", Vector3Stamped)
+    head_pos = h.listen("head_position", PointStamped)
+    t1_pos = h.listen("t1_position", PointStamped)
+    belts = h.listen("belt_force", WrenchStamped)
+    joints = h.listen("occupant_node/joint_states", JointState)
     marks = h.listen("markers", MarkerArray)
-    h.wait_connected(["head_displacement", "belt_force", "joint_states", "markers"])
-    sig = braking(2000)
+    topics = ["head_displacement", "chest_displacement", "head_position", "t1_position", "belt_force",
+              "occupant_node/joint_states", "markers"]
+    h.wait_connected(topics)
+    sig = braking_signal(2000)
     base = BASE_SEC * NS + 123_456_789
     stamps = [base + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
-    assert wait_for(lambda: len(heads) >= len(sig) and len(joints) >= len(sig)), f"got {len(heads)} of {len(sig)}"
+    boxes = [heads, chests, head_pos, t1_pos, belts, joints]
+    assert wait_for(lambda: all(len(b) >= len(sig) for b in boxes)), [len(b) for b in boxes]
     got = head_by_stamp(heads)
     assert sorted(got) == stamps
-    ref = offline(sig)
+    cfg = load_model_config()
+    res = offline_result(sig)
+    ref = res.head[0]
     err = max(float(np.max(np.abs(got[s] - ref[k]))) for k, s in enumerate(stamps))
     assert err <= 1e-9
     assert abs(ref[-1, 0]) > 0.02  # the comparison is over a real head excursion
-    assert heads[0].header.frame_id == "base_link"
-    assert all(math.isfinite(b.vector.x) and b.vector.x >= 0.0 for b in belts)
-    assert list(joints[-1].name) == ["theta1", "phi", "theta2"]
-    # markers decimated to ~30 Hz on the input time axis (2 s of input)
+    chest = head_by_stamp(chests)
+    assert max(float(np.max(np.abs(chest[s] - res.chest[0, k]))) for k, s in enumerate(stamps)) <= 1e-9
+    assert heads[0].header.frame_id == "base_link" and isinstance(heads[0], Vector3Stamped)
+    # positions: where the model's geometry puts the points for the offline coordinates (sensor at the origin)
+    body = body_points(cfg, res.q[0])
+    for box, points in ((head_pos, body.head), (t1_pos, body.t1)):
+        pos = head_by_stamp(box)
+        assert max(float(np.max(np.abs(pos[s] - points[k]))) for k, s in enumerate(stamps)) <= 1e-9
+    assert body.head[0, 2] > 0.4  # a real offset: the head sits well above the hip and the sensor
+    # belt force: tension along sternum -> D-ring, vehicle frame
+    d_ring = restraint_points(cfg).d_ring
+    force = {m.header.stamp.sec * NS + m.header.stamp.nanosec: m.wrench for m in belts}
+    for k, s in enumerate(stamps[::50]):
+        k *= 50
+        f = np.array(_xyz(force[s].force))
+        assert abs(np.linalg.norm(f) - res.belt_force[0, k]) <= 1e-6 * max(1.0, res.belt_force[0, k])
+        if res.belt_force[0, k] > 1.0:
+            u = (d_ring - body.sternum[k]) / np.linalg.norm(d_ring - body.sternum[k])
+            np.testing.assert_allclose(f / np.linalg.norm(f), u, atol=1e-9)
+        assert _xyz(force[s].torque) == [0.0, 0.0, 0.0]
+    assert max(res.belt_force[0]) > 10.0  # the belt was loaded
+    assert list(joints[-1].name) == ["occupant_theta1", "occupant_phi", "occupant_theta2"]
+    np.testing.assert_allclose(joints[-1].position, res.q[0, -1], atol=1e-12)
+    assert h.tester.count_publishers("/live/joint_states") == 0  # not where robot_state_publisher listens
+    # markers decimated to ~30 Hz on the input time axis (2 s of input), the head sphere where the head is
     assert 50 <= len(marks) <= 70 and len(marks[0].markers) == 3
+    last = marks[-1]
+    k_last = stamps.index(last.markers[1].header.stamp.sec * NS + last.markers[1].header.stamp.nanosec)
+    np.testing.assert_allclose(_xyz(last.markers[1].pose.position), body.head[k_last], atol=1e-9)
 
 
 def test_100hz_input_is_sub_stepped_like_the_offline_run(ros):
     """10 ms between stamps: the node sub-steps to the model's 1 ms, as Stepper.run does offline."""
     h = ros("rate100")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
-    sig = braking(150, dt=0.01)  # 1.5 s at 100 Hz
+    sig = braking_signal(150, dt=0.01)  # 1.5 s at 100 Hz
     base = BASE_SEC * NS
     stamps = [base + k * 10_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
@@ -185,13 +219,13 @@ def test_100hz_input_is_sub_stepped_like_the_offline_run(ros):
     ref = offline(sig)
     assert max(float(np.max(np.abs(got[s] - ref[k]))) for k, s in enumerate(stamps)) <= 1e-9
     # and sub-stepping is physics, not bookkeeping: the 1 kHz run of the same manoeuvre agrees
-    fine = offline(braking(1491))
+    fine = offline(braking_signal(1491))
     assert np.max(np.abs(ref[:, 0] - fine[::10, 0])) < 1e-5 and np.max(np.abs(fine[:, 0])) > 0.05
 
 
 def test_parameter_changes_refused_and_accepted(ros):
     h = ros("params")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     refused = h.set_params([Parameter("model", value="triple")])[0]
     assert not refused.successful and "triple" in refused.reason and "\n" not in refused.reason
@@ -208,6 +242,20 @@ def test_parameter_changes_refused_and_accepted(ros):
     assert not short.successful and "mounting_rpy" in short.reason
     assert list(h.node.get_parameter("mounting_rpy").value) == [0.0, 0.0, 0.1]
     assert h.set_params([Parameter("mounting_rpy", value=[0.0, 0.0, 0.0])])[0].successful
+    # an integer for a double is that double (ros2 param set marker_rate 10); a string is no number
+    as_int = h.set_params([Parameter("marker_rate", value=10)])[0]
+    assert as_int.successful, as_int.reason
+    assert h.node.get_parameter("marker_rate").value == 10.0
+    assert h.node.get_parameter("marker_rate").type_ == Parameter.Type.DOUBLE
+    text = h.set_params([Parameter("marker_rate", value="fast")])[0]
+    assert not text.successful and "marker_rate" in text.reason and h.node.get_parameter("marker_rate").value == 10.0
+    # dynamic typing would let a NOT_SET value undeclare the parameter: the validation refuses it
+    unset = h.set_params([Parameter("marker_rate"), Parameter("sensor_to_hip")])
+    assert not any(r.successful for r in unset) and h.node.has_parameter("marker_rate")
+    assert list(h.node.get_parameter("sensor_to_hip").value) == [0.0, 0.0]
+    too_big = h.set_params([Parameter("err_peak_force", value=5000)])[0]
+    assert not too_big.successful and h.node.get_parameter("err_peak_force").value == 170.0
+    assert h.set_params([Parameter("marker_rate", value=30.0)])[0].successful
     ok = h.set_params([Parameter("parameter_set", value="DA")])[0]
     assert ok.successful
     st = h.next_diagnostic()
@@ -216,7 +264,7 @@ def test_parameter_changes_refused_and_accepted(ros):
     assert v["parameter_sets"] == "DA" and int(v["resets_total.parameter_change"]) == 1
     assert "parameter change (parameter_set)" in v["events"] or int(v["resets.parameter_change"]) == 1
     # the new set is what integrates now
-    sig = braking(400)
+    sig = braking_signal(400)
     stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
     assert wait_for(lambda: len(heads) >= len(sig))
@@ -228,7 +276,7 @@ def test_parameter_changes_refused_and_accepted(ros):
 
 def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
     h = ros("bad")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     base = BASE_SEC * NS
     ms = 1_000_000
@@ -240,7 +288,7 @@ def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
     assert wait_for(lambda: len(heads) >= 5)
     time.sleep(0.2)
     assert len(heads) == 5  # 8 sent - NaN - repeat - step back
-    assert all(np.isfinite([m.point.x, m.point.y, m.point.z]).all() for m in heads)
+    assert all(np.isfinite([m.vector.x, m.vector.y, m.vector.z]).all() for m in heads)
     # the samples that restarted the model show the initial posture
     got = head_by_stamp(heads)
     for restart in (base + 502 * ms, base - 4500 * ms):
@@ -256,11 +304,11 @@ def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
 
 def test_diagnostics_report_rates_latency_and_validity(ros):
     h = ros("diag")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
     h.next_diagnostic()  # a fresh window
     first = len(h.diagnostics)
-    sig = braking(600)
+    sig = braking_signal(600)
     sig[300:310, 1] = -20.0  # beyond the 15 m/s^2 validity limit
     h.publish(None, sig)  # stamped with the clock at publication
     assert wait_for(lambda: len(heads) >= len(sig))
@@ -288,13 +336,13 @@ def test_diagnostics_report_rates_latency_and_validity(ros):
 
 def test_reset_service_returns_to_the_initial_posture(ros):
     h = ros("reset")
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     h.wait_connected(["head_displacement"])
-    sig = braking(500)
+    sig = braking_signal(500)
     base = BASE_SEC * NS
     h.publish([base + k * 1_000_000 for k in range(len(sig))], sig)
     assert wait_for(lambda: len(heads) >= len(sig))
-    assert abs(heads[-1].point.x) > 0.005
+    assert abs(heads[-1].vector.x) > 0.005
     assert h.reset_client.wait_for_service(timeout_sec=5.0)
     fut = h.reset_client.call_async(Trigger.Request())
     assert wait_for(fut.done) and fut.result().success
@@ -303,22 +351,23 @@ def test_reset_service_returns_to_the_initial_posture(ros):
     # the next sample (only 1 ms later, no gap) starts a new time axis at the initial posture
     h.publish([base + len(sig) * 1_000_000], sig[-1:])
     assert wait_for(lambda: len(heads) >= len(sig) + 1)
-    np.testing.assert_allclose([heads[-1].point.x, heads[-1].point.y, heads[-1].point.z], 0.0, atol=1e-12)
+    np.testing.assert_allclose([heads[-1].vector.x, heads[-1].vector.y, heads[-1].vector.z], 0.0, atol=1e-12)
 
 
 def test_family_mode_envelope(ros):
     names = ["DA", "DD", "DG"]
     h = ros("fam", [Parameter("family", value=names), Parameter("marker_rate", value=0.0)])
-    sets = {n: h.listen(f"{n}/head_displacement", PointStamped) for n in names}
-    lo = h.listen("family/head_displacement/min", PointStamped)
-    hi = h.listen("family/head_displacement/max", PointStamped)
-    t1_hi = h.listen("family/t1_displacement/max", PointStamped)
+    sets = {n: h.listen(f"{n}/head_displacement", Vector3Stamped) for n in names}
+    lo = h.listen("family/head_displacement/min", Vector3Stamped)
+    hi = h.listen("family/head_displacement/max", Vector3Stamped)
+    t1_hi = h.listen("family/t1_displacement/max", Vector3Stamped)
+    belts = {n: h.listen(f"{n}/belt_force", WrenchStamped) for n in names}
     h.wait_connected([f"{n}/head_displacement" for n in names] + ["family/head_displacement/min",
                                                                   "family/head_displacement/max"])
-    sig = braking(600)
+    sig = braking_signal(600)
     stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps, sig)
-    assert wait_for(lambda: all(len(b) >= len(sig) for b in [*sets.values(), lo, hi, t1_hi]))
+    assert wait_for(lambda: all(len(b) >= len(sig) for b in [*sets.values(), *belts.values(), lo, hi, t1_hi]))
     per_set = {n: head_by_stamp(b) for n, b in sets.items()}
     lo_s, hi_s = head_by_stamp(lo), head_by_stamp(hi)
     for s in stamps:
@@ -328,22 +377,28 @@ def test_family_mode_envelope(ros):
         np.testing.assert_array_equal(hi_s[s], stack.max(axis=0))
     # each lane equals its own offline run, and the sets really differ
     for n in names:
-        ref = offline(sig, parameter_set=n)
+        res = offline_result(sig, parameter_set=n)
+        ref = res.head[0]
         assert max(float(np.max(np.abs(per_set[n][s] - ref[k]))) for k, s in enumerate(stamps)) <= 1e-9
+        # each set's belt force is published live too: |force| = that set's tension
+        tension = {m.header.stamp.sec * NS + m.header.stamp.nanosec: float(np.linalg.norm(_xyz(m.wrench.force)))
+                   for m in belts[n]}
+        assert max(abs(tension[s] - res.belt_force[0, k]) for k, s in enumerate(stamps)) <= 1e-6
+        assert max(res.belt_force[0]) > 10.0
     assert np.max(np.abs(per_set["DA"][stamps[-1]] - per_set["DG"][stamps[-1]])) > 1e-3
 
 
 def test_use_sim_time_drives_diagnostics_and_latency(ros):
     from rosgraph_msgs.msg import Clock
     h = ros("sim", [Parameter("use_sim_time", value=True)])
-    heads = h.listen("head_displacement", PointStamped)
+    heads = h.listen("head_displacement", Vector3Stamped)
     clock_pub = h.tester.create_publisher(Clock, "/clock", 10)
     h.wait_connected(["head_displacement"])
     assert wait_for(lambda: clock_pub.get_subscription_count() >= 1)
     sim = 500 * NS
     clock_pub.publish(Clock(clock=Time(sec=sim // NS)))
     assert wait_for(lambda: h.node.get_clock().now().nanoseconds == sim)
-    sig = braking(50)
+    sig = braking_signal(50)
     h.publish([sim - 250_000_000 + k * 1_000_000 for k in range(len(sig))], sig)  # stamps 0.25 s..0.2 s old
     assert wait_for(lambda: len(heads) >= len(sig))
     def busy() -> list[dict[str, str]]:
@@ -356,3 +411,53 @@ def test_use_sim_time_drives_diagnostics_and_latency(ros):
     v = busy()[0]
     assert int(v["input.accepted"]) == len(sig)
     assert 0.2 <= float(v["latency.median_s"]) <= 0.25  # sim now - stamp, not wall time
+
+
+def test_a_burst_that_overruns_the_input_queue_shows_as_lost(ros):
+    """The input thread held up while 3000 samples arrive: the 1000-deep queue keeps the newest, the rest are lost."""
+    h = ros("burst", [Parameter("marker_rate", value=0.0)])
+    heads = h.listen("head_displacement", Vector3Stamped)
+    h.wait_connected(["head_displacement"])
+    base = BASE_SEC * NS
+    sig = braking_signal(3001)
+    h.publish([base], sig[:1])  # the baseline sequence number
+    assert wait_for(lambda: len(heads) == 1)
+    n = len(sig) - 1
+    m = Imu()
+    m.linear_acceleration.z = 9.81
+    with h.node.core._lock:  # the input thread cannot take anything meanwhile
+        for k in range(1, n + 1):
+            m.header.stamp = Time(sec=(base + k * 1_000_000) // NS, nanosec=(base + k * 1_000_000) % NS)
+            m.linear_acceleration.x = float(sig[k, 1])
+            h.imu_pub.publish(m)
+
+    def totals() -> tuple[int, int]:
+        vs = [values(st) for st in h.diagnostics]
+        return sum(int(v["input.accepted"]) for v in vs), sum(int(v["input.lost"]) for v in vs)
+    # every sample published is either handled or counted as lost, and the diagnostics say so
+    assert wait_for(lambda: sum(totals()) == n + 1), totals()
+    accepted, lost = totals()
+    assert lost >= n - 1000 - 1  # at most the queue depth (+1 being taken) survived
+    assert wait_for(lambda: len(heads) == accepted)  # and each one handled was published
+    warned = [st for st in h.diagnostics if values(st)["input.lost"] != "0"]
+    assert warned and warned[0].level == DiagnosticStatus.WARN and "lost before the node" in warned[0].message
+    assert values(h.diagnostics[-1])["input.lost_total"] == str(lost)
+
+
+def test_latency_above_its_limit_warns(ros):
+    """Stamps 20 ms old: the p99 is above 5 ms by construction, so diagnostics warn; a 10 s limit does not."""
+    strict = ros("lat_strict", [Parameter("max_latency_p99", value=0.005)])
+    loose = ros("lat_loose", [Parameter("max_latency_p99", value=10)])  # an integer for a double
+    for h in (strict, loose):
+        heads = h.listen("head_displacement", Vector3Stamped)
+        h.wait_connected(["head_displacement"])
+        now = h.tester.get_clock().now().nanoseconds - 20_000_000
+        sig = braking_signal(200)
+        h.publish([now + k * 1_000_000 for k in range(len(sig))], sig)
+        assert wait_for(lambda heads=heads: len(heads) >= 200)
+        assert wait_for(lambda h=h: any(values(st)["input.accepted"] != "0" for st in h.diagnostics))
+    busy = [st for st in strict.diagnostics if values(st)["input.accepted"] != "0"]
+    assert float(values(busy[0])["latency.p99_s"]) > 0.005
+    assert busy[0].level == DiagnosticStatus.WARN and "latency p99" in busy[0].message
+    calm = [st for st in loose.diagnostics if values(st)["input.accepted"] != "0"]
+    assert "latency" not in calm[0].message and loose.node.get_parameter("max_latency_p99").value == 10.0

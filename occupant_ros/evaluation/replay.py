@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..config import DEFAULT_DRIVE
-from ..errors import OccupantError, RecordingError
+from ..errors import RecordingError
 from ..model import Stepper
 from ..recording import DatasetMetadata, RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from ..recording import convention as cv
@@ -31,10 +31,6 @@ CHUNK_SAMPLES = 1000
 PLOT_STEP_S = 0.001
 PLOT_MAX_POINTS = 10001
 
-
-
-class ReplayError(OccupantError):
-    """A recording cannot be replayed (no reference channels, nothing to compare)."""
 
 
 @dataclass
@@ -62,7 +58,25 @@ class RecordingReplay:
         return self.path.stem
 
 
-# --------------------------------------------------------------------------- streaming
+# --------------------------------------------------------------------------- resampling
+def interpolate(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray) -> np.ndarray:
+    """Linear interpolation along axis 1: values (N, T, ...) sampled at t_src (T,) -> (N, len(t_dst), ...).
+
+    t_src must increase. Outside [t_src[0], t_src[-1]] the end segments extend
+    linearly; callers that must not extrapolate select their targets first.
+    With one source sample every target gets that sample.
+    """
+    t_src = np.asarray(t_src, dtype=float)
+    t_dst = np.asarray(t_dst, dtype=float)
+    values = np.asarray(values, dtype=float)
+    if t_src.size == 1:
+        return np.repeat(values[:, :1], t_dst.size, axis=1)
+    idx = np.clip(np.searchsorted(t_src, t_dst, side="right") - 1, 0, t_src.size - 2)
+    w = (t_dst - t_src[idx]) / (t_src[idx + 1] - t_src[idx])
+    w = w.reshape((1, -1) + (1,) * (values.ndim - 2))
+    return values[:, idx] * (1.0 - w) + values[:, idx + 1] * w
+
+
 class StreamingResampler:
     """Linear interpolation of a chunked model output onto fixed target times, chunk by chunk.
 
@@ -89,9 +103,7 @@ class StreamingResampler:
         valid = sel >= t[0]  # targets before the first sample stay NaN
         if valid.any():
             idx = np.arange(self._next, end)[valid]
-            for lane in range(v.shape[0]):
-                for col in range(v.shape[2]):
-                    self.values[lane, idx, col] = np.interp(sel[valid], t, v[lane, :, col])
+            self.values[:, idx, :] = interpolate(t, v, sel[valid])
         self._next = end
         self._last_t = float(t[-1])
         self._last_v = v[:, -1, :].copy()
@@ -145,7 +157,7 @@ def replay_recording(
         t0 = float(first[0])
         channels = reference_channels(raw_refs, t0)
         if not channels:
-            raise ReplayError(f"{path}: the reference topics hold no finite values to compare with")
+            raise RecordingError(f"{path}: the reference topics hold no finite values to compare with")
         ref_lo = min(float(c.t[0]) for c in channels)
         ref_hi = max(float(c.t[-1]) for c in channels)
         # a whole number of PLOT_STEP_S steps, so the grid contains every ms (and so 100 Hz / 1 kHz sample times)
@@ -227,7 +239,7 @@ class _BagCopier:
         self._types = self._rec.topics()
         self._source = self._rec.messages(sorted(copied))
         self._pending: tuple[str, int, Any] | None = None
-        self._writer = RecordingWriter(out, meta)
+        self._writer = RecordingWriter(out, meta, inputs=(source,))
         stack.callback(self._writer.abort)  # no-op after a successful finish()
         self._t0 = t0
         prefix = ["/occupant"] if len(sets) == 1 else [f"/occupant/{name}" for name in sets]

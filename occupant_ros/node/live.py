@@ -10,10 +10,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import SampleError, StepOutput, Stepper
-from ..model import layout as L
+from ..model import N_SAMPLE, Sample, SampleError, StepOutput, Stepper
 from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
 from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
+from .loss import LossCounter
 
 
 @dataclass
@@ -21,6 +21,7 @@ class Window:
     """What happened since the last diagnostics report."""
 
     accepted: int = 0
+    lost: int = 0  # never reached the node (LossCounter)
     first_ns: int | None = None
     last_ns: int | None = None
     rejected: dict[str, int] = field(default_factory=lambda: dict.fromkeys(REJECT_REASONS, 0))
@@ -59,12 +60,13 @@ class LiveModel:
         self.window = Window()
         self.total_rejected = dict.fromkeys(REJECT_REASONS, 0)
         self.total_restarts = dict.fromkeys(RESTART_REASONS, 0)
+        self.loss = LossCounter(int(round(max_gap_s * 1e9)))
         self.last: StepOutput | None = None
         self.diverged_since_report = False
         self._yaw_rate = 0.0
         self._yaw_acc_prev = 0.0
         self._t_prev = 0.0
-        self._sample = np.empty(L.N_SAMPLE)
+        self._sample = np.empty(N_SAMPLE)
 
     # -- state changes ---------------------------------------------------
     def restart(self, reason: str) -> None:
@@ -83,6 +85,16 @@ class LiveModel:
 
     def set_err(self, on: bool) -> None:
         self.err_signal = 1.0 if on else 0.0
+
+    def received(self, seq: int | None, t_ns: int | None, publishers: int) -> int:
+        """Count the samples lost before this one (see LossCounter); returns how many."""
+        missing = self.loss.observe(seq, t_ns, publishers)
+        self.window.lost += missing
+        return missing
+
+    @property
+    def total_lost(self) -> int:
+        return self.loss.lost
 
     def reject(self, reason: str) -> None:
         self.total_rejected[reason] += 1
@@ -104,14 +116,14 @@ class LiveModel:
             self.restart(adm.restart)
             self.window.messages.append(f"{adm.restart}: state reset at stamp {t_ns} ns")
         s = self._sample
-        s[0], s[1], s[2] = adm.t, ax, ay
+        s[Sample.T], s[Sample.AX], s[Sample.AY] = adm.t, ax, ay
         if self.input_kind == "accel":
             first = self.gate.last_ns is None or adm.restart is not None
             yaw_rate = 0.0 if first else self._yaw_rate + 0.5 * (self._yaw_acc_prev + third) * (adm.t - self._t_prev)
-            s[3], s[4] = yaw_rate, third
+            s[Sample.YAW_RATE], s[Sample.YAW_ACC] = yaw_rate, third
         else:
-            s[3], s[4] = third, math.nan
-        s[5] = self.err_signal
+            s[Sample.YAW_RATE], s[Sample.YAW_ACC] = third, math.nan
+        s[Sample.ERR] = self.err_signal
         try:
             out = self.stepper.step(s)
         except SampleError as exc:
@@ -119,7 +131,7 @@ class LiveModel:
             raise MessageRejected(REJECT_MODEL, str(exc)) from None
         self.gate.commit(adm)
         if self.input_kind == "accel":
-            self._yaw_rate, self._yaw_acc_prev, self._t_prev = s[3], third, adm.t
+            self._yaw_rate, self._yaw_acc_prev, self._t_prev = s[Sample.YAW_RATE], third, adm.t
         if out.diverged.any() or not (np.isfinite(out.head).all() and np.isfinite(out.t1).all()
                                       and np.isfinite(out.belt_force).all() and np.isfinite(out.q).all()):
             self.diverged_since_report = True
