@@ -134,3 +134,23 @@ def test_cli_refuses_a_bad_targets_file_with_exit_2_and_leaves_the_output_alone(
     assert rc == 2 and "not valid YAML" in capsys.readouterr().err
     rc = main(["calibrate", "--output-dir", str(tmp_path / "missing")])
     assert rc == 2 and "not a directory" in capsys.readouterr().err
+
+
+@given(option=st.sampled_from(["--particles", "--iterations", "--seed", "--exclude-study", "--neck-reference",
+                               "--lock-sensing"]),
+       number=st.integers(-3, 1), text=st.text(alphabet="abz-_.", min_size=1, max_size=6),
+       as_number=st.booleans())
+def test_generated_bad_calibrate_options_exit_2_in_one_line(option: str, number: int, text: str,
+                                                            as_number: bool) -> None:
+    import tempfile
+
+    from helpers import run_cli
+
+    value = str(number) if as_number else text
+    if (option == "--seed" and as_number) or (option == "--iterations" and number == 1 and as_number):
+        return  # valid values: not this test's business
+    with tempfile.TemporaryDirectory() as out:
+        code, err = run_cli(["calibrate", "--output-dir", out, option, value])
+        assert code == 2, (option, value, err)
+        assert err.strip() and len(err.strip().splitlines()) == 1, err
+        assert list(Path(out).iterdir()) == []
