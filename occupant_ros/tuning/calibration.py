@@ -19,8 +19,9 @@ Objective of a particle (minimised):
 
 m_fj is set j's value of figure f (ratios: the ratio of the family medians),
 J_rj the thesis objective [S 3.4.1, Tables 3.4/3.5] of set j against its
-corridor trace on recording r. A lane without static equilibrium or that
-diverges makes the particle +inf.
+corridor trace on recording r. A lane without static equilibrium, that
+diverges, or whose set does not hold the torso up by its muscles alone
+(model.posture_stiffness) makes the particle +inf.
 
 Every particle of an iteration runs in one batched Stepper per manoeuvre
 (lanes = particles x 7).
@@ -101,6 +102,8 @@ def manoeuvre_samples(m: Manoeuvre, dt: float = 0.001, after_end: float | None =
 
 @dataclass
 class Scenario:
+    """A built-in manoeuvre as the lanes' shared input, and the configuration its lanes start from."""
+
     manoeuvre: Manoeuvre
     samples: np.ndarray
     base: ModelConfig
@@ -109,12 +112,9 @@ class Scenario:
 
 def _scenarios(targets: Targets, model: str, model_overrides: dict, model_yaml: Path | None,
                dt: float | None) -> dict[str, Scenario]:
-    wanted: set[str] = set()
-    for f in targets.figures.values():
-        if True:
-            for key in ("manoeuvre", "baseline"):
-                if getattr(f, key):
-                    wanted.add(getattr(f, key))
+    # every manoeuvre a figure needs, fitted or only reported
+    wanted = {getattr(f, key) for f in targets.figures.values() for key in ("manoeuvre", "baseline")
+              if getattr(f, key)}
     out = {}
     for name in sorted(wanted):
         m = targets.manoeuvres[name]
@@ -346,7 +346,8 @@ class Problem:
             self.corridor[k] = [{ch: v for ch, v in corridor_fraction_traces(r, j).items() if ch in keep}
                                 for j in range(FAMILY_SIZE)]
 
-    def score(self, families: list[tuple[dict, list[dict]]], fitted_only: bool = True) -> FamilyScore:
+    def score(self, families: list[tuple[dict, list[dict]]]) -> FamilyScore:
+        """Objective and figures of each family ((restraint, [7 muscle-value dicts]))."""
         P = len(families)
         measured = {name: run_scenario(sc, self.model, families) for name, sc in self.scenarios.items()}
         # every set must hold the torso up by its muscles alone (seat and belt off)
