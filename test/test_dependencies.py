@@ -39,11 +39,12 @@ ROSDEP_KEYS = {
 # import root -> pip distribution, where rosdep has no key: the README's workspace pip step installs them
 PIP_ONLY = {
     "mcap": "mcap",
-    "objective_rating_metrics": "objective-rating-metrics",
+    "arcgen": "arcgen-python",
+    "objective_rating_metrics": "objective-rating-metrics",  # the tests' ISO/TS 18571 oracle
 }
 # declared without an import of the package's own: why
 DECLARED_WITHOUT_IMPORT = {
-    "python3-scipy": "objective-rating-metrics imports it at run time (README, Dependencies); so do the tests",
+    "python3-scipy": "arcgen-python (occupant corridor --arc-length) requires it at run time; the tests use it",
     "rosgraph_msgs": "/clock for use_sim_time, loaded by rclpy",
 }
 TEST_ONLY_ROOTS = {"packaging"}  # comes with pytest

@@ -14,6 +14,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
@@ -49,7 +50,7 @@ DEFAULT_MAX_LATENCY_P99 = 0.01  # s: 10 ms stamp-to-publish, ten 1 kHz samples l
 # Parameters whose change needs a new Stepper (and so resets the occupant state).
 STRUCTURAL = frozenset({
     "model", "parameter_set", "occupant", "drive", "belt", "family", "sensor_to_hip",
-    "err_peak_force", "err_ramp_slope", "err_duration", "err_activation_time",
+    "err_peak_force", "err_ramp_slope", "err_duration", "err_activation_time", "parameter_sets_file",
 })
 
 
@@ -77,6 +78,7 @@ class NodeSettings:
     family: tuple[str, ...]  # parameter set names; empty = single-set mode
     max_input_loss: float  # -, share of the input lost before the node above which diagnostics warn
     max_latency_p99: float  # s, stamp-to-publish p99 above which diagnostics warn
+    parameter_sets_file: str = ""  # parameter-set file; "" = the bundled config/parameter_sets.yaml
 
     @property
     def set_names(self) -> tuple[str, ...]:
@@ -130,6 +132,7 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("family", "-", "parameter set names simulated together (family mode); empty = single-set mode"),
     ParamSpec("max_input_loss", "-", "share of input samples lost before the node (sequence or stamp gaps) above which diagnostics warn", lo=0.0, hi=1.0),
     ParamSpec("max_latency_p99", "s", "stamp-to-publish latency p99 above which diagnostics warn", lo=1e-4, hi=10.0),
+    ParamSpec("parameter_sets_file", "-", "parameter-set file (as `occupant tune` writes); '' = config/parameter_sets.yaml"),
 )
 SPEC_BY_NAME = {s.name: s for s in SPECS}
 
@@ -277,7 +280,8 @@ def build_configs(s: NodeSettings) -> list[ModelConfig]:
     """One ModelConfig per lane. Raises ConfigError naming the bad value."""
     return [
         load_model_config(model=s.model, parameter_set=name, occupant=s.occupant, belt=s.belt,
-                          drive=s.drive, overrides=s.overrides())
+                          drive=s.drive, overrides=s.overrides(),
+                          parameter_sets_yaml=Path(s.parameter_sets_file) if s.parameter_sets_file else None)
         for name in s.set_names
     ]
 
