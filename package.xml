@@ -37,6 +37,8 @@
   <!-- optional: the launch file; rclpy wheels on PyPI have no launch, its test skips without it -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <!-- occupant sweep needs dask[distributed] and pyarrow, which have no rosdep keys either: the
+       README's workspace pip step installs them -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

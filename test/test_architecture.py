@@ -24,7 +24,8 @@ ALLOWED = {
     "evaluation": {"errors", "config", "model", "recording"},
     "tuning": {"errors", "config", "model", "recording", "evaluation", "paths", "outputs", "__init__"},
     "node": {"errors", "config", "model", "paths"},
-    "cli": {"errors", "config", "model", "recording", "evaluation", "tuning", "paths", "outputs", "__init__"},
+    "sweep": {"errors", "config", "model", "paths", "outputs", "__init__"},
+    "cli": {"errors", "config", "model", "recording", "evaluation", "tuning", "sweep", "paths", "outputs", "__init__"},
 }
 # the only places that may import rclpy or ROS message packages
 ROS_USERS = ("node", "cli/play.py")

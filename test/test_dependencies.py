@@ -41,6 +41,9 @@ PIP_ONLY = {
     "mcap": "mcap",
     "arcgen": "arcgen-python",
     "objective_rating_metrics": "objective-rating-metrics",  # the tests' ISO/TS 18571 oracle
+    "distributed": "distributed",  # occupant sweep --workers / --scheduler
+    "pyarrow": "pyarrow",  # occupant sweep's Parquet files
+    "cloudpickle": "cloudpickle",  # comes with dask; the sweep's cluster tests
 }
 # declared without an import of the package's own: why
 DECLARED_WITHOUT_IMPORT = {

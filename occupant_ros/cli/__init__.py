@@ -1,4 +1,4 @@
-"""The `occupant` command: simulate | replay | play | tune | calibrate | corridor.
+"""The `occupant` command: simulate | replay | play | tune | calibrate | corridor | sweep.
 
 Each subcommand lives in its own module (``add_arguments`` + ``run``), imported
 only when used, so `occupant simulate` never loads rclpy.
@@ -20,6 +20,7 @@ COMMANDS = {
     "play": ("occupant_ros.cli.play", "publish a recording on live ROS topics"),
     "tune": ("occupant_ros.cli.tune", "tune parameter sets by particle swarm optimisation"),
     "calibrate": ("occupant_ros.cli.calibrate", "calibrate both families and the restraint against published figures"),
+    "sweep": ("occupant_ros.cli.sweep", "screen many cases: summaries, flags, on this machine or a Dask cluster"),
     "corridor": ("occupant_ros.cli.corridor", "build a reference recording (corridors) from a lab's own runs"),
 }
 

@@ -196,3 +196,42 @@ T1_0 = span(Param.T1_0_X, Param.T1_0_Z)
 STERNUM0 = span(Param.STERNUM0_X, Param.STERNUM0_Z)
 BELT_TABLE_ELONGATIONS = slice(int(Param.BELT_TABLE_ELONGATION), int(Param.BELT_TABLE_ELONGATION) + BELT_TABLE_MAX)
 BELT_TABLE_FORCES = slice(int(Param.BELT_TABLE_FORCE), int(Param.BELT_TABLE_FORCE) + BELT_TABLE_MAX)
+
+
+# --- per-run summary row (kernel.run_summaries), reduced inside the sample loop --
+class Summary(_Slots):
+    """Per tracked point (head, chest, T1): the peak x and y displacement (the
+    signed value of largest magnitude) and the peak horizontal resultant
+    sqrt(x^2 + y^2) [m], each followed by the sample time of that peak [s]."""
+
+    HEAD_X_PEAK = enum.auto()
+    HEAD_X_PEAK_TIME = enum.auto()
+    HEAD_Y_PEAK = enum.auto()
+    HEAD_Y_PEAK_TIME = enum.auto()
+    HEAD_XY_PEAK = enum.auto()
+    HEAD_XY_PEAK_TIME = enum.auto()
+    CHEST_X_PEAK = enum.auto()
+    CHEST_X_PEAK_TIME = enum.auto()
+    CHEST_Y_PEAK = enum.auto()
+    CHEST_Y_PEAK_TIME = enum.auto()
+    CHEST_XY_PEAK = enum.auto()
+    CHEST_XY_PEAK_TIME = enum.auto()
+    T1_X_PEAK = enum.auto()
+    T1_X_PEAK_TIME = enum.auto()
+    T1_Y_PEAK = enum.auto()
+    T1_Y_PEAK_TIME = enum.auto()
+    T1_XY_PEAK = enum.auto()
+    T1_XY_PEAK_TIME = enum.auto()
+    HEAD_X_CRASH = enum.auto()  # head displacement at the crash time, linear between samples [m] (NaN: none)
+    HEAD_Y_CRASH = enum.auto()
+    HEAD_XY_CRASH = enum.auto()
+    BELT_FORCE_PEAK = enum.auto()  # peak shoulder-belt tension [N]
+    BELT_FORCE_PEAK_TIME = enum.auto()  # [s]
+    LOCK_TIME = enum.auto()  # first sample time with the retractor locked [s] (NaN: never)
+    DIVERGED = enum.auto()  # 0/1; the peaks cover the samples before divergence
+    DIVERGED_TIME = enum.auto()  # [s] (NaN: did not diverge)
+    END_TIME = enum.auto()  # time of the last sample taken into the summary [s]
+
+
+N_SUMMARY = len(Summary)
+SUMMARY_FIELDS = tuple(member.name.lower() for member in Summary)

@@ -153,10 +153,7 @@ class Stepper:
     def reset(self) -> None:
         """Back to the static-equilibrium posture; the next sample sets the time origin."""
         self._x[:] = self._x0
-        self._aux[:] = 0.0
-        # a time trigger is known up front; the input signal may override it
-        self._aux[:, L.Aux.ERR_ON] = self._p[:, L.Param.ERR_T_ACT]  # broadcasts a shared row
-        self._aux[:, L.Aux.ERR_OFF] = math.nan
+        self._aux[:] = _initial_aux(self._p)  # broadcasts a shared row
 
     @property
     def time(self) -> float | None:
@@ -248,6 +245,79 @@ class Stepper:
     def _gap_message(self, gap: float) -> str:
         return (f"gap of {gap:.6g} s since the previous sample exceeds numerics.max_sample_gap "
                 f"({self.max_sample_gap:g} s): split the input or reset")
+
+    def summarize(self, samples: np.ndarray, bounds: np.ndarray, lane: np.ndarray,
+                  crash_time: np.ndarray | None = None, parallel: bool = True) -> np.ndarray:
+        """Summaries of independent runs, each from a lane's initial posture.
+
+        samples (S, 6); run i is samples[bounds[i, 0]:bounds[i, 1]] (bounds
+        (R, 2); runs may share rows) and starts from lane[i]'s static
+        equilibrium with its configuration, as after reset(). crash_time (R,)
+        [s], NaN for none. Returns (R, N_SUMMARY) rows, fields
+        layout.SUMMARY_FIELDS. Each summary is the reduction of what run()
+        gives for the same samples (same compiled sample step); the stepper's
+        own state is neither used nor changed. parallel: runs spread over the
+        cores (numba threads).
+        """
+        s = np.ascontiguousarray(samples, dtype=float)
+        b = np.ascontiguousarray(bounds, dtype=np.int64).reshape(-1, 2)
+        ln = np.ascontiguousarray(lane, dtype=np.int64)
+        runs = len(ln)
+        crash = np.full(runs, math.nan) if crash_time is None else np.ascontiguousarray(crash_time, dtype=float)
+        if s.ndim != 2 or s.shape[1] != L.N_SAMPLE:
+            raise SampleError(f"samples must have shape (S, 6), got {s.shape}")
+        if b.shape != (runs, 2) or crash.shape != (runs,):
+            raise SampleError("bounds (R, 2), lane (R,) and crash_time (R,) must agree")
+        if runs and (b.min() < 0 or b.max() > len(s) or np.any(b[:, 1] <= b[:, 0])):
+            raise SampleError("every run needs bounds 0 <= start < stop <= len(samples)")
+        if runs and (ln.min() < 0 or ln.max() >= self.n):
+            raise SampleError(f"lane index out of range 0..{self.n - 1}")
+        self._check_runs(s, b)
+        x0 = np.ascontiguousarray(self._x0)
+        p = np.ascontiguousarray(np.broadcast_to(self._p, (self.n, L.N_PARAM)))
+        aux0 = np.ascontiguousarray(_initial_aux(p))
+        out = np.empty((runs, L.N_SUMMARY))
+        run = kernel.run_summaries_parallel if parallel else kernel.run_summaries_serial
+        run(x0, aux0, p, ln, s, b, crash, out)
+        return out
+
+    def _check_runs(self, s: np.ndarray, b: np.ndarray) -> None:
+        """The checks of _check for every run, each starting afresh (vectorized over s)."""
+        if not len(b):
+            return
+        dt = np.diff(s[:, L.Sample.T])
+        problems = (  # (bad row mask, bad row's offset from its interval start, message)
+            (~np.isfinite(s[:, :L.Sample.YAW_ACC]).all(axis=1), 0, None),
+            (np.isinf(s[:, L.Sample.YAW_ACC:]).any(axis=1), 0, None),
+            (np.r_[False, dt <= 0.0], 1, "time does not increase"),
+            (np.r_[False, dt > self.max_sample_gap], 1, "gap"),
+        )
+        for bad, skip, message in problems:
+            count = np.r_[0, np.cumsum(bad)]
+            hits = count[b[:, 1]] - count[b[:, 0] + skip] > 0  # a run's first sample has no interval before it
+            if hits.any():
+                run = int(np.argmax(hits))
+                start = b[run, 0]
+                row = start + skip + int(np.argmax(bad[start + skip:b[run, 1]]))
+                if message is None:
+                    core = np.isfinite(s[row, :L.Sample.YAW_ACC])
+                    if not core.all():
+                        message = f"{_FIELD[int(np.argmax(~core))]} is not a finite number"
+                    else:
+                        col = L.Sample.YAW_ACC + int(np.argmax(np.isinf(s[row, L.Sample.YAW_ACC:])))
+                        message = f"{_FIELD[col]} is infinite"
+                elif message == "gap":
+                    message = self._gap_message(float(dt[row - 1]))
+                raise SampleError(f"run {run}, sample {row - start}: {message}")
+
+
+def _initial_aux(p: np.ndarray) -> np.ndarray:
+    """Bookkeeping state after reset for packed parameters p (N, N_PARAM)."""
+    aux = np.zeros((p.shape[0], L.N_AUX))
+    # a time trigger is known up front; the input signal may override it
+    aux[:, L.Aux.ERR_ON] = p[:, L.Param.ERR_T_ACT]
+    aux[:, L.Aux.ERR_OFF] = math.nan
+    return aux
 
 
 _FIELD = L.SAMPLE_FIELDS

@@ -1,0 +1,210 @@
+"""Sweep speed and memory: N four-second cases, one parameter set.
+
+Figures printed:
+- bare batched kernel: Stepper.summarize on the same cases, pre-generated, in
+  one process on all cores (no partitions, files or case objects);
+- embedded sweep (`execute`, no scheduler) on all cores: its overhead over the
+  bare kernel (target <= 10 %);
+- a local Dask cluster of 1 and of 2 single-threaded workers (target >= 1.7x);
+  the cluster is started before the clock starts;
+- peak RSS of a whole embedded sweep in a fresh process (--rss N ...).
+
+Usage: python bench/bench_sweep.py [--cases 100000] [--rss 10000 100000] [--skip-dask]
+The machine is shared: figures are what this run measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from occupant_ros.sweep import DesignSource, Plan, Progress, execute, make_settings, parse_design
+
+
+def design(n: int):
+    # four-second combined manoeuvres of random severity, onset and lateral share
+    return parse_design({"seed": 1, "length": 4.0, "rate": 1000.0, "fixed": {"manoeuvre": "combined"},
+                         "random": {"draws": n, "severity_g": {"uniform": [0.2, 1.0]},
+                                    "onset": {"uniform": [0.5, 1.5]}, "lateral_share": {"uniform": [0.0, 1.0]}}})
+
+
+def plan(n: int, partition: int) -> Plan:
+    settings = make_settings("double", None, False, ["passenger"], ["standard"], ["lhd"], {})
+    return Plan(DesignSource(design(n)), settings, partition)
+
+
+class _Quiet:
+    def write(self, _text: str) -> None:
+        pass
+
+    def flush(self) -> None:
+        pass
+
+
+def bare_kernel(p: Plan, start: int, stop: int, chunk: int = 500) -> tuple[float, float]:
+    """Seconds of Stepper.summarize alone over cases [start, stop), and of generating them (apart)."""
+    from occupant_ros.sweep.plan import _stepper
+
+    st = _stepper(p.settings, tuple(p.settings.variants({})))
+    total = 0.0
+    generate = 0.0
+    for a in range(start, stop, chunk):
+        t0 = time.perf_counter()
+        cases = p.source.batch(a, min(a + chunk, stop)).load()
+        generate += time.perf_counter() - t0
+        flat = np.concatenate([c.samples for c in cases])
+        lengths = np.array([len(c.samples) for c in cases])
+        ends = np.cumsum(lengths)
+        bounds = np.column_stack([ends - lengths, ends])
+        crash = np.full(len(cases), np.nan)
+        t0 = time.perf_counter()
+        st.summarize(flat, bounds, np.zeros(len(cases), dtype=np.int64), crash, parallel=True)
+        total += time.perf_counter() - t0
+    return total, generate
+
+
+def timed_sweep(p: Plan, **kw) -> float:
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        execute(p, Path(out), progress=Progress(p.n_cases, _Quiet()), **kw)
+        return time.perf_counter() - t0
+
+
+def round_plan(n: int, start: int, stop: int, partition: int) -> Plan:
+    """The cases [start, stop) of the n-case design as a plan of their own (same cases, same ids)."""
+    full = plan(n, partition)
+
+    class Slice:
+        description = full.source.description
+        meta_columns = full.source.meta_columns
+
+        def __len__(self) -> int:
+            return stop - start
+
+        def case_id(self, i: int) -> str:
+            return full.source.case_id(start + i)
+
+        def batch(self, a: int, b: int):
+            return full.source.batch(start + a, start + b)
+
+        def fingerprint(self) -> str:
+            return f"{full.source.fingerprint()}:{start}:{stop}"
+
+    return Plan(Slice(), full.settings, partition)
+
+
+def median(xs: list[float]) -> float:
+    return float(np.median(xs))
+
+
+def rss_child(n: int) -> None:
+    p = plan(n, 500)
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        execute(p, Path(out), progress=Progress(p.n_cases, _Quiet()))
+        t = time.perf_counter() - t0
+        size = (Path(out) / "results.parquet").stat().st_size
+    print(json.dumps({"cases": n, "seconds": t, "results_bytes": size,
+                      "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cases", type=int, default=100_000)
+    ap.add_argument("--rounds", type=int, default=5, help="A/B rounds the cases are split into (noise on a shared "
+                                                           "machine: each round times both sides back to back)")
+    ap.add_argument("--partition-size", type=int, default=500)
+    ap.add_argument("--rss", type=int, nargs="*", default=[10_000, 100_000])
+    ap.add_argument("--skip-dask", action="store_true")
+    ap.add_argument("--rss-child", type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.rss_child:
+        rss_child(args.rss_child)
+        return
+    cores = os.cpu_count() or 1
+    print(f"cores: {cores}, load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    print(f"{args.cases} cases of 4 s, 1 kHz, one set, partitions of {args.partition_size}, {args.rounds} rounds")
+    warm = plan(64, 64)
+    timed_sweep(warm)  # compile / load the kernels
+    bare_kernel(warm, 0, 64)
+    edges = np.linspace(0, args.cases, args.rounds + 1).astype(int)
+    rounds = [(int(a), int(b)) for a, b in zip(edges, edges[1:])]
+    bare_t = emb_t = gen_t = 0.0
+    ratios = []
+    for r, (a, b) in enumerate(rounds):
+        def bare_side(a: int = a, b: int = b) -> tuple[float, float]:
+            return bare_kernel(plan(args.cases, args.partition_size), a, b)
+
+        def sweep_side(a: int = a, b: int = b) -> float:
+            return timed_sweep(round_plan(args.cases, a, b, args.partition_size))
+
+        if r % 2 == 0:
+            (kb, kg), ks = bare_side(), sweep_side()
+        else:
+            ks = sweep_side()
+            kb, kg = bare_side()
+        bare_t, emb_t, gen_t = bare_t + kb, emb_t + ks, gen_t + kg
+        ratios.append(ks / kb)
+        print(f"  round {r}: {b - a} cases, bare kernel {kb:.2f} s, embedded sweep {ks:.2f} s "
+              f"({100 * (ks / kb - 1):+.1f} %)")
+    n = args.cases
+    print(f"bare batched kernel (summaries, all cores): {bare_t:.2f} s = {n / bare_t:.0f} cases/s = "
+          f"{n / bare_t / cores:.0f} cases per core-second ({bare_t / n * cores * 1e3:.2f} ms per case per core)")
+    print(f"generating the cases alone (one thread, not in the bare figure): {gen_t:.2f} s "
+          f"({gen_t / n * 1e3:.2f} ms per case)")
+    print(f"embedded sweep (all cores, everything: generation, checks, Parquet, merge, summary): {emb_t:.2f} s = "
+          f"{n / emb_t:.0f} cases/s; overhead over the bare kernel: total {100 * (emb_t / bare_t - 1):+.1f} %, "
+          f"median of rounds {100 * (median(ratios) - 1):+.1f} % (target <= 10 %)")
+    if not args.skip_dask:
+        from distributed import Client, LocalCluster
+
+        w = {}
+        kw = dict(threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0")
+        with LocalCluster(n_workers=1, **kw) as c1, Client(c1) as k1, LocalCluster(n_workers=2, **kw) as c2, \
+                Client(c2) as k2:
+            for client in (k1, k2):
+                timed_sweep(plan(4, 1), client=client)  # load the compiled kernel on every worker
+            ratios = []
+            w = {1: 0.0, 2: 0.0}
+
+            def cpu(client) -> float:
+                # CPU seconds used so far by the cluster's worker processes
+                return sum(client.run(time.process_time).values())
+
+            cpu0 = {k1: cpu(k1), k2: cpu(k2)}
+            for r, (a, b) in enumerate(rounds):
+                order = (k1, k2) if r % 2 == 0 else (k2, k1)
+                got = {}
+                for client in order:
+                    got[client] = timed_sweep(round_plan(n, a, b, args.partition_size), client=client)
+                w[1] += got[k1]
+                w[2] += got[k2]
+                ratios.append(got[k1] / got[k2])
+                print(f"  round {r}: 1 worker {got[k1]:.2f} s, 2 workers {got[k2]:.2f} s ({got[k1] / got[k2]:.2f}x)")
+            used = {k: cpu(k) - cpu0[k] for k in (k1, k2)}
+        print(f"local Dask cluster: 1 worker {w[1]:.2f} s ({n / w[1]:.0f} cases/s), 2 workers {w[2]:.2f} s "
+              f"({n / w[2]:.0f} cases/s): speed-up total {w[1] / w[2]:.2f}x, median of rounds "
+              f"{median(ratios):.2f}x (target >= 1.7x)")
+        print(f"  CPU time in the workers: 1 worker {used[k1] / n * 1e3:.2f} ms per case, 2 workers "
+              f"{used[k2] / n * 1e3:.2f} ms per case (bare kernel {bare_t / n * cores * 1e3:.2f} ms per case per core); "
+              f"CPU share the workers got: 1 worker {used[k1] / w[1]:.2f} cores, 2 workers {used[k2] / w[2]:.2f} cores")
+    for m in args.rss:
+        out = subprocess.run([sys.executable, __file__, "--rss-child", str(m)], capture_output=True, text=True,
+                             check=True)
+        res = json.loads(out.stdout.strip().splitlines()[-1])
+        print(f"peak RSS, embedded sweep of {res['cases']} cases: {res['max_rss_mb']:.0f} MB ({res['seconds']:.1f} s); "
+              f"results.parquet {res.get('results_bytes', 0) / res['cases']:.0f} bytes per row")
+    print(f"load average at the end: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+
+
+if __name__ == "__main__":
+    main()
