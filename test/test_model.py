@@ -108,7 +108,7 @@ def test_static_equilibrium_under_constant_acceleration_matches_analytic_balance
         dph = r * np.array([0.0, -math.sin(th) * math.sin(ph), math.sin(th) * math.cos(ph)])
         return [dth @ f - k[0] * (th - q0.theta1), dph @ f - k[1] * (ph - q0.phi)]
 
-    expected = fsolve(balance, [q0.theta1, q0.phi], xtol=1e-13)
+    expected = fsolve(balance, [q0.theta1, q0.phi], xtol=1e-11)
     assert np.max(np.abs(balance(expected))) < 1e-9
     np.testing.assert_allclose(res.q[0, -1, :2], expected, atol=1e-6)
     assert np.max(np.abs(res.q[0, -1, :2] - res.q[0, 0, :2])) > 0.01  # the load did move it
