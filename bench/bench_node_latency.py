@@ -28,14 +28,24 @@ that machine would. `--after-freeze burst` sends them all at once instead (a
 sensor FIFO read out late). The number of re-phased periods is reported.
 
     AMENT_PREFIX_PATH=.venv .venv/bin/python bench/bench_node_latency.py [--messages 10000]
-        [--skip-family] [--marker-rate 30] [--node-prefix 'chrt -f 20'] [--after-freeze skip|burst]
+        [--rounds 1] [--skip-relay] [--skip-family] [--marker-rate 30] [--node-prefix 'chrt -f 20'] [--after-freeze skip|burst]
         [--no-freeze-probes] [--dump /tmp/latency]
 
 The publisher starts only once this process's reader is matched with the
 node's writer and the node's first diagnostics have arrived; samples are
 counted by stamp from the start of the measured phase.
 
-Target: p99 <= 1 ms and no message dropped, for one parameter set.
+Baseline. Before the node, each round runs two bare rclpy relays the same
+way (publisher, subscriber, CPU from /proc): one turns each Imu into one
+PointStamped through rclpy's executor, as Python messages; the other does the
+same with serialized messages (raw=True subscription, bytes published). The
+summary prints each case's CPU per message beside the executor relay's of the
+same round, so the machine's load of the moment is in both. Rounds alternate
+the order (relays first, then node first) so a drift of the load shows.
+
+Targets: p99 <= 1 ms and no message dropped, for one parameter set; CPU per
+message at most 0.5 x the executor relay for one set (every output at the
+input rate), at most 0.75 x in family mode.
 """
 
 from __future__ import annotations
@@ -52,6 +62,7 @@ import sys
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))  # occupant_ros without an install
@@ -212,6 +223,61 @@ def publish_only(ns: str, warm_up: int, n_msgs: int, rate_hz: float, burst: bool
     print(wall, rephased, t_measured)
 
 
+def relay_only(mode: str, ns: str) -> None:
+    """Relay process, the baseline: each Imu on `imu` becomes one PointStamped on `relay`, through rclpy's executor.
+
+    mode "executor": messages as rclpy's Python objects. mode "raw": the same
+    subscription with raw=True, the stamp and the acceleration read from the
+    serialized Imu and packed into a serialized PointStamped made once, which
+    is published as bytes. The input QoS is the node's; the output is reliable.
+    """
+    import struct
+
+    import rclpy
+    from geometry_msgs.msg import PointStamped
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Imu
+
+    from occupant_ros.node.occupant_node import INPUT_QOS, OUTPUT_QOS
+
+    rclpy.init()
+    node = rclpy.create_node("bench_relay", namespace=ns)
+    pub = node.create_publisher(PointStamped, "relay", OUTPUT_QOS)
+    if mode == "raw":
+        template = PointStamped()
+        template.header.frame_id = "base_link"
+        out = bytearray(serialize_message(template))
+        at = len(out) - 24  # point x, y, z: the last 24 bytes
+
+        def on_raw(data: bytes) -> None:
+            n = struct.unpack_from("<I", data, 12)[0]  # frame_id length, after the 4-byte encapsulation
+            o = 4 + ((8 + 4 + n + 7) & ~7)  # orientation, 8-aligned relative to the payload start
+            out[4:12] = data[4:12]  # stamp
+            out[at:at + 24] = data[o + 200:o + 224]  # linear_acceleration
+            pub.publish(bytes(out))
+
+        node.create_subscription(Imu, "imu", on_raw, INPUT_QOS, raw=True)
+    else:
+        msg = PointStamped()
+        msg.header.frame_id = "base_link"
+
+        def on_msg(imu: Imu) -> None:
+            msg.header.stamp = imu.header.stamp
+            a = imu.linear_acceleration
+            msg.point.x, msg.point.y, msg.point.z = a.x, a.y, a.z
+            pub.publish(msg)
+
+        node.create_subscription(Imu, "imu", on_msg, INPUT_QOS)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
 def reliable_qos():
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -231,33 +297,42 @@ def pct(values: list[float], q: float) -> float:
     return s[min(len(s) - 1, int(round(q / 100.0 * (len(s) - 1))))]
 
 
+RELAYS = ("executor", "raw")
+
+
 def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_rate: float = 30.0,
              node_prefix: tuple[str, ...] = (), burst: bool = False, probes: bool = True,
-             dump: Path | None = None) -> None:
+             dump: Path | None = None, relay: str | None = None) -> dict[str, float]:
+    """One process under test (the node, or with `relay` a bare relay): its figures, printed and returned."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import Vector3Stamped
+    from geometry_msgs.msg import PointStamped, Vector3Stamped
     from rclpy.executors import SingleThreadedExecutor
     from ros_helpers import ExecutorThread
 
     from occupant_ros.node.input_thread import InputThread
 
-    ns = "bench_" + ("family" if family else "single")
-    args = ["-r", f"__ns:=/{ns}", "-p", f"marker_rate:={marker_rate!r}"]
-    if family:
-        args += ["-p", f"family:=[{','.join(family)}]"]
+    ns = "bench_" + (f"relay_{relay}" if relay else "family" if family else "single")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
-    proc = subprocess.Popen([*node_prefix, sys.executable, "-m", "occupant_ros.node", "--ros-args", *args], env=env,
+    if relay:
+        cmd = [sys.executable, __file__, "--relay", relay, ns]
+    else:
+        args = ["-r", f"__ns:=/{ns}", "-p", f"marker_rate:={marker_rate!r}"]
+        if family:
+            args += ["-p", f"family:=[{','.join(family)}]"]
+        cmd = [sys.executable, "-m", "occupant_ros.node", "--ros-args", *args]
+    proc = subprocess.Popen([*node_prefix, *cmd], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("bench_client", context=ctx, namespace=ns)
-    topic = "family/head_displacement/max" if family else "head_displacement"
+    topic = "relay" if relay else "family/head_displacement/max" if family else "head_displacement"
+    out_type = PointStamped if relay else Vector3Stamped
     # (stamp, node publish = DDS source timestamp, receive) wall-clock seconds
     samples: list[tuple[float, float, float]] = []
     measuring = threading.Event()
 
-    def on_out(msg: Vector3Stamped, info: dict[str, int]) -> None:
+    def on_out(msg: Vector3Stamped | PointStamped, info: dict[str, int]) -> None:
         now = time.time_ns()
         samples.append(((msg.header.stamp.sec * NS + msg.header.stamp.nanosec) / NS, info["source_timestamp"] / NS,
                         now / NS))
@@ -276,7 +351,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     # the outputs are taken as the node takes its input (own thread and wait set):
     # rclpy's executor would add its own per-message cost to the figure
     errors: list[BaseException] = []
-    outputs = InputThread(node, Vector3Stamped, topic, reliable_qos(), on_out, threading.Lock(), errors.append,
+    outputs = InputThread(node, out_type, topic, reliable_qos(), on_out, threading.Lock(), errors.append,
                           with_info=True)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
     ex = SingleThreadedExecutor(context=ctx)
@@ -287,8 +362,8 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     try:
         t_up = time.monotonic()
         # every sample must reach this process: wait until its reader is matched with
-        # the node's writer and the first diagnostics have arrived
-        while not (outputs.publisher_count and diag_seen.is_set()):
+        # the node's writer and the first diagnostics have arrived (a relay has none)
+        while not (outputs.publisher_count and (relay or diag_seen.is_set())):
             if proc.poll() is not None or time.monotonic() - t_up > 30:
                 raise SystemExit(f"{label}: node did not start")
             time.sleep(0.05)
@@ -307,7 +382,8 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
         while sum(s >= t_measured for s, _, _ in samples[-n_msgs:]) < n_msgs and time.monotonic() < deadline:
             time.sleep(0.05)
         cpu1, w1 = cpu_seconds(proc.pid), time.monotonic()
-        time.sleep(1.2)  # one more diagnostics report
+        if not relay:
+            time.sleep(1.2)  # one more diagnostics report
         measuring.clear()
     finally:
         if publisher is not None and publisher.poll() is None:
@@ -330,7 +406,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
         raise SystemExit(f"{label}: the bench's output thread failed: {errors[0]!r}")
     measured = [x for x in samples if x[0] >= t_measured]  # the warm-up is not counted
     rejected = sum(int(v) for d in diag for k, v in d.items() if k.startswith("rejected."))
-    accepted = sum(int(d["input.accepted"]) for d in diag)  # includes the warm-up messages
+    accepted = sum(int(d["input.accepted"]) for d in diag) if diag else -1  # includes the warm-up messages
     proc_med = [float(d["processing.median_s"]) for d in diag if d["processing.median_s"] != "nan"]
     print(f"\n== {label}: {n_msgs} Imu messages at {rate_hz:g} Hz (achieved {n_msgs / wall:.0f} Hz; "
           f"{rephased} periods re-phased after freezes, pacing '{'burst' if burst else 'skip'}') ==")
@@ -349,8 +425,11 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     print(f"dropped: {dropped} of {n_msgs} ({dropped / n_msgs:.2%}); node integrated {accepted} of "
           f"{WARM_UP + n_msgs} (warm-up included), rejected {rejected}; "
           f"target 0 -> {'met' if dropped == 0 else 'MISSED'}")
-    print(f"node CPU: {(cpu1 - cpu0) / (w1 - w0):.0%} of one core ({(cpu1 - cpu0) / n_msgs * 1e6:.0f} us CPU per message)")
-    print(verdict)
+    cpu_per_msg = (cpu1 - cpu0) / n_msgs
+    print(f"{'relay' if relay else 'node'} CPU: {(cpu1 - cpu0) / (w1 - w0):.0%} of one core "
+          f"({cpu_per_msg * 1e6:.0f} us CPU per message)")
+    print(verdict[0])
+    return {"cpu_per_msg_s": cpu_per_msg, "dropped": dropped, **verdict[1]}
 
 
 def write_dump(path: Path, measured: list[tuple[float, float, float]], per_cpu: list[list[Interval]]) -> None:
@@ -390,8 +469,9 @@ def late_samples_by_stall(measured: list[tuple[float, float, float]], stalls: li
     return out
 
 
-def summarise(measured: list[tuple[float, float, float]], per_cpu: list[list[Interval]], probe_kind: str) -> str:
-    """Print the latency figures, all samples and outside freezes; return the verdict line.
+def summarise(measured: list[tuple[float, float, float]], per_cpu: list[list[Interval]],
+              probe_kind: str) -> tuple[str, dict[str, float]]:
+    """Print the latency figures, all samples and outside freezes; return the verdict line and the figures.
 
     measured: (stamp, node publish, receive) per sample [s, wall clock]. The
     node's stamp-to-publish is the target figure: publish is the DDS source
@@ -418,9 +498,11 @@ def summarise(measured: list[tuple[float, float, float]], per_cpu: list[list[Int
     print(f"stamp-to-receive at this subscriber (one DDS hop more), all: {_stats(recv)}; "
           f"outside freezes: {_stats(recv_clear)}")
     p99, p99_clear = pct(node, 99.0), pct(node_clear, 99.0)
+    figures = {"median_s": statistics.median(node), "p99_s": p99, "p99_clear_s": p99_clear,
+               "p99_no_stall_s": pct(node_no_stall, 99.0) if node_no_stall else math.nan}
     return (f"target p99 <= {TARGET_P99_S * 1e3:g} ms (node stamp-to-publish): all samples "
             f"{'met' if p99 <= TARGET_P99_S else 'MISSED'} ({p99 / TARGET_P99_S:.2f} x target), outside machine freezes "
-            f"{'met' if p99_clear <= TARGET_P99_S else 'MISSED'} ({p99_clear / TARGET_P99_S:.2f} x target)")
+            f"{'met' if p99_clear <= TARGET_P99_S else 'MISSED'} ({p99_clear / TARGET_P99_S:.2f} x target)"), figures
 
 
 def machine_only(seconds: float) -> int:
@@ -438,6 +520,37 @@ def machine_only(seconds: float) -> int:
     return 0
 
 
+# CPU per message against the executor relay of the same round (the goal)
+GOAL_SINGLE_RATIO = 0.5
+GOAL_FAMILY_RATIO = 0.75
+
+
+def print_summary(rounds: list[dict[str, dict[str, float]]]) -> None:
+    """One line per case and round: CPU per message, its ratio to the executor relay, p99s; then the verdicts."""
+    goals = {"single": GOAL_SINGLE_RATIO, "family": GOAL_FAMILY_RATIO}
+    print("\n== summary: CPU per message against the bare executor relay of the same round ==")
+    print(f"{'round':>5} {'case':<16} {'CPU/msg':>9} {'x relay':>8} {'goal':>6} {'median':>8} {'p99':>8} "
+          f"{'p99 clear':>9} {'dropped':>7}")
+    ratios: dict[str, list[float]] = {}
+    clear_met: dict[str, list[bool]] = {}
+    for k, cases in enumerate(rounds, 1):
+        base = cases.get("relay executor", {}).get("cpu_per_msg_s", math.nan)
+        for name, f in cases.items():
+            ratio = f["cpu_per_msg_s"] / base
+            goal = goals.get(name)
+            ratios.setdefault(name, []).append(ratio)
+            clear_met.setdefault(name, []).append(f["p99_clear_s"] <= TARGET_P99_S)
+            verdict = "" if goal is None else ("met" if ratio <= goal else "MISSED")
+            print(f"{k:>5} {name:<16} {f['cpu_per_msg_s'] * 1e6:>6.0f} us {ratio:>8.2f} {verdict:>6} "
+                  f"{f['median_s'] * 1e3:>5.2f} ms {f['p99_s'] * 1e3:>5.2f} ms {f['p99_clear_s'] * 1e3:>6.2f} ms "
+                  f"{f['dropped']:>7.0f}")
+    for name, rs in ratios.items():
+        goal = goals.get(name)
+        tail = "" if goal is None else f" (goal <= {goal:g}: met in {sum(r <= goal for r in rs)} of {len(rs)})"
+        print(f"{name}: CPU x relay, median over {len(rs)} rounds {statistics.median(rs):.2f}{tail}; "
+              f"p99 outside freezes <= {TARGET_P99_S * 1e3:g} ms in {sum(clear_met[name])} of {len(rs)}")
+
+
 def main() -> int:
     if len(sys.argv) > 1 and sys.argv[1] == "--publish":
         publish_only(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5]), sys.argv[6] == "burst")
@@ -445,10 +558,16 @@ def main() -> int:
     if len(sys.argv) > 1 and sys.argv[1] == "--probe":
         probe_only(int(sys.argv[2]))
         return 0
+    if len(sys.argv) > 1 and sys.argv[1] == "--relay":
+        relay_only(sys.argv[2], sys.argv[3])
+        return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--messages", type=int, default=10000)
     ap.add_argument("--rate", type=float, default=1000.0)
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="repeat every case this often, in alternating order (relays, node / node, relays)")
     ap.add_argument("--skip-family", action="store_true")
+    ap.add_argument("--skip-relay", action="store_true", help="no bare-relay baseline (no ratios)")
     ap.add_argument("--marker-rate", type=float, default=30.0, help="node marker rate [Hz] (0 = none)")
     ap.add_argument("--node-prefix", default="", help="command prefix for the node, e.g. 'chrt -f 20'")
     ap.add_argument("--after-freeze", choices=("skip", "burst"), default="skip",
@@ -464,12 +583,26 @@ def main() -> int:
                  probes=not a.no_freeze_probes)
     print(f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, cores: {os.cpu_count()}, "
           f"FASTDDS_BUILTIN_TRANSPORTS={os.environ.get('FASTDDS_BUILTIN_TRANSPORTS', '(unset: SHM + UDPv4)')}")
+
     def dump(case: str) -> Path | None:
         return None if a.dump is None else a.dump.with_name(f"{a.dump.stem}-{case}.csv")
 
-    run_case("single parameter set (DD)", [], a.messages, a.rate, **extra, dump=dump("single"))
+    cases: list[tuple[str, Any]] = []
+    if not a.skip_relay:
+        for relay in RELAYS:
+            cases.append((f"relay {relay}", lambda r=relay: run_case(
+                f"bare rclpy relay ({r}: Imu -> PointStamped)", [], a.messages, a.rate, **extra, relay=r)))
+    cases.append(("single", lambda: run_case("single parameter set (DD)", [], a.messages, a.rate, **extra,
+                                             dump=dump("single"))))
     if not a.skip_family:
-        run_case(f"family mode ({len(FAMILY)} sets)", FAMILY, a.messages, a.rate, **extra, dump=dump("family"))
+        cases.append(("family", lambda: run_case(f"family mode ({len(FAMILY)} sets)", FAMILY, a.messages, a.rate,
+                                                 **extra, dump=dump("family"))))
+    rounds: list[dict[str, dict[str, float]]] = []
+    for k in range(a.rounds):
+        order = cases if k % 2 == 0 else cases[::-1]
+        rounds.append({name: case() for name, case in order})
+    if not a.skip_relay:
+        print_summary(rounds)
     return 0
 
 
