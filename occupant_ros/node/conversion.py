@@ -10,8 +10,11 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from geometry_msgs.msg import AccelStamped
+from sensor_msgs.msg import Imu
 
 from ..errors import InputError
+from . import serialized as cdr
 
 NS_PER_S = 1_000_000_000
 
@@ -33,9 +36,13 @@ class MessageRejected(InputError):
 
 def stamp_to_ns(stamp: Any) -> int:
     """builtin_interfaces/Time -> integer nanoseconds (exact)."""
-    if not 0 <= stamp.nanosec < NS_PER_S:
-        raise MessageRejected(REJECT_BAD_STAMP, f"nanosec {stamp.nanosec} is not below 1e9")
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+    return _ns(stamp.sec, stamp.nanosec)
+
+
+def _ns(sec: int, nanosec: int) -> int:
+    if not 0 <= nanosec < NS_PER_S:
+        raise MessageRejected(REJECT_BAD_STAMP, f"nanosec {nanosec} is not below 1e9")
+    return int(sec) * NS_PER_S + int(nanosec)
 
 
 def mounting_rotation(rpy: Sequence[float]) -> np.ndarray:
@@ -64,20 +71,34 @@ class ImuConverter:
         self._rx, self._ry, self._rz = (tuple(float(v) for v in row) for row in self.rotation)
 
     def convert(self, msg: Any) -> tuple[int, float, float, float]:
-        t_ns = stamp_to_ns(msg.header.stamp)
-        if msg.linear_acceleration_covariance[0] == -1.0:
+        """A sensor_msgs/Imu message object."""
+        st, f, w = msg.header.stamp, msg.linear_acceleration, msg.angular_velocity
+        return self._convert(st.sec, st.nanosec, msg.linear_acceleration_covariance[0],
+                             msg.angular_velocity_covariance[0], f.x, f.y, f.z, w.x, w.y, w.z)
+
+    def convert_serialized(self, data: bytes) -> tuple[int, float, float, float]:
+        """A serialized Imu (as a raw subscription takes it); the same result as `convert` of the message."""
+        fields = cdr.imu_fields(data)
+        if fields is None:  # not little-endian CDR: rclpy deserializes it
+            return self.convert(cdr.deserialize(data, Imu))
+        sec, nanosec, v = fields
+        return self._convert(sec, nanosec, v[cdr.IMU_LA_COV0], v[cdr.IMU_AV_COV0], v[cdr.IMU_LA], v[cdr.IMU_LA + 1],
+                             v[cdr.IMU_LA + 2], v[cdr.IMU_AV], v[cdr.IMU_AV + 1], v[cdr.IMU_AV + 2])
+
+    def _convert(self, sec: int, nanosec: int, la_cov0: float, av_cov0: float, fx: float, fy: float, fz: float,
+                 wx: float, wy: float, wz: float) -> tuple[int, float, float, float]:
+        t_ns = _ns(sec, nanosec)
+        if la_cov0 == -1.0:
             raise MessageRejected(REJECT_NO_DATA, "linear_acceleration not provided (covariance[0] = -1)")
-        if msg.angular_velocity_covariance[0] == -1.0:
+        if av_cov0 == -1.0:
             raise MessageRejected(REJECT_NO_DATA, "angular_velocity not provided (covariance[0] = -1)")
-        f, w = msg.linear_acceleration, msg.angular_velocity
         if self.identity:
-            ax, ay, wz = f.x, f.y, w.z
+            ax, ay = fx, fy
         else:
             rx, ry, rz = self._rx, self._ry, self._rz
-            fx, fy, fz = f.x, f.y, f.z
             ax = rx[0] * fx + rx[1] * fy + rx[2] * fz
             ay = ry[0] * fx + ry[1] * fy + ry[2] * fz
-            wz = rz[0] * w.x + rz[1] * w.y + rz[2] * w.z
+            wz = rz[0] * wx + rz[1] * wy + rz[2] * wz
         if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(wz)):
             raise MessageRejected(REJECT_NON_FINITE, "acceleration or yaw rate is not a finite number")
         return t_ns, ax, ay, wz
@@ -85,9 +106,21 @@ class ImuConverter:
 
 def accel_fields(msg: Any) -> tuple[int, float, float, float]:
     """geometry_msgs/AccelStamped -> (stamp ns, ax, ay, yaw_acc); accelerations as given."""
-    t_ns = stamp_to_ns(msg.header.stamp)
-    lin, ang = msg.accel.linear, msg.accel.angular
-    ax, ay, wd = lin.x, lin.y, ang.z
+    st, lin, ang = msg.header.stamp, msg.accel.linear, msg.accel.angular
+    return _accel(st.sec, st.nanosec, lin.x, lin.y, ang.z)
+
+
+def accel_fields_serialized(data: bytes) -> tuple[int, float, float, float]:
+    """A serialized AccelStamped; the same result as `accel_fields` of the message."""
+    fields = cdr.accel_fields(data)
+    if fields is None:  # not little-endian CDR: rclpy deserializes it
+        return accel_fields(cdr.deserialize(data, AccelStamped))
+    sec, nanosec, v = fields
+    return _accel(sec, nanosec, v[0], v[1], v[5])
+
+
+def _accel(sec: int, nanosec: int, ax: float, ay: float, wd: float) -> tuple[int, float, float, float]:
+    t_ns = _ns(sec, nanosec)
     if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(wd)):
         raise MessageRejected(REJECT_NON_FINITE, "acceleration or yaw acceleration is not a finite number")
     return t_ns, ax, ay, wd

@@ -64,7 +64,8 @@ def _never_called(msg: Any) -> None:
 class InputThread:
     """Subscribe `topic` on `node` and call `handle(msg)` for each message, holding `lock`, in a thread.
 
-    With `with_info`, `handle(msg, info)` also gets the middleware's message
+    With `raw`, `msg` is the serialized message (bytes, as `rclpy.serialization`
+    has it) instead of a message object. With `with_info`, `handle(msg, info)` also gets the middleware's message
     info (a dict: source_timestamp and received_timestamp [ns], sequence numbers).
     `idle()`, if given, is called (holding `lock`) each time the queue has been
     emptied, after IDLE_AT_LEAST_EVERY messages in a row, and at least every
@@ -80,8 +81,9 @@ class InputThread:
 
     def __init__(self, node: Node, msg_type: Any, topic: str, qos: QoSProfile, handle: Callable[[Any], None],
                  lock: threading.Lock, on_error: Callable[[BaseException], None], with_info: bool = False,
-                 idle: Callable[[], None] | None = None) -> None:
+                 idle: Callable[[], None] | None = None, raw: bool = False) -> None:
         self.msg_type = msg_type
+        self.raw = raw
         self._context = node.context
         self._node = node
         self._subscription = node.create_subscription(msg_type, topic, _never_called, qos,
@@ -111,8 +113,8 @@ class InputThread:
 
     def _run(self) -> None:
         wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, self._context.handle)
-        sub, msg_type, handle, lock, with_info, idle = (self._sub, self.msg_type, self._handle, self._lock,
-                                                        self._with_info, self._idle)
+        sub, msg_type, handle, lock, with_info, idle, raw = (self._sub, self.msg_type, self._handle, self._lock,
+                                                             self._with_info, self._idle, self.raw)
         try:
             while not self._stop and self._context.ok():
                 with sub, self._wake.handle:
@@ -123,7 +125,7 @@ class InputThread:
                 handled = 0
                 while not self._stop:
                     with sub:
-                        taken = sub.take_message(msg_type, False)
+                        taken = sub.take_message(msg_type, raw)
                     if taken is None:
                         break
                     with lock:

@@ -1,10 +1,11 @@
-"""The node's output messages, built once and refilled per sample (publish serialises at once)."""
+"""The node's output messages: serialized once and refilled per sample (markers: a reused message object)."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -14,6 +15,7 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..model import ModelConfig, Stepper, body_points, restraint_points
+from . import serialized
 
 # prefixed, so they cannot clash with a vehicle model's joints in a shared robot_state_publisher
 JOINT_NAMES = ("occupant_theta1", "occupant_phi", "occupant_theta2")
@@ -24,73 +26,62 @@ def envelope(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return values.min(axis=0), values.max(axis=0)
 
 
-class VectorMessage:
-    """A reused Vector3Stamped: a displacement is a free vector (tf2 rotates it, never offsets it).
-
-    Publish serialises at once, so reuse is safe and saves allocations.
-    """
-
-    def __init__(self, frame_id: str) -> None:
-        self.msg = Vector3Stamped()
-        self.msg.header.frame_id = frame_id
-
-    def fill(self, stamp: Time, xyz: Sequence[float]) -> Vector3Stamped:
-        """xyz: three Python floats (ndarray.tolist() is cheaper than float() per element)."""
-        m = self.msg
-        m.header.stamp = stamp
-        v = m.vector
-        v.x, v.y, v.z = xyz
-        return m
+def vector_output(frame_id: str) -> serialized.StampedXYZ:
+    """Vector3Stamped as bytes: a displacement is a free vector (tf2 rotates it, never offsets it)."""
+    msg = Vector3Stamped()
+    msg.header.frame_id = frame_id
+    return serialized.StampedXYZ(msg, lambda m: m.vector)
 
 
-class PointMessage:
-    """A reused PointStamped: a position relative to the sensor point, axes of the vehicle frame."""
-
-    def __init__(self, frame_id: str) -> None:
-        self.msg = PointStamped()
-        self.msg.header.frame_id = frame_id
-
-    def fill(self, stamp: Time, xyz: Sequence[float]) -> PointStamped:
-        m = self.msg
-        m.header.stamp = stamp
-        p = m.point
-        p.x, p.y, p.z = xyz
-        return m
+def point_output(frame_id: str) -> serialized.StampedXYZ:
+    """PointStamped as bytes: a position relative to the sensor point, axes of the vehicle frame."""
+    msg = PointStamped()
+    msg.header.frame_id = frame_id
+    return serialized.StampedXYZ(msg, lambda m: m.point)
 
 
-class BeltMessage:
-    """WrenchStamped: the shoulder belt's pull on the sternum [N], vehicle frame; |force| = belt tension.
+def belt_output(frame_id: str) -> serialized.StampedXYZ:
+    """WrenchStamped as bytes, filled with `belt_force`: the force; torque = 0 (a point force at the sternum)."""
+    msg = WrenchStamped()
+    msg.header.frame_id = frame_id
+    return serialized.StampedXYZ(msg, lambda m: m.wrench.force)
+
+
+def belt_force(tension: float, sternum: Sequence[float], d_ring: Sequence[float]) -> tuple[float, float, float]:
+    """The shoulder belt's pull on the sternum [N], vehicle frame; |force| = belt tension.
 
     The force points from the sternum to the D-ring, as a load cell on the
     shoulder belt measures it. The lap-side segment pulls with the same tension
-    towards the buckle; the model applies both. torque = 0 (a point force at the sternum).
+    towards the buckle; the model applies both. sternum, d_ring: positions [m]
+    in one frame; tension [N] >= 0.
     """
+    dx, dy, dz = d_ring[0] - sternum[0], d_ring[1] - sternum[1], d_ring[2] - sternum[2]
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    k = tension / length if length > 0.0 else 0.0
+    return k * dx, k * dy, k * dz
+
+
+class JointOutput:
+    """JointState as bytes: the three joints (names fixed) and their positions [rad]; no velocity, no effort."""
 
     def __init__(self, frame_id: str) -> None:
-        self.msg = WrenchStamped()
-        self.msg.header.frame_id = frame_id
+        msg = JointState()
+        msg.header.frame_id = frame_id
+        msg.name = list(JOINT_NAMES)
 
-    def fill(self, stamp: Time, tension: float, sternum: Sequence[float], d_ring: Sequence[float]) -> WrenchStamped:
-        """sternum, d_ring: positions [m] in one frame; tension [N] >= 0."""
-        self.msg.header.stamp = stamp
-        dx, dy, dz = d_ring[0] - sternum[0], d_ring[1] - sternum[1], d_ring[2] - sternum[2]
-        length = math.sqrt(dx * dx + dy * dy + dz * dz)
-        k = tension / length if length > 0.0 else 0.0
-        f = self.msg.wrench.force
-        f.x, f.y, f.z = k * dx, k * dy, k * dz
-        return self.msg
+        def set_stamp(v: Sequence[int]) -> None:
+            msg.header.stamp.sec, msg.header.stamp.nanosec = v
 
+        def set_position(v: Sequence[float]) -> None:
+            msg.position = [float(x) for x in v]
 
-class JointMessage:
-    def __init__(self, frame_id: str) -> None:
-        self.msg = JointState()
-        self.msg.header.frame_id = frame_id
-        self.msg.name = list(JOINT_NAMES)
+        self.template = serialized.Template(msg, [(serialized.STAMP, set_stamp), (serialized.XYZ, set_position)])
 
-    def fill(self, stamp: Time, q: np.ndarray) -> JointState:
-        self.msg.header.stamp = stamp
-        self.msg.position = [float(q[0]), float(q[1]), float(q[2])]
-        return self.msg
+    def fill(self, sec: int, nanosec: int, q: Sequence[float]) -> bytes:
+        t = self.template
+        t.set_stamps(sec, nanosec)
+        t.set_xyz(0, q[0], q[1], q[2])
+        return t.data()
 
 
 @dataclass(frozen=True)
@@ -110,6 +101,12 @@ class LaneGeometry:
     head0: tuple[float, float, float]
     t1_0: tuple[float, float, float]
     sternum0: tuple[float, float, float]
+
+    @cached_property
+    def d_ring_xyz(self) -> tuple[float, float, float]:
+        """d_ring as Python floats (the per-sample belt force needs no array)."""
+        x, y, z = self.d_ring.tolist()
+        return x, y, z
 
     @classmethod
     def from_config(cls, name: str, cfg: ModelConfig, q0: np.ndarray | None = None) -> LaneGeometry:

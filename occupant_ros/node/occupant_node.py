@@ -19,6 +19,7 @@ from collections.abc import Callable
 from typing import Any, NoReturn
 
 import rclpy
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped, WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
@@ -35,7 +36,7 @@ from visualization_msgs.msg import MarkerArray
 
 from ..errors import ConfigError, OccupantError
 from ..model import Stepper
-from . import conversion, diagnostics, gate, live, messages
+from . import conversion, diagnostics, gate, live, messages, serialized
 from . import parameters as P
 from .input_thread import InputThread
 
@@ -59,10 +60,10 @@ JOINT_STATES_TOPIC = "~/joint_states"
 
 
 class _LaneOutputs:
-    """Publishers and reused messages of one named output group (a parameter set or the top level).
+    """Publishers and serialized messages of one named output group (a parameter set or the top level).
 
     `full`: also the chest displacement and the head and T1 positions. Family mode leaves them out
-    per set: every publish costs ~15-30 µs of the 1 ms a sample has, and a family has seven sets.
+    per set: every publish costs CPU and latency of the 1 ms a sample has, and a family has seven sets.
     """
 
     def __init__(self, node: Node, prefix: str, frame_id: str, geometry: messages.LaneGeometry,
@@ -76,26 +77,32 @@ class _LaneOutputs:
             self.chest_pub = node.create_publisher(Vector3Stamped, prefix + "chest_displacement", OUTPUT_QOS)
             self.head_pos_pub = node.create_publisher(PointStamped, prefix + "head_position", OUTPUT_QOS)
             self.t1_pos_pub = node.create_publisher(PointStamped, prefix + "t1_position", OUTPUT_QOS)
-        self.head = messages.VectorMessage(frame_id)
-        self.t1 = messages.VectorMessage(frame_id)
-        self.chest = messages.VectorMessage(frame_id)
-        self.head_pos = messages.PointMessage(frame_id)
-        self.t1_pos = messages.PointMessage(frame_id)
-        self.belt = messages.BeltMessage(frame_id)
+        self.set_frame(frame_id)
 
     def set_frame(self, frame_id: str) -> None:
-        for m in (self.head, self.t1, self.chest, self.head_pos, self.t1_pos, self.belt):
-            m.msg.header.frame_id = frame_id
-
-    def publish(self, stamp: Any, head: list[float], t1: list[float], chest: list[float], belt: float) -> None:
-        g = self.geometry
-        self.head_pub.publish(self.head.fill(stamp, head))
-        self.t1_pub.publish(self.t1.fill(stamp, t1))
-        self.belt_pub.publish(self.belt.fill(stamp, belt, messages.position(g.sternum0, chest), g.d_ring.tolist()))
+        self.head = messages.vector_output(frame_id)
+        self.t1 = messages.vector_output(frame_id)
+        self.belt = messages.belt_output(frame_id)
         if self.full:
-            self.chest_pub.publish(self.chest.fill(stamp, chest))
-            self.head_pos_pub.publish(self.head_pos.fill(stamp, messages.position(g.head0, head)))
-            self.t1_pos_pub.publish(self.t1_pos.fill(stamp, messages.position(g.t1_0, t1)))
+            self.chest = messages.vector_output(frame_id)
+            self.head_pos = messages.point_output(frame_id)
+            self.t1_pos = messages.point_output(frame_id)
+
+    def publish(self, sec: int, nanosec: int, head: list[float], t1: list[float], chest: list[float],
+                belt: float) -> None:
+        g = self.geometry
+        hx, hy, hz = head
+        tx, ty, tz = t1
+        self.head_pub.publish(self.head.fill(sec, nanosec, hx, hy, hz))
+        self.t1_pub.publish(self.t1.fill(sec, nanosec, tx, ty, tz))
+        s0 = g.sternum0
+        sternum = (s0[0] + chest[0], s0[1] + chest[1], s0[2] + chest[2])
+        self.belt_pub.publish(self.belt.fill(sec, nanosec, *messages.belt_force(belt, sternum, g.d_ring_xyz)))
+        if self.full:
+            self.chest_pub.publish(self.chest.fill(sec, nanosec, chest[0], chest[1], chest[2]))
+            h0, t0 = g.head0, g.t1_0
+            self.head_pos_pub.publish(self.head_pos.fill(sec, nanosec, h0[0] + hx, h0[1] + hy, h0[2] + hz))
+            self.t1_pos_pub.publish(self.t1_pos.fill(sec, nanosec, t0[0] + tx, t0[1] + ty, t0[2] + tz))
 
     def destroy(self, node: Node) -> None:
         pubs = [self.head_pub, self.t1_pub, self.belt_pub]
@@ -124,7 +131,7 @@ class OccupantCore:
         self.live: live.LiveModel | None = None
         self._input: InputThread | None = None
         self._lanes: list[_LaneOutputs] = []
-        self._env: dict[tuple[str, str], tuple[Any, messages.VectorMessage]] = {}
+        self._env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]] = {}
         self._static: list[Any] = []  # publishers of a configured node besides the lanes
         self._publishers = 0
         self.settings: P.NodeSettings | None = None
@@ -174,12 +181,13 @@ class OccupantCore:
             raise ConfigError(P.one_line(exc)) from None
         self.settings = s
         self._imu = conversion.ImuConverter(s.mounting_rpy)
-        self._convert: Callable[[Any], tuple[int, float, float, float]] = (
-            self._imu.convert if s.input == "imu" else conversion.accel_fields)
+        # the input arrives serialized (see input_thread and serialized)
+        self._convert: Callable[[bytes], tuple[int, float, float, float]] = (
+            self._imu.convert_serialized if s.input == "imu" else conversion.accel_fields_serialized)
         self._geometry = messages.LaneGeometry.of_stepper(s.set_names, stepper)
         self._markers = messages.MarkerMessage(s.frame_id, self._geometry)
         self._outputs_for(s)
-        self.joint_msg = messages.JointMessage(s.frame_id)
+        self.joint_msg = messages.JointOutput(s.frame_id)
         self._last_marker_ns: int | None = None
         self.joint_pub = node.create_publisher(JointState, JOINT_STATES_TOPIC, OUTPUT_QOS)
         self.marker_pub = node.create_publisher(MarkerArray, "markers", MARKER_QOS)
@@ -201,7 +209,7 @@ class OccupantCore:
         msg_type, topic = (Imu, "imu") if self.settings.input == "imu" else (AccelStamped, "accel")
         # last, so no message is handled before the node is complete
         self._input = InputThread(self.node, msg_type, topic, INPUT_QOS, self._on_input, self._lock,
-                                  self._input_failed, with_info=True, idle=self._between_samples)
+                                  self._input_failed, with_info=True, idle=self._between_samples, raw=True)
         self._publishers = self._input.publisher_count
 
     def deactivate(self) -> None:
@@ -241,7 +249,7 @@ class OccupantCore:
                            for name, g in zip(s.family, self._geometry)]
             self._env = {
                 (body, bound): (node.create_publisher(Vector3Stamped, f"family/{body}_displacement/{bound}",
-                                                      OUTPUT_QOS), messages.VectorMessage(s.frame_id))
+                                                      OUTPUT_QOS), messages.vector_output(s.frame_id))
                 for body in ("head", "t1") for bound in ("min", "max")
             }
         else:
@@ -255,8 +263,8 @@ class OccupantCore:
             traceback.format_exception(type(exc), exc, exc.__traceback__)).strip())
         self.node.context.try_shutdown()
 
-    def _on_input(self, msg: Any, info: dict[str, Any]) -> None:
-        """One Imu or AccelStamped message (the converter is chosen by the `input` parameter)."""
+    def _on_input(self, msg: bytes, info: dict[str, Any]) -> None:
+        """One serialized Imu or AccelStamped message (the converter is chosen by the `input` parameter)."""
         t0 = time.perf_counter()
         lm = self.live
         assert lm is not None
@@ -267,14 +275,14 @@ class OccupantCore:
             lm.reject(exc.reason)
             return
         lm.received(info.get("publication_sequence_number"), t_ns, self._publishers)
-        self._integrate(msg.header.stamp, t_ns, ax, ay, third, t0)
+        self._integrate(t_ns, ax, ay, third, t0)
 
     def _on_err(self, msg: Bool) -> None:
         with self._lock:
             if self.live is not None:
                 self.live.set_err(bool(msg.data))
 
-    def _integrate(self, stamp: Any, t_ns: int, ax: float, ay: float, third: float, t0: float) -> None:
+    def _integrate(self, t_ns: int, ax: float, ay: float, third: float, t0: float) -> None:
         lm = self.live
         assert lm is not None and self.settings is not None
         try:
@@ -291,17 +299,18 @@ class OccupantCore:
                         f"(at most one such line per {LOG_THROTTLE_S:g} s; all counted in the diagnostics)",
                         throttle_duration_sec=LOG_THROTTLE_S)
         out = done.out
+        sec, nanosec = divmod(t_ns, conversion.NS_PER_S)  # the input's stamp, exactly
         heads, t1s, chests, belts = out.head.tolist(), out.t1.tolist(), out.chest.tolist(), out.belt_force.tolist()
         for i, lane in enumerate(self._lanes):
-            lane.publish(stamp, heads[i], t1s[i], chests[i], belts[i])
+            lane.publish(sec, nanosec, heads[i], t1s[i], chests[i], belts[i])
         if self._env:
             for body, values in (("head", out.head), ("t1", out.t1)):
                 lo, hi = messages.envelope(values)
                 for bound, v in (("min", lo), ("max", hi)):
                     pub, m = self._env[(body, bound)]
-                    pub.publish(m.fill(stamp, v.tolist()))
+                    pub.publish(m.fill(sec, nanosec, *v.tolist()))
         else:
-            self.joint_pub.publish(self.joint_msg.fill(stamp, out.q[0]))
+            self.joint_pub.publish(self.joint_msg.fill(sec, nanosec, out.q[0].tolist()))
         # stamp-to-publish of the displacements on the node clock (sim time when use_sim_time);
         # processing (CPU clock) also covers the markers
         w = lm.window
@@ -310,7 +319,7 @@ class OccupantCore:
         if rate > 0.0 and (self._last_marker_ns is None or t_ns - self._last_marker_ns >= conversion.NS_PER_S / rate
                            or t_ns < self._last_marker_ns):
             self._last_marker_ns = t_ns
-            self.marker_pub.publish(self._markers.fill(stamp, out.q))
+            self.marker_pub.publish(self._markers.fill(Time(sec=sec, nanosec=nanosec), out.q))
         w.processing_s.append(time.perf_counter() - t0)
 
     # -- service and diagnostics ----------------------------------------------
@@ -413,7 +422,7 @@ class OccupantCore:
         if new.mounting_rpy != old.mounting_rpy:
             self._imu = conversion.ImuConverter(new.mounting_rpy)
             if new.input == "imu":
-                self._convert = self._imu.convert
+                self._convert = self._imu.convert_serialized
         lm.gate.set_limits(new.max_input_gap, new.max_time_jump_back)
         lm.loss.max_gap_ns = lm.gate.max_gap_ns
         lm.validity_acceleration = new.validity_acceleration
@@ -426,9 +435,9 @@ class OccupantCore:
             for lane, g in zip(self._lanes, self._geometry):
                 lane.geometry = g
                 lane.set_frame(new.frame_id)
-            for _, m in self._env.values():
-                m.msg.header.frame_id = new.frame_id
-        self.joint_msg.msg.header.frame_id = new.frame_id
+            self._env = {key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()}
+        if new.frame_id != old.frame_id:
+            self.joint_msg = messages.JointOutput(new.frame_id)
         self._markers.set_frame(new.frame_id)
         log = self.node.get_logger()
         if stepper is not None:

@@ -1,0 +1,182 @@
+"""Serialized (CDR) messages on the sample path: inputs read from bytes, outputs packed into bytes.
+
+rclpy converts every message between its Python object and C on take and on
+publish: for an Imu (three numpy covariance arrays) and seven small outputs a
+sample, that conversion is most of what the node's Python does. The input
+thread therefore takes serialized messages and reads the few fields the model
+needs; every output is published from a buffer that rclpy's own
+`serialize_message` made once, in which only the stamp and the values change.
+
+Layouts (ROS 2 Jazzy, rmw_fastrtps_cpp: plain CDR, XCDR1). A serialized message
+is a 4-byte encapsulation header (00 01 = little-endian CDR) and the payload;
+alignment counts from the payload start. A header is stamp (int32 sec, uint32
+nanosec), then frame_id (uint32 length with the terminating NUL, the bytes);
+float64 fields after it are 8-aligned. Input messages in any other encoding
+go through rclpy's `deserialize_message`. Output offsets are not computed
+here: they are found in rclpy's serialization of a template whose slots hold
+unique sentinel values, and a layout that depends on the values is refused.
+"""
+
+from __future__ import annotations
+
+import random
+import struct
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from rclpy.serialization import deserialize_message, serialize_message
+
+ENCAPSULATION_CDR_LE = b"\x00\x01"
+ENCAPSULATION_CDR_BE = b"\x00\x00"
+PAYLOAD = 4  # bytes of encapsulation header before the payload
+
+_HEADER_LE = struct.Struct("<iII")  # stamp.sec, stamp.nanosec, frame_id length (with its NUL)
+
+
+def _after_header(data: bytes) -> tuple[int, int, int]:
+    """(sec, nanosec, offset of the first 8-aligned field after the header), little-endian CDR."""
+    sec, nanosec, n = _HEADER_LE.unpack_from(data, PAYLOAD)
+    return sec, nanosec, PAYLOAD + ((12 + n + 7) & ~7)
+
+
+# sensor_msgs/Imu after the header: orientation (4 d), its covariance (9 d), angular_velocity (3 d),
+# its covariance (9 d), linear_acceleration (3 d), its covariance (9 d)
+IMU_TAIL = 8 * (4 + 9 + 3 + 9 + 3 + 9)
+_IMU_ANGULAR = 8 * (4 + 9)
+_IMU_FIELDS = struct.Struct("<16d")  # angular_velocity, its covariance, linear_acceleration, its covariance[0]
+# geometry_msgs/AccelStamped after the header: accel.linear (3 d), accel.angular (3 d)
+ACCEL_TAIL = 8 * 6
+_ACCEL_FIELDS = struct.Struct("<6d")
+
+
+def imu_fields(data: bytes) -> tuple[int, int, tuple[float, ...]] | None:
+    """Serialized Imu -> (sec, nanosec, values), or None if it is not little-endian CDR of an Imu's size.
+
+    values: angular_velocity x, y, z, angular_velocity_covariance[0..8], linear_acceleration x, y, z,
+    linear_acceleration_covariance[0] (16 floats; indices in `IMU_*`).
+    """
+    if data[:2] != ENCAPSULATION_CDR_LE or len(data) < PAYLOAD + 12:
+        return None
+    sec, nanosec, o = _after_header(data)
+    if len(data) < o + IMU_TAIL:
+        return None
+    return sec, nanosec, _IMU_FIELDS.unpack_from(data, o + _IMU_ANGULAR)
+
+
+IMU_AV = 0  # angular_velocity x at values[0], y at 1, z at 2
+IMU_AV_COV0 = 3
+IMU_LA = 12  # linear_acceleration x at values[12], y at 13, z at 14
+IMU_LA_COV0 = 15
+
+
+def accel_fields(data: bytes) -> tuple[int, int, tuple[float, ...]] | None:
+    """Serialized AccelStamped -> (sec, nanosec, (linear x, y, z, angular x, y, z)), or None (see imu_fields)."""
+    if data[:2] != ENCAPSULATION_CDR_LE or len(data) < PAYLOAD + 12:
+        return None
+    sec, nanosec, o = _after_header(data)
+    if len(data) < o + ACCEL_TAIL:
+        return None
+    return sec, nanosec, _ACCEL_FIELDS.unpack_from(data, o)
+
+
+def deserialize(data: bytes, msg_type: Any) -> Any:
+    """rclpy's own deserialization: the path for encodings the readers above do not take."""
+    return deserialize_message(bytes(data), msg_type)
+
+
+# -- outputs ------------------------------------------------------------------------------------
+STAMP = "stamp"  # a builtin_interfaces/Time slot: (sec, nanosec)
+XYZ = "xyz"  # three consecutive float64: a Vector3's or Point's x, y, z, or a double[] of three
+Slot = tuple[str, Callable[[Sequence[Any]], None]]  # kind, setter writing the values into the template
+
+
+def _sentinels(kind: str, rng: random.Random) -> tuple[Any, ...]:
+    if kind == STAMP:
+        return (rng.randrange(1 << 30, (1 << 31) - 1), rng.randrange(1 << 28, 999_999_999))
+    # finite doubles of random mantissa and a mid-range exponent: no value a message would hold
+    return tuple(struct.unpack("<d", struct.pack("<Q", (rng.getrandbits(52) | (0x3A5 << 52))))[0]
+                 for _ in range(3))
+
+
+class Template:
+    """One output message serialized once by rclpy; `fill` writes stamps and values at their byte offsets.
+
+    `slots`: (kind, setter) pairs: STAMP slots take (sec, nanosec), XYZ slots three
+    floats. The offsets are where rclpy's serialization put unique sentinel values
+    written by the setters; each must occur exactly once, and serializing the
+    template with zeros must give a message of the same length.
+    """
+
+    def __init__(self, msg: Any, slots: Sequence[Slot], seed: int = 0) -> None:
+        self.msg_type = type(msg)
+        self.kinds = tuple(kind for kind, _ in slots)
+        rng = random.Random(seed)
+        for _attempt in range(8):
+            values = [_sentinels(kind, rng) for kind in self.kinds]
+            for (_, setter), v in zip(slots, values):
+                setter(v)
+            data = serialize_message(msg)
+            offsets = [self._find(data, kind, v) for kind, v in zip(self.kinds, values)]
+            if all(o is not None for o in offsets):
+                break
+        else:
+            raise ValueError(f"{self.msg_type.__name__}: no unique byte offset for every slot")
+        for (kind, setter) in slots:
+            setter((0, 0) if kind == STAMP else (0.0, 0.0, 0.0))
+        zeroed = serialize_message(msg)
+        if len(zeroed) != len(data) or data[:2] not in (ENCAPSULATION_CDR_LE, ENCAPSULATION_CDR_BE):
+            raise ValueError(f"{self.msg_type.__name__}: the layout depends on the values")
+        order = "<" if data[:2] == ENCAPSULATION_CDR_LE else ">"
+        self.buffer = bytearray(zeroed)
+        self.offsets: tuple[int, ...] = tuple(o for o in offsets if o is not None)
+        self._stamp = struct.Struct(order + "iI")
+        self._xyz = struct.Struct(order + "3d")
+        self.stamp_offsets = tuple(o for o, k in zip(self.offsets, self.kinds) if k == STAMP)
+        self.xyz_offsets = tuple(o for o, k in zip(self.offsets, self.kinds) if k == XYZ)
+
+    def _find(self, data: bytes, kind: str, values: Sequence[Any]) -> int | None:
+        pattern = (struct.pack("<iI", *values) if kind == STAMP else struct.pack("<3d", *values))
+        if data[:2] == ENCAPSULATION_CDR_BE:
+            pattern = struct.pack(">iI", *values) if kind == STAMP else struct.pack(">3d", *values)
+        at = data.find(pattern)
+        return at if at >= 0 and data.find(pattern, at + 1) < 0 else None
+
+    def set_stamps(self, sec: int, nanosec: int) -> None:
+        """Every STAMP slot to (sec, nanosec)."""
+        for o in self.stamp_offsets:
+            self._stamp.pack_into(self.buffer, o, sec, nanosec)
+
+    def set_xyz(self, index: int, x: float, y: float, z: float) -> None:
+        """The index-th XYZ slot (in the order given) to x, y, z."""
+        self._xyz.pack_into(self.buffer, self.xyz_offsets[index], x, y, z)
+
+    def data(self) -> bytes:
+        """The serialized message as it stands (a copy: rclpy's raw publish takes bytes)."""
+        return bytes(self.buffer)
+
+
+class StampedXYZ:
+    """A one-stamp, one-triplet message (Vector3Stamped, PointStamped, WrenchStamped's force), as bytes.
+
+    `fill(sec, nanosec, x, y, z)` is the per-sample call: two `pack_into` and a copy.
+    """
+
+    def __init__(self, msg: Any, xyz_of: Callable[[Any], Any]) -> None:
+        target = xyz_of(msg)
+
+        def set_xyz(v: Sequence[float]) -> None:
+            target.x, target.y, target.z = v
+
+        def set_stamp(v: Sequence[int]) -> None:
+            msg.header.stamp.sec, msg.header.stamp.nanosec = v
+
+        self.template = Template(msg, [(STAMP, set_stamp), (XYZ, set_xyz)])
+        t = self.template
+        self._buf, self._so, self._vo = t.buffer, t.stamp_offsets[0], t.xyz_offsets[0]
+        self._pack_stamp, self._pack_xyz = t._stamp.pack_into, t._xyz.pack_into
+
+    def fill(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
+        buf = self._buf
+        self._pack_stamp(buf, self._so, sec, nanosec)
+        self._pack_xyz(buf, self._vo, x, y, z)
+        return bytes(buf)

@@ -1,0 +1,179 @@
+"""The node's byte layouts against rclpy's own serialization (no DDS).
+
+Inputs: what `serialized.imu_fields` / `accel_fields` and the converters read
+from `rclpy.serialization.serialize_message` bytes must be what the message
+object holds, for generated messages of every field, extreme values and frame
+ids of every length around the alignment boundaries. Outputs: what the
+templates fill must deserialize (`deserialize_message`) to the message with
+those values.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+
+import pytest
+from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped, WrenchStamped
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import Imu, JointState
+
+from occupant_ros.node import conversion, messages, serialized
+
+INT32 = st.integers(-(2**31), 2**31 - 1)
+UINT32 = st.integers(0, 2**32 - 1)
+ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True, width=64)
+FINITE = st.floats(allow_nan=False, allow_infinity=False, width=64)
+# frame ids: every length from 0 to 40 (all residues of the 8-byte alignment), long ones, multi-byte UTF-8;
+# no NUL inside (a C string ends there) and no lone surrogates (not encodable)
+FRAME_ID = st.one_of(
+    st.integers(0, 40).map(lambda n: "f" * n),
+    st.text(alphabet=st.characters(exclude_categories=("Cs",), exclude_characters="\x00"), max_size=300),
+)
+RPY = st.tuples(*(st.floats(-math.pi, math.pi) for _ in range(3)))
+
+
+def same(a: float, b: float) -> bool:
+    """Bit-equal floats, any NaN equal to any NaN."""
+    return (math.isnan(a) and math.isnan(b)) or struct.pack("<d", a) == struct.pack("<d", b)
+
+
+def converted(convert, arg):
+    try:
+        return convert(arg)
+    except conversion.MessageRejected as exc:
+        return exc.reason
+
+
+def same_result(a, b) -> bool:
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    return a[0] == b[0] and all(same(x, y) for x, y in zip(a[1:], b[1:]))
+
+
+@st.composite
+def imus(draw) -> Imu:
+    m = Imu()
+    m.header.stamp.sec, m.header.stamp.nanosec = draw(INT32), draw(UINT32)
+    m.header.frame_id = draw(FRAME_ID)
+    for v in (m.orientation,):
+        v.x, v.y, v.z, v.w = (draw(ANY_FLOAT) for _ in range(4))
+    for v in (m.angular_velocity, m.linear_acceleration):
+        v.x, v.y, v.z = (draw(ANY_FLOAT) for _ in range(3))
+    # covariance[0] is -1 ("not provided", REP 145) in some of them
+    for name in ("orientation_covariance", "angular_velocity_covariance", "linear_acceleration_covariance"):
+        cov = [draw(ANY_FLOAT) for _ in range(9)]
+        cov[0] = draw(st.one_of(st.just(-1.0), ANY_FLOAT))
+        setattr(m, name, cov)
+    return m
+
+
+@settings(max_examples=300, deadline=None)
+@given(imus())
+def test_imu_fields_read_from_rclpys_bytes_are_the_messages(m):
+    sec, nanosec, v = serialized.imu_fields(serialize_message(m))
+    assert (sec, nanosec) == (m.header.stamp.sec, m.header.stamp.nanosec)
+    av, la = m.angular_velocity, m.linear_acceleration
+    want = [av.x, av.y, av.z, *m.angular_velocity_covariance, la.x, la.y, la.z, m.linear_acceleration_covariance[0]]
+    assert len(v) == len(want) and all(same(a, b) for a, b in zip(v, want))
+
+
+@settings(max_examples=300, deadline=None)
+@given(imus(), st.one_of(st.just((0.0, 0.0, 0.0)), RPY))
+def test_serialized_imu_converts_as_the_message_does(m, rpy):
+    conv = conversion.ImuConverter(rpy)
+    assert same_result(converted(conv.convert_serialized, serialize_message(m)), converted(conv.convert, m))
+
+
+@st.composite
+def accels(draw) -> AccelStamped:
+    m = AccelStamped()
+    m.header.stamp.sec, m.header.stamp.nanosec = draw(INT32), draw(UINT32)
+    m.header.frame_id = draw(FRAME_ID)
+    for v in (m.accel.linear, m.accel.angular):
+        v.x, v.y, v.z = (draw(ANY_FLOAT) for _ in range(3))
+    return m
+
+
+@settings(max_examples=300, deadline=None)
+@given(accels())
+def test_serialized_accel_reads_and_converts_as_the_message(m):
+    sec, nanosec, v = serialized.accel_fields(serialize_message(m))
+    lin, ang = m.accel.linear, m.accel.angular
+    assert (sec, nanosec) == (m.header.stamp.sec, m.header.stamp.nanosec)
+    assert all(same(a, b) for a, b in zip(v, (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)))
+    assert same_result(converted(conversion.accel_fields_serialized, serialize_message(m)),
+                       converted(conversion.accel_fields, m))
+
+
+def test_bytes_the_reader_does_not_take_go_through_rclpys_deserialization(monkeypatch):
+    m = Imu()
+    m.header.frame_id = "imu_link"
+    m.header.stamp.sec, m.header.stamp.nanosec = 5, 7
+    m.linear_acceleration.x = -3.0
+    data = serialize_message(m)
+    assert serialized.imu_fields(data[:-8]) is None  # truncated
+    assert serialized.imu_fields(b"\x00\x07" + data[2:]) is None  # another encapsulation (XCDR2)
+    assert serialized.accel_fields(data[:6]) is None
+    # what the reader does not take still converts, through deserialize_message
+    conv = conversion.ImuConverter()
+    want = (5 * conversion.NS_PER_S + 7, -3.0, 0.0, 0.0)
+    assert conv.convert_serialized(data) == conv.convert(m) == want
+    monkeypatch.setattr(serialized, "imu_fields", lambda data: None)
+    monkeypatch.setattr(serialized, "accel_fields", lambda data: None)
+    assert conv.convert_serialized(data) == want
+    a = AccelStamped()
+    a.header.stamp.sec, a.accel.linear.y, a.accel.angular.z = 3, 1.5, -0.25
+    assert conversion.accel_fields_serialized(serialize_message(a)) == (3 * conversion.NS_PER_S, 0.0, 1.5, -0.25)
+
+
+# --------------------------------------------------------------------------- outputs
+STAMPED_XYZ = [
+    (messages.vector_output, Vector3Stamped, lambda m: m.vector),
+    (messages.point_output, PointStamped, lambda m: m.point),
+    (messages.belt_output, WrenchStamped, lambda m: m.wrench.force),
+]
+
+
+@pytest.mark.parametrize("make, msg_type, xyz_of", STAMPED_XYZ, ids=["Vector3Stamped", "PointStamped", "WrenchStamped"])
+@settings(max_examples=150, deadline=None)
+@given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, values=st.lists(ANY_FLOAT, min_size=6, max_size=6))
+def test_filled_outputs_deserialize_to_the_message(make, msg_type, xyz_of, frame_id, sec, nanosec, values):
+    out = make(frame_id)
+    out.fill(0, 0, 1.0, 2.0, 3.0)  # a previous sample leaves nothing behind
+    got = deserialize_message(out.fill(sec, nanosec, *values[:3]), msg_type)
+    assert got.header.frame_id == frame_id
+    assert (got.header.stamp.sec, got.header.stamp.nanosec) == (sec, nanosec)
+    v = xyz_of(got)
+    assert all(same(a, b) for a, b in zip((v.x, v.y, v.z), values[:3]))
+    if msg_type is WrenchStamped:
+        t = got.wrench.torque
+        assert (t.x, t.y, t.z) == (0.0, 0.0, 0.0)
+    # and rclpy's serialization of that message has the same length and reads back the same
+    assert len(serialize_message(got)) == len(out.template.buffer)
+
+
+@settings(max_examples=150, deadline=None)
+@given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, q=st.lists(ANY_FLOAT, min_size=3, max_size=3))
+def test_filled_joint_states_deserialize_to_the_message(frame_id, sec, nanosec, q):
+    out = messages.JointOutput(frame_id)
+    got = deserialize_message(out.fill(sec, nanosec, q), JointState)
+    assert got.header.frame_id == frame_id and (got.header.stamp.sec, got.header.stamp.nanosec) == (sec, nanosec)
+    assert list(got.name) == list(messages.JOINT_NAMES)
+    assert len(got.position) == 3 and all(same(a, b) for a, b in zip(got.position, q))
+    assert len(got.velocity) == 0 and len(got.effort) == 0
+
+
+def test_a_template_refuses_a_slot_it_cannot_find():
+    msg = Vector3Stamped()
+    with pytest.raises(ValueError, match="no unique byte offset"):
+        serialized.Template(msg, [(serialized.XYZ, lambda v: None)])  # the setter writes nothing
+
+
+def test_belt_force_points_from_the_sternum_to_the_d_ring_with_the_tension():
+    fx, fy, fz = messages.belt_force(300.0, (0.1, 0.0, 0.4), (-0.1, 0.2, 0.6))
+    assert math.sqrt(fx * fx + fy * fy + fz * fz) == pytest.approx(300.0)
+    assert fx < 0 and fy > 0 and fz > 0
+    assert messages.belt_force(300.0, (0.1, 0.0, 0.4), (0.1, 0.0, 0.4)) == (0.0, 0.0, 0.0)
