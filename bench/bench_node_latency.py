@@ -10,7 +10,10 @@ The target figure is the node's stamp-to-publish latency per sample: the DDS
 source timestamp of the node's output (stamped by the middleware when the node
 publishes) minus the input's header stamp, both on this machine's clock.
 Stamp-to-receive here adds one DDS hop and is reported beside it. CPU comes
-from /proc/<pid>/stat (utime + stime), processing time from /diagnostics.
+from /proc/<pid>/stat (utime + stime), read every 20 ms, and CPU per message is
+taken over the measured phase (its first message sent to its last one
+received), so the idle time around it does not count; processing time comes
+from /diagnostics.
 
 Machine freezes. On a virtual machine the hypervisor can stop a vCPU, or all
 of them; then nothing on it runs, whatever its priority. One freeze probe per
@@ -69,7 +72,7 @@ sys.path.insert(0, str(REPO))  # occupant_ros without an install
 sys.path.insert(0, str(REPO / "test"))  # ros_helpers.ExecutorThread
 # DDS stays on loopback in a private domain (set before rclpy is imported).
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-if "--publish" not in sys.argv:  # the publisher process inherits the bench's domain
+if not {"--publish", "--relay"} & set(sys.argv):  # the publisher and relay processes inherit the bench's domain
     os.environ["ROS_DOMAIN_ID"] = str(101 + os.getpid() % 100)
 os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 
@@ -292,6 +295,38 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+class CpuTrack:
+    """utime + stime of a process, read every PERIOD_S in a thread, so CPU over any interval can be taken."""
+
+    PERIOD_S = 0.02
+
+    def __init__(self, pid: int) -> None:
+        self.pid = pid
+        self.readings: list[tuple[float, float]] = []  # (time.time(), CPU seconds)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self.readings.append((time.time(), cpu_seconds(self.pid)))
+            self._stop.wait(self.PERIOD_S)
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join()
+
+    def at(self, t: float) -> float:
+        """CPU seconds at wall time t, linear between readings (the kernel counts in 10 ms ticks)."""
+        times = [a for a, _ in self.readings]
+        k = min(max(bisect.bisect_left(times, t), 1), len(times) - 1)
+        (t0, c0), (t1, c1) = self.readings[k - 1], self.readings[k]
+        return c0 + (c1 - c0) * (min(max(t, t0), t1) - t0) / (t1 - t0) if t1 > t0 else c1
+
+    def between(self, t0: float, t1: float) -> float:
+        return self.at(t1) - self.at(t0)
+
+
 def pct(values: list[float], q: float) -> float:
     s = sorted(values)
     return s[min(len(s) - 1, int(round(q / 100.0 * (len(s) - 1))))]
@@ -374,6 +409,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
                                       str(rate_hz), "burst" if burst else "skip"],
                                      env=env, stdout=subprocess.PIPE, text=True)
         cpu0, w0 = cpu_seconds(proc.pid), time.monotonic()
+        cpu_track = CpuTrack(proc.pid)
         out, _ = publisher.communicate(timeout=120 + 2 * n_msgs / rate_hz)
         lines = out.split("\n")
         sent = [int(v) / NS for v in lines[-3].split()]  # publisher: stamp to publish() returned
@@ -382,6 +418,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
         while sum(s >= t_measured for s, _, _ in samples[-n_msgs:]) < n_msgs and time.monotonic() < deadline:
             time.sleep(0.05)
         cpu1, w1 = cpu_seconds(proc.pid), time.monotonic()
+        cpu_track.stop()
         if not relay:
             time.sleep(1.2)  # one more diagnostics report
         measuring.clear()
@@ -425,9 +462,13 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     print(f"dropped: {dropped} of {n_msgs} ({dropped / n_msgs:.2%}); node integrated {accepted} of "
           f"{WARM_UP + n_msgs} (warm-up included), rejected {rejected}; "
           f"target 0 -> {'met' if dropped == 0 else 'MISSED'}")
-    cpu_per_msg = (cpu1 - cpu0) / n_msgs
-    print(f"{'relay' if relay else 'node'} CPU: {(cpu1 - cpu0) / (w1 - w0):.0%} of one core "
-          f"({cpu_per_msg * 1e6:.0f} us CPU per message)")
+    # the measured phase only: from the publisher's first measured message to the last one's arrival here
+    t_end = max((r for _, _, r in measured), default=t_measured)
+    cpu_per_msg = cpu_track.between(t_measured, t_end) / len(measured) if measured else math.nan
+    print(f"{'relay' if relay else 'node'} CPU: {cpu_per_msg * 1e6:.0f} us per message over the measured phase "
+          f"({cpu_track.between(t_measured, t_end) / (t_end - t_measured):.0%} of one core); "
+          f"{(cpu1 - cpu0) / n_msgs * 1e6:.0f} us per message counting the warm-up and the idle time around it "
+          f"({(cpu1 - cpu0) / (w1 - w0):.0%} of one core)")
     print(verdict[0])
     return {"cpu_per_msg_s": cpu_per_msg, "dropped": dropped, **verdict[1]}
 
