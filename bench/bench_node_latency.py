@@ -337,8 +337,8 @@ RELAYS = ("executor", "raw")
 
 def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_rate: float = 30.0,
              node_prefix: tuple[str, ...] = (), burst: bool = False, probes: bool = True,
-             dump: Path | None = None, relay: str | None = None) -> dict[str, float]:
-    """One process under test (the node, or with `relay` a bare relay): its figures, printed and returned."""
+             dump: Path | None = None, relay: str | None = None, repo: Path = REPO) -> dict[str, float]:
+    """One process under test (the node from `repo`, or with `relay` a bare relay): its figures, printed and returned."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, Vector3Stamped
@@ -348,7 +348,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     from occupant_ros.node.input_thread import InputThread
 
     ns = "bench_" + (f"relay_{relay}" if relay else "family" if family else "single")
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")]))
     if relay:
         cmd = [sys.executable, __file__, "--relay", relay, ns]
     else:
@@ -578,7 +578,7 @@ def print_summary(rounds: list[dict[str, dict[str, float]]]) -> None:
         base = cases.get("relay executor", {}).get("cpu_per_msg_s", math.nan)
         for name, f in cases.items():
             ratio = f["cpu_per_msg_s"] / base
-            goal = goals.get(name)
+            goal = goals.get(name.split(" @")[0])
             ratios.setdefault(name, []).append(ratio)
             clear_met.setdefault(name, []).append(f["p99_clear_s"] <= TARGET_P99_S)
             verdict = "" if goal is None else ("met" if ratio <= goal else "MISSED")
@@ -586,7 +586,7 @@ def print_summary(rounds: list[dict[str, dict[str, float]]]) -> None:
                   f"{f['median_s'] * 1e3:>5.2f} ms {f['p99_s'] * 1e3:>5.2f} ms {f['p99_clear_s'] * 1e3:>6.2f} ms "
                   f"{f['dropped']:>7.0f}")
     for name, rs in ratios.items():
-        goal = goals.get(name)
+        goal = goals.get(name.split(" @")[0])
         tail = "" if goal is None else f" (goal <= {goal:g}: met in {sum(r <= goal for r in rs)} of {len(rs)})"
         print(f"{name}: CPU x relay, median over {len(rs)} rounds {statistics.median(rs):.2f}{tail}; "
               f"p99 outside freezes <= {TARGET_P99_S * 1e3:g} ms in {sum(clear_met[name])} of {len(rs)}")
@@ -609,6 +609,8 @@ def main() -> int:
                     help="repeat every case this often, in alternating order (relays, node / node, relays)")
     ap.add_argument("--skip-family", action="store_true")
     ap.add_argument("--skip-relay", action="store_true", help="no bare-relay baseline (no ratios)")
+    ap.add_argument("--compare-repo", type=Path, metavar="DIR",
+                    help="also run the node from this source tree (e.g. an export of another commit) in every round")
     ap.add_argument("--marker-rate", type=float, default=30.0, help="node marker rate [Hz] (0 = none)")
     ap.add_argument("--node-prefix", default="", help="command prefix for the node, e.g. 'chrt -f 20'")
     ap.add_argument("--after-freeze", choices=("skip", "burst"), default="skip",
@@ -638,6 +640,14 @@ def main() -> int:
     if not a.skip_family:
         cases.append(("family", lambda: run_case(f"family mode ({len(FAMILY)} sets)", FAMILY, a.messages, a.rate,
                                                  **extra, dump=dump("family"))))
+    if a.compare_repo is not None:  # each right after its counterpart from this tree
+        other = a.compare_repo.resolve()
+        for at, (name, family) in ((3, ("single", [])), (5, ("family", FAMILY))):
+            if family and a.skip_family:
+                continue
+            label = f"{'family mode (7 sets)' if family else 'single parameter set (DD)'}, node from {other}"
+            cases.insert(at if not a.skip_relay else at - 2, (f"{name} @{other.name}", lambda lb=label, f=family: run_case(
+                lb, f, a.messages, a.rate, **extra, repo=other)))
     rounds: list[dict[str, dict[str, float]]] = []
     for k in range(a.rounds):
         order = cases if k % 2 == 0 else cases[::-1]

@@ -469,3 +469,25 @@ def test_latency_above_its_limit_warns(ros):
     assert busy[0].level == DiagnosticStatus.WARN and "latency p99" in busy[0].message
     calm = [st for st in loose.diagnostics if values(st)["input.accepted"] != "0"]
     assert "latency" not in calm[0].message and loose.node.get_parameter("max_latency_p99").value == 10.0
+
+
+def test_a_frame_id_change_relabels_every_output_without_a_reset(ros):
+    # the outputs are serialized templates: a frame_id of another length moves every value's offset
+    h = ros("frame")
+    topics = {"head_displacement": Vector3Stamped, "head_position": PointStamped, "belt_force": WrenchStamped,
+              "occupant_node/joint_states": JointState}
+    boxes = {t: h.listen(t, mt) for t, mt in topics.items()}
+    h.wait_connected(list(topics))
+    sig = braking(400)
+    stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
+    h.publish(stamps[:200], sig[:200])
+    assert wait_for(lambda: all(len(b) >= 200 for b in boxes.values()))
+    assert h.set_params([Parameter("frame_id", value="vehicle/rear_axle_1")])[0].successful
+    h.publish(stamps[200:], sig[200:])
+    assert wait_for(lambda: all(len(b) >= len(sig) for b in boxes.values()))
+    for box in boxes.values():
+        assert [m.header.frame_id for m in box] == ["base_link"] * 200 + ["vehicle/rear_axle_1"] * 200
+    got = head_by_stamp(boxes["head_displacement"])
+    assert sorted(got) == stamps
+    ref = offline(sig)  # no reset: one run over all 400 samples
+    assert max(float(np.max(np.abs(got[s] - ref[k]))) for k, s in enumerate(stamps)) <= 1e-9
