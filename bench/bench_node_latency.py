@@ -356,7 +356,8 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
         if family:
             args += ["-p", f"family:=[{','.join(family)}]"]
         cmd = [sys.executable, "-m", "occupant_ros.node", "--ros-args", *args]
-    proc = subprocess.Popen([*node_prefix, *cmd], env=env,
+    # cwd: `python -m` puts the working directory first on sys.path, before PYTHONPATH
+    proc = subprocess.Popen([*node_prefix, *cmd], env=env, cwd=repo,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
