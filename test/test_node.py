@@ -470,7 +470,7 @@ def test_a_frame_id_change_relabels_every_output_without_a_reset(ros):
               "occupant_node/joint_states": JointState}
     boxes = {t: h.listen(t, mt) for t, mt in topics.items()}
     h.wait_connected(list(topics))
-    sig = braking(400)
+    sig = braking_signal(400)
     stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
     h.publish(stamps[:200], sig[:200])
     assert wait_for(lambda: all(len(b) >= 200 for b in boxes.values()))
