@@ -22,7 +22,7 @@ from mcap.reader import make_reader
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
 from occupant_ros.config import load_model_config
-from occupant_ros.evaluation import replay_recording
+from occupant_ros.evaluation import OUTPUT_COLUMNS, replay_recording
 from occupant_ros.model import Stepper
 from occupant_ros.recording import RecordingWriter, open_recording
 from occupant_ros.recording import convention as cv
@@ -47,9 +47,12 @@ def lobe(t_rel: np.ndarray, start: float, length: float, height: float) -> np.nd
 def write_recording(
     path: Path, duration: float = 4.0, rate: float = 100.0, ref_rate: float = 100.0,
     ref_span: float | None = None, head_x: np.ndarray | None = None, t1: bool = True,
-    with_imu: bool = True, ref_times: np.ndarray | None = None,
+    with_imu: bool = True, ref_times: np.ndarray | None = None, chest: bool = False,
 ) -> Path:
-    """A braking recording; references: raised-cosine lobes (or the given head_x mean on ref_times)."""
+    """A braking recording; references: raised-cosine lobes (or the given head_x mean on ref_times).
+
+    chest: also the optional chest references (x a lobe, y and z NaN).
+    """
     n = int(round(duration * rate)) + 1
     t_rel = np.arange(n) / rate
     ax = braking(t_rel)
@@ -59,6 +62,7 @@ def write_recording(
     if head_x is None:
         head_x = lobe(ref_times, ONSET + 0.1, 1.5, 0.15)
     t1_x = lobe(ref_times, ONSET + 0.1, 1.4, 0.08)
+    chest_x = lobe(ref_times, ONSET + 0.1, 1.4, 0.10)
     refs = [(ref_times[i], i) for i in range(ref_times.size)]
     with RecordingWriter(path, dataset_metadata()) as w:
         j = 0
@@ -72,6 +76,9 @@ def write_recording(
                     if t1:
                         w.write_point(cv.REFERENCE_DISPLACEMENT_TOPICS[("t1", bound)], tr,
                                       t1_x[k] + off, math.nan, math.nan)
+                    if chest:
+                        w.write_point(cv.REFERENCE_DISPLACEMENT_TOPICS[("chest", bound)], tr,
+                                      chest_x[k] + off, math.nan, math.nan)
                 j += 1
             if with_imu:
                 w.write_imu(T0 + t_rel[i], float(ax[i]), 0.0, 0.0)
@@ -192,6 +199,43 @@ def test_single_set_output_bag_uses_the_node_topic_names(bag: Path, tmp_path: Pa
     # the last predicted x equals the replay's model value at the last reference time (4 s)
     assert last is not None and last.header.stamp.sec == int(T0 + 4)
     assert {e["parameter_set"] for e in doc["results"]} == {"DC"}
+
+
+def test_chest_references_are_rated_and_the_output_bag_carries_the_chest(tmp_path: Path) -> None:
+    path = write_recording(tmp_path / "with_chest.mcap", chest=True)
+    out = tmp_path / "pred.mcap"
+    code, stderr = run_cli(["replay", str(path), "--report", str(tmp_path / "r"), "--parameter-set", "DC",
+                            "--output-bag", str(out)])
+    assert code == 0, stderr
+    doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert doc["recordings"][0]["channels"] == ["head_x", "t1_x", "chest_x"]
+    entry = next(e for e in doc["results"] if e["channel"] == "chest_x")
+    assert entry["reference_topic"] == "/reference/chest_displacement/mean"
+    assert entry["metrics"]["iso"]["overall"] is not None and entry["metrics"]["rmse"] > 0.0
+    assert (tmp_path / "r" / "with_chest_chest.png").stat().st_size > 10_000
+    assert "chest_x" in (tmp_path / "r" / "report.md").read_text()
+    result = replay_recording(path, "double", ["DC"])
+    chest_peak = result.metrics[("DC", "chest_x")].peak_model
+    # the sternum point moves forward in braking, between the hip and the head, and not like T1
+    assert 0.0 < chest_peak < result.metrics[("DC", "head_x")].peak_model
+    assert chest_peak != pytest.approx(result.metrics[("DC", "t1_x")].peak_model, rel=1e-3)
+    with open_recording(out) as rec:
+        assert rec.topics()["/occupant/chest_displacement"] == cv.POINT_TYPE
+        assert cv.REFERENCE_DISPLACEMENT_TOPICS[("chest", "mean")] in rec.topics()
+        xs = np.array([msg.point.x for _, _, msg in rec.messages(["/occupant/chest_displacement"])])
+    assert xs.size == 401 and np.max(xs) == pytest.approx(chest_peak, abs=2e-3)
+
+
+def test_recording_without_chest_references_has_no_chest_channel_but_predicts_it(bag: Path, tmp_path: Path) -> None:
+    out = tmp_path / "pred.mcap"
+    result = replay_recording(bag, "double", ["DC"], output_bag=out)
+    assert [c.name for c in result.channels] == ["head_x", "t1_x"]
+    assert not any(name.startswith("chest") for _, name in result.metrics)
+    chest = result.plot_values[0, :, OUTPUT_COLUMNS.index("chest_x")]
+    assert np.all(np.isfinite(chest)) and np.max(chest) > 0.01  # predicted, for the overview plot
+    with open_recording(out) as rec:
+        assert rec.topics()["/occupant/chest_displacement"] == cv.POINT_TYPE
+        assert not any(t.startswith("/reference/chest") for t in rec.topics())
 
 
 def test_output_bag_in_a_fresh_tree_creates_its_folder(bag: Path, tmp_path: Path,

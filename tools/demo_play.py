@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     # Trace difference on the node's sample times (the offline grid is finer and interpolates them exactly).
     diff_head = float(np.max(np.abs(np.interp(t_head, t_off, vals[:, 0]) - head[:, 0])))
     diff_t1 = float(np.max(np.abs(np.interp(t_t1, t_off, vals[:, 3]) - t1[:, 0])))
-    diff_belt = float(np.max(np.abs(np.interp(t_belt, t_off, vals[:, 6]) - belt)))
+    diff_belt = float(np.max(np.abs(np.interp(t_belt, t_off, vals[:, OUTPUT_COLUMNS.index("belt_force")]) - belt)))
 
     print(f"\n{args.bag.name}: {args.model} pendulum, set {args.parameter_set}; node: {len(t_head)} samples received\n")
     print(f"{'quantity':<24}{'node':>12}{'offline':>12}{'|diff|':>12}")

@@ -30,7 +30,7 @@ BACK_ANGLE_NOTE = (
 )
 # Plot groups: figure name -> channel base names, y label, scale to plot units.
 _BODIES = {"head": ("head displacement", "mm", 1000.0), "t1": ("T1 displacement", "mm", 1000.0),
-           "belt_force": ("belt force", "N", 1.0)}
+           "chest": ("chest displacement", "mm", 1000.0), "belt_force": ("belt force", "N", 1.0)}
 
 
 BUNDLED_SETS = "config/parameter_sets.yaml (bundled)"
@@ -194,7 +194,7 @@ def _centre_label(rec: RecordingReplay) -> str:
 
 
 def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
-    """PNGs of one recording: an overview (input pulse, head, T1, belt force), then one per body
+    """PNGs of one recording: an overview (input pulse, head, T1, chest, belt force), then one per body
     with a reference (x/y/z subplots, in the style of thesis Figs 4.1-4.10). Every figure says
     which corridor definition it shows and whether the reference is reconstructed."""
     import matplotlib
@@ -231,8 +231,9 @@ def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
 
 
 def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
-    """Input pulse, head and T1 x/y against the reference, and the model's belt force, on one page."""
-    fig, axes = plt.subplots(4, 1, figsize=(9.0, 9.5), sharex=True)
+    """Input pulse, head, T1 and chest x/y against the reference where there is one, and the model's belt
+    force, on one page."""
+    fig, axes = plt.subplots(5, 1, figsize=(9.0, 11.5), sharex=True)
     onset = rec.metadata.onset_s
     ax = axes[0]
     if rec.plot_inputs is not None:
@@ -247,7 +248,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
     ax.set_title(f"{rec.name}: input pulse and response ({rec.model} pendulum)\n{_reference_note(rec)}",
                  fontsize=9)
     by_name = {c.name: c for c in rec.channels}
-    for ax, body, label in ((axes[1], "head", "head"), (axes[2], "t1", "T1")):
+    for ax, body, label in ((axes[1], "head", "head"), (axes[2], "t1", "T1"), (axes[3], "chest", "chest")):
         for axis, style in (("x", "-"), ("y", "-.")):
             name = f"{body}_{axis}"
             ch = by_name.get(name)
@@ -261,8 +262,10 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
                         ls=style, color=f"C{lane % 10}", label=f"{set_name} {axis}" if len(rec.parameter_sets) <= 3
                         else (set_name if axis == "x" else None))
         ax.set_ylabel(f"{label} displacement [mm]\n(x solid, y dash-dot)")
+        if not any(_body_of(c.name) == body for c in rec.channels):
+            ax.set_title(f"{label} (model; no reference in this recording)", fontsize=8)
         ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax = axes[3]
+    ax = axes[4]
     ch = by_name.get("belt_force")
     if ch is not None:
         ax.plot(ch.t, ch.mean, "k--", lw=1.4, label="reference")
@@ -425,7 +428,8 @@ def _anchor(name: str) -> str:
 
 
 def _plot_links(rec: RecordingReplay, plots: list[Path]) -> str:
-    names = {"overview": "overview (input, belt force)", "head": "head", "t1": "T1", "belt_force": "belt force"}
+    names = {"overview": "overview (input, belt force)", "head": "head", "t1": "T1", "chest": "chest",
+             "belt_force": "belt force"}
     links = [f"[{names.get(p.stem[len(rec.name) + 1:], p.stem)}]({p.name})" for p in plots]
     return " · ".join(links + [f"[details](#{_anchor(rec.name)})"])
 

@@ -12,8 +12,8 @@ from ..model import ModelConfig
 from ..recording import DatasetMetadata
 from ..recording import convention as cv
 
-# Model output columns compared and resampled: head xyz, T1 xyz, belt tension.
-OUTPUT_COLUMNS = ("head_x", "head_y", "head_z", "t1_x", "t1_y", "t1_z", "belt_force")
+# Model output columns compared and resampled: head xyz, T1 xyz, chest (sternum point) xyz, belt tension.
+OUTPUT_COLUMNS = ("head_x", "head_y", "head_z", "t1_x", "t1_y", "t1_z", "chest_x", "chest_y", "chest_z", "belt_force")
 _AXES = "xyz"
 
 
@@ -21,7 +21,7 @@ _AXES = "xyz"
 class ReferenceChannel:
     """One compared channel: the reference mean and corridor on the recording's time base (s after first IMU stamp)."""
 
-    name: str  # e.g. head_x, t1_y, belt_force (an OUTPUT_COLUMNS entry)
+    name: str  # e.g. head_x, t1_y, chest_x, belt_force (an OUTPUT_COLUMNS entry)
     topic: str  # the mean topic
     unit: str  # m | N
     t: np.ndarray
@@ -71,10 +71,13 @@ def recording_configs(meta: DatasetMetadata, model: str, sets: list[str | SetCho
 
 
 def reference_channels(raw: dict[str, tuple[np.ndarray, np.ndarray]], t0: float) -> list[ReferenceChannel]:
-    """The comparable channels among /reference/* (components that are not all NaN)."""
+    """The comparable channels among /reference/* (components that are not all NaN).
+
+    The optional bodies (cv.OPTIONAL_BODIES, the chest) give channels only where the recording has them.
+    """
     groups: list[tuple[str, dict[str, str], str, tuple[int, ...]]] = [
         (body, {b: cv.REFERENCE_DISPLACEMENT_TOPICS[(body, b)] for b in cv.CORRIDOR_BOUNDS}, "m", (0, 1, 2))
-        for body in cv.BODIES
+        for body in cv.REFERENCE_BODIES
     ]
     groups.append(("belt_force", dict(cv.BELT_FORCE_TOPICS), "N", (0,)))
     channels: list[ReferenceChannel] = []

@@ -154,7 +154,7 @@ def replay_recording(
         topics = rec.topics()
         rec.require(cv.IMU_TOPIC, cv.IMU_TYPE)
         raw_refs = read_reference_channels(rec)
-        if not any(cv.REFERENCE_DISPLACEMENT_TOPICS[(b, "mean")] in raw_refs for b in cv.BODIES) \
+        if not any(cv.REFERENCE_DISPLACEMENT_TOPICS[(b, "mean")] in raw_refs for b in cv.REFERENCE_BODIES) \
                 and cv.BELT_FORCE_TOPICS["mean"] not in raw_refs:
             present = ", ".join(sorted(topics)) or "none"
             raise RecordingError(f"{path}: no reference mean topic (/reference/<body>_displacement/mean or "
@@ -193,7 +193,7 @@ def replay_recording(
             chunk = chunk.copy()
             chunk[:, 0] -= t0  # the model runs on time since the first IMU stamp (ns-exact float arithmetic)
             res = stepper.run(chunk)
-            out = np.concatenate((res.head, res.t1, res.belt_force[..., None]), axis=2)
+            out = np.concatenate((res.head, res.t1, res.chest, res.belt_force[..., None]), axis=2)  # OUTPUT_COLUMNS
             resampler.feed(res.t, out)
             input_resampler.feed(res.t, chunk[None, :, 1:4])
             diverged |= res.diverged.any(axis=1)
@@ -297,7 +297,8 @@ class _BagCopier:
                 row = out[lane, k]
                 w.write_point(f"{prefix}/head_displacement", tf, *map(float, row[0:3]))
                 w.write_point(f"{prefix}/t1_displacement", tf, *map(float, row[3:6]))
-                w.write_vector(f"{prefix}/belt_force", tf, float(row[6]), 0.0, 0.0)
+                w.write_point(f"{prefix}/chest_displacement", tf, *map(float, row[6:9]))
+                w.write_vector(f"{prefix}/belt_force", tf, float(row[9]), 0.0, 0.0)
 
     def _copy_until(self, limit_ns: float) -> None:
         while True:

@@ -43,10 +43,12 @@ IMU_TOPIC = "/vehicle/imu"
 ACCEL_TOPIC = "/vehicle/accel"
 ERR_TOPIC = "/vehicle/err_command"
 
-BODIES = ("head", "t1")
+BODIES = ("head", "t1")  # every volunteer recording carries references for these
+OPTIONAL_BODIES = ("chest",)  # sternum point: a recording may carry references for it
+REFERENCE_BODIES = BODIES + OPTIONAL_BODIES
 CORRIDOR_BOUNDS = ("mean", "lower", "upper")
 REFERENCE_DISPLACEMENT_TOPICS: dict[tuple[str, str], str] = {
-    (body, bound): f"/reference/{body}_displacement/{bound}" for body in BODIES for bound in CORRIDOR_BOUNDS
+    (body, bound): f"/reference/{body}_displacement/{bound}" for body in REFERENCE_BODIES for bound in CORRIDOR_BOUNDS
 }
 BELT_FORCE_TOPICS: dict[str, str] = {bound: f"/reference/belt_force/{bound}" for bound in CORRIDOR_BOUNDS}
 
