@@ -39,11 +39,11 @@ import numpy as np
 
 from ..config import PARAMETER_KEYS, load_model_config, parameter_set_from_values
 from ..errors import OccupantError
-from ..model import EquilibriumError, ModelConfig, Stepper, gravity_stiffness, posture_stiffness
+from ..model import ModelConfig, gravity_stiffness, posture_stiffness
 from ..model import manoeuvres as mv
 from .objective import THESIS_WEIGHTS, evaluate
 from .recordings import TuningRecording, load_recording
-from .search import FAMILY_LETTERS, FAMILY_SIZE, corridor_fraction_traces
+from .search import FAMILY_LETTERS, FAMILY_SIZE, batched_stepper, corridor_fraction_traces
 from .swarm import Swarm, SwarmSettings
 from .targets import Figure, Manoeuvre, Targets
 
@@ -203,22 +203,6 @@ def _configs(base: ModelConfig, model: str, families: list[tuple[dict, list[dict
     return out
 
 
-def _stepper(configs: list[ModelConfig]) -> tuple[Stepper | None, np.ndarray]:
-    try:
-        return Stepper(configs), np.ones(len(configs), bool)
-    except EquilibriumError:
-        pass
-    ok = np.zeros(len(configs), bool)
-    for i, c in enumerate(configs):
-        try:
-            Stepper([c])
-            ok[i] = True
-        except EquilibriumError:
-            pass
-    good = [c for c, k in zip(configs, ok) if k]
-    return (Stepper(good) if good else None), ok
-
-
 @dataclass
 class Measured:
     """Per scenario: point -> (L, T, 3) displacement traces, steady mask, and the lanes' validity."""
@@ -229,7 +213,7 @@ class Measured:
 
 def run_scenario(sc: Scenario, model: str, families) -> Measured:
     cfgs = _configs(sc.base, model, families)
-    st, ok = _stepper(cfgs)
+    st, ok = batched_stepper(cfgs)
     L, T = len(cfgs), sc.samples.shape[0]
     pts = {p: np.full((L, T, 3), np.nan) for p in ("head", "chest", "t1")}
     if st is not None:
@@ -263,7 +247,7 @@ def _recording_base(c: ModelConfig, model_yaml: Path | None, model_overrides: di
 def run_recording(rec: TuningRecording, base: ModelConfig, model: str, families,
                   ) -> tuple[dict[str, np.ndarray], np.ndarray]:
     cfgs = _configs(base, model, families)
-    st, ok = _stepper(cfgs)
+    st, ok = batched_stepper(cfgs)
     L, n = len(cfgs), rec.grid.size
     out = {ch: np.full((L, n), np.nan) for ch in ("head_x", "head_y", "t1_x", "t1_y", "belt_force")}
     if st is not None:

@@ -77,7 +77,7 @@ def build_targets(recordings: Sequence[TuningRecording], target: str) -> list[Ta
 
 
 # --------------------------------------------------------------------------- evaluation
-def _batched_stepper(configs: list[ModelConfig]) -> tuple[Stepper | None, np.ndarray]:
+def batched_stepper(configs: list[ModelConfig]) -> tuple[Stepper | None, np.ndarray]:
     """Stepper over the configs with a static equilibrium, and the mask of those (others are penalised)."""
     try:
         return Stepper(configs), np.ones(len(configs), dtype=bool)
@@ -105,7 +105,7 @@ def simulate_on_grid(rec: TuningRecording, model: str, keys: tuple[str, ...], po
         base.with_parameters(parameter_set_from_values(model, f"p{i}", dict(zip(keys, map(float, row)))))
         for i, row in enumerate(positions)
     ]
-    stepper, ok = _batched_stepper(configs)
+    stepper, ok = batched_stepper(configs)
     L, n = positions.shape[0], rec.grid.size
     out = {ch: np.full((L, n), np.nan) for ch in CHANNELS}
     if stepper is None:
