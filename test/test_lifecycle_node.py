@@ -37,10 +37,22 @@ class Orchestrator:
         self.get = self.node.create_client(GetState, f"{NODE}/get_state")
         self.params = self.node.create_client(SetParameters, f"{NODE}/set_parameters")
 
+    def answering(self) -> bool:
+        """Until get_state is answered once: DDS can match a service's request path before its
+        response path, and a request sent in between is never answered (a lost round trip, not a
+        slow node), so this idempotent request is repeated until one comes back."""
+        assert self.get.wait_for_service(timeout_sec=120.0)
+        for _ in range(60):
+            fut = self.get.call_async(GetState.Request())
+            if wait_for(fut.done, timeout=2.0):
+                return True
+            self.get.remove_pending_request(fut)
+        return False
+
     def _call(self, client, request):
-        assert client.wait_for_service(timeout_sec=30.0)
+        assert client.wait_for_service(timeout_sec=120.0)
         fut = client.call_async(request)
-        assert wait_for(fut.done, timeout=60.0)
+        assert wait_for(fut.done)
         return fut.result()
 
     def state(self) -> int:
@@ -66,6 +78,7 @@ def lifecycle():
     ex.add_node(orch.node)
     spinner = ExecutorThread(ex)
     try:
+        assert orch.answering(), "the managed node's get_state never answered"
         yield p, orch
     finally:
         spinner.stop()
