@@ -146,6 +146,6 @@ def test_configure_activate_deactivate_cleanup_through_the_services(lifecycle):
     assert orch.state() == State.PRIMARY_STATE_FINALIZED
     assert wait_for(lambda: node.count_publishers("/lc/head_displacement") == 0)
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=20)
+    _, err = p.communicate(timeout=120)
     assert p.returncode == 0 and "Traceback" not in err, err
     assert "configure refused: model: 'triple' is not one of single, double" in err

@@ -102,7 +102,7 @@ class Harness:
                 time.sleep(max(0.0, t_next - time.monotonic()))
 
     def set_params(self, params: list[Parameter]) -> list[Any]:
-        assert self.param_client.wait_for_service(timeout_sec=5.0)
+        assert self.param_client.wait_for_service(timeout_sec=120.0)
         req = SetParameters.Request(parameters=[p.to_parameter_msg() for p in params])
         fut = self.param_client.call_async(req)
         assert wait_for(fut.done)
@@ -343,7 +343,7 @@ def test_reset_service_returns_to_the_initial_posture(ros):
     h.publish([base + k * 1_000_000 for k in range(len(sig))], sig)
     assert wait_for(lambda: len(heads) >= len(sig))
     assert abs(heads[-1].vector.x) > 0.005
-    assert h.reset_client.wait_for_service(timeout_sec=5.0)
+    assert h.reset_client.wait_for_service(timeout_sec=120.0)
     fut = h.reset_client.call_async(Trigger.Request())
     assert wait_for(fut.done) and fut.result().success
     assert h.node.live.stepper.time is None

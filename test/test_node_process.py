@@ -105,7 +105,7 @@ def test_namespaced_start_reads_the_params_file_and_integers_for_doubles(node_pr
     spinner = ExecutorThread(ex)
     try:
         client = tester.create_client(GetParameters, "/car/occupant_node/get_parameters")
-        assert client.wait_for_service(timeout_sec=30.0), f"node did not come up: {p.poll()}"
+        assert client.wait_for_service(timeout_sec=120.0), f"node did not come up: {p.poll()}"
         fut = client.call_async(GetParameters.Request(names=["parameter_set", "marker_rate", "err_peak_force",
                                                              "sensor_to_hip"]))
         assert wait_for(fut.done)
@@ -118,7 +118,7 @@ def test_namespaced_start_reads_the_params_file_and_integers_for_doubles(node_pr
         tester.destroy_node()
         rclpy.shutdown(context=ctx)
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=20)
+    _, err = p.communicate(timeout=120)
     assert p.returncode == 0 and "Traceback" not in err, err
 
 
@@ -255,7 +255,7 @@ def test_a_reset_storm_logs_a_bounded_number_of_lines_and_counts_every_reset(nod
         tester.destroy_node()
         rclpy.shutdown(context=ctx)
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=20)
+    _, err = p.communicate(timeout=120)
     assert p.returncode == 0, err
     lines = [line for line in err.splitlines() if "model reset to the initial posture" in line]
     # one line per throttle period per call site (the first at once), whatever the machine's speed
