@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from sensor_msgs.msg import Imu
 
 from occupant_ros import config as C
-from occupant_ros.errors import ConfigError
+from occupant_ros.errors import ConfigError, one_line
 from occupant_ros.model import Stepper
 from occupant_ros.node import conversion, diagnostics, gate, live, messages
 from occupant_ros.node import parameters as P
@@ -346,13 +346,13 @@ def test_generated_parameter_values_are_refused_with_one_line_naming_the_paramet
     try:
         s = P.settings_from_values(values, base=P.default_settings())
     except ConfigError as exc:
-        reason = P.one_line(exc)
+        reason = one_line(exc)
         assert "\n" not in reason and any(reason.startswith(f"{name}:") for name in values), reason
         return
     try:
         P.build_configs(s)
     except ConfigError as exc:
-        assert "\n" not in P.one_line(exc)
+        assert "\n" not in one_line(exc)
 
 
 def test_family_of_wrong_model_is_refused_by_the_config():

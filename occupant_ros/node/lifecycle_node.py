@@ -18,8 +18,7 @@ from typing import Any
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
-from ..errors import ConfigError
-from . import parameters as P
+from ..errors import ConfigError, one_line
 from .occupant_node import NODE_NAME, USAGE, OccupantCore, run
 
 EXECUTABLE = "occupant_lifecycle_node"
@@ -40,7 +39,7 @@ class OccupantLifecycleNode(LifecycleNode):
         try:
             self.core.configure()
         except ConfigError as exc:
-            self.get_logger().error(f"configure refused: {P.one_line(exc)}")
+            self.get_logger().error(f"configure refused: {one_line(exc)}")
             return TransitionCallbackReturn.FAILURE
         return super().on_configure(state)
 

@@ -34,7 +34,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from ..errors import ConfigError, OccupantError
+from ..errors import ConfigError, OccupantError, one_line
 from ..model import Stepper
 from . import conversion, diagnostics, gate, live, messages, serialized
 from . import parameters as P
@@ -141,11 +141,11 @@ class OccupantCore:
             self.settings = P.settings_from_values(values)
         except ConfigError as exc:
             if strict:
-                raise ConfigError(P.one_line(exc)) from None
-            node.get_logger().error(f"parameters: {P.one_line(exc)} (configure refuses until fixed)")
+                raise ConfigError(one_line(exc)) from None
+            node.get_logger().error(f"parameters: {one_line(exc)} (configure refuses until fixed)")
         except (OccupantError, ParameterException, ValueError, TypeError) as exc:
             # a bad start-up parameter (file or command line): one line, then main() exits 2
-            raise ConfigError(P.one_line(exc)) from None
+            raise ConfigError(one_line(exc)) from None
         node.add_on_set_parameters_callback(self._validate_parameters)
         node.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -178,7 +178,7 @@ class OccupantCore:
         try:
             stepper = P.build_stepper(s)
         except (OccupantError, ValueError, TypeError) as exc:
-            raise ConfigError(P.one_line(exc)) from None
+            raise ConfigError(one_line(exc)) from None
         self.settings = s
         self._imu = conversion.ImuConverter(s.mounting_rpy)
         # the input arrives serialized (see input_thread and serialized)
@@ -397,7 +397,7 @@ class OccupantCore:
                 P.build_configs(new)  # names and values the model refuses; the Stepper waits for configure
         except (OccupantError, ValueError, TypeError) as exc:
             self._candidate = None
-            reason = P.one_line(exc)
+            reason = one_line(exc)
             self.node.get_logger().warning(f"parameter change refused: {reason}",
                                            throttle_duration_sec=LOG_THROTTLE_S)
             return SetParametersResult(successful=False, reason=reason)
@@ -489,7 +489,7 @@ Outputs, parameters and diagnostics: docs/node.md. Exit status: 0 on SIGINT/SIGT
 
 def _one_line_error(exc: BaseException) -> str:
     # rcl appends ", at <source file>:<line>" for each layer: not for an operator
-    text = P.one_line(exc)
+    text = one_line(exc)
     return text.split(", at /")[0]
 
 

@@ -300,11 +300,6 @@ def changed(old: NodeSettings, new: NodeSettings) -> list[str]:
     return [f.name for f in fields(old) if getattr(old, f.name) != getattr(new, f.name)]
 
 
-def one_line(exc: BaseException) -> str:
-    """Exception text on one line (SetParametersResult.reason, log)."""
-    return " ".join(str(exc).split()) or type(exc).__name__
-
-
 def parameter_items() -> Sequence[tuple[str, Any, ParameterDescriptor]]:
     """(name, default, descriptor) for Node.declare_parameters."""
     defaults = default_values()
