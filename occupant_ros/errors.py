@@ -61,10 +61,14 @@ def quote(value: Any, limit: int = QUOTE_LIMIT) -> str:
     return shorten(repr(value), limit)
 
 
-def one_line(exc: BaseException) -> str:
-    """The message of `exc` on one line (whitespace runs collapsed), at most LINE_LIMIT characters."""
-    text = " ".join(str(exc)[: 4 * LINE_LIMIT].split()) or type(exc).__name__
-    return shorten(text, LINE_LIMIT)
+def one_line(exc: BaseException, limit: int = LINE_LIMIT) -> str:
+    """The message of `exc` on one line (whitespace runs collapsed), at most `limit` characters.
+
+    A library's exception quoted inside one of ours takes limit=QUOTE_LIMIT: its text is a
+    value we did not make.
+    """
+    text = " ".join(str(exc)[: 4 * limit].split()) or type(exc).__name__
+    return shorten(text, limit)
 
 
 def is_finite_number(value: Any) -> bool:

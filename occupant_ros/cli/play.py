@@ -28,7 +28,7 @@ from typing import Any
 
 from mcap.well_known import MessageEncoding, SchemaEncoding
 
-from ..errors import RecordingError
+from ..errors import QUOTE_LIMIT, RecordingError, one_line
 from ..recording import TopicInfo, open_mcap
 
 CLOCK_TOPIC = "/clock"
@@ -319,7 +319,7 @@ class RecordingPlayer:
                     self._publishers[t] = node.create_publisher(self._classes[t], self.output_names[t], self.qos[t])
                 except Exception as exc:  # rclpy's name and QoS checks raise their own types
                     raise PlayError(f"cannot publish {_quote(t)} as {_quote(self.output_names[t])}: "
-                                    f"{' '.join(str(exc).split())[:160]}") from None
+                                    f"{one_line(exc, QUOTE_LIMIT)}") from None
             self._clock_pub = None
             if self.clock_hz > 0:
                 from rosgraph_msgs.msg import Clock
@@ -482,12 +482,12 @@ def run(args: argparse.Namespace) -> int:
     try:
         rclpy.init(args=ros_args)
     except Exception as exc:  # rcl's argument parser
-        raise PlayError(f"--ros-args: {' '.join(str(exc).split())[:160]}") from None
+        raise PlayError(f"--ros-args: {one_line(exc, QUOTE_LIMIT)}") from None
     try:
         try:
             node = rclpy.create_node("occupant_player")
         except Exception as exc:  # a bad node name or namespace from --ros-args
-            raise PlayError(f"--ros-args: {' '.join(str(exc).split())[:160]}") from None
+            raise PlayError(f"--ros-args: {one_line(exc, QUOTE_LIMIT)}") from None
         player = RecordingPlayer(
             node, args.bag, rate=args.rate, topics=args.topics, remaps=remaps, loop=args.loop,
             clock_hz=args.clock, delay_s=args.delay, start_offset_s=args.start_offset, qos_overrides=overrides,

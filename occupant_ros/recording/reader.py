@@ -29,18 +29,13 @@ from mcap.records import Channel, Schema
 from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 
-from occupant_ros.errors import RecordingError
+from occupant_ros.errors import QUOTE_LIMIT, RecordingError, one_line
 from occupant_ros.recording import convention as cv
 
 _MAGIC = b"\x89MCAP0\r\n"
 _FOOTER_SIZE = 1 + 8 + 8 + 8 + 4  # opcode, length, summary_start, summary_offset_start, summary_crc
 _DATA_END_SIZE = 1 + 8 + 4  # opcode, length, data_section_crc
 _CRC_BLOCK = 1 << 20
-
-
-def _describe(exc: BaseException) -> str:
-    text = " ".join(str(exc).split()) or type(exc).__name__
-    return text if len(text) <= 160 else text[:157] + "..."
 
 
 def _crc32(stream: IO[bytes], start: int, end: int) -> int:
@@ -159,7 +154,7 @@ class McapFile:
         except RecordingError:
             raise
         except Exception as exc:
-            raise self.error(f"not a readable MCAP file ({_describe(exc)})") from None
+            raise self.error(f"not a readable MCAP file ({one_line(exc, QUOTE_LIMIT)})") from None
         if self.header.profile != cv.PROFILE:
             raise self.error(f"MCAP profile is {self.header.profile!r}, expected {cv.PROFILE!r}")
 
@@ -195,7 +190,7 @@ class McapFile:
             except RecordingError:
                 raise
             except Exception as exc:  # untrusted bytes, see __init__
-                raise self.error(f"corrupt message data ({_describe(exc)})") from None
+                raise self.error(f"corrupt message data ({one_line(exc, QUOTE_LIMIT)})") from None
             yield item
 
     def raw_messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple[str, int, bytes]]:
@@ -219,7 +214,7 @@ class Recording(McapFile):
         except RecordingError:
             raise
         except Exception as exc:  # see McapFile.__init__
-            raise self.error(f"not a readable MCAP file ({_describe(exc)})") from None
+            raise self.error(f"not a readable MCAP file ({one_line(exc, QUOTE_LIMIT)})") from None
         if not records:
             raise self.error(f"no '{cv.METADATA_NAME}' metadata record")
         if len(records) > 1:
@@ -278,7 +273,7 @@ def open_mcap(path: str | os.PathLike[str]) -> Iterator[McapFile]:
 
 
 def _field_error(rec: Recording, topic: str, exc: Exception) -> RecordingError:
-    return rec.error(f"{topic} messages do not have the fields of {rec.topics().get(topic)} ({_describe(exc)})")
+    return rec.error(f"{topic} messages do not have the fields of {rec.topics().get(topic)} ({one_line(exc, QUOTE_LIMIT)})")
 
 
 def stamp_seconds(message: Any) -> float:

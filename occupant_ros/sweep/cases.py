@@ -23,7 +23,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..errors import InputError, OccupantError
+from ..errors import QUOTE_LIMIT, InputError, OccupantError, one_line
 from ..model import N_SAMPLE, SAMPLE_FIELDS, Sample
 
 # per-case fields that fix one dimension of the variants for that case
@@ -317,7 +317,7 @@ class LongTableSource:
             try:
                 names = pq.read_schema(path).names
             except Exception as exc:  # pyarrow raises several types for a bad footer
-                raise InputError(f"{path}: not a Parquet file ({' '.join(str(exc).split())[:160]})") from None
+                raise InputError(f"{path}: not a Parquet file ({one_line(exc, QUOTE_LIMIT)})") from None
             self._check_columns(names)
             ids = pq.read_table(path, columns=["case_id"])
             uniq = {}

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
-from ..errors import InputError, OccupantError
+from ..errors import QUOTE_LIMIT, InputError, OccupantError, one_line
 from ..outputs import write_text_atomic
 from .plan import Plan, run_partition
 from .results import Totals, merge, partition_done, schema, write_partition, write_summary
@@ -166,7 +166,7 @@ def _run_with_cluster(plan: Plan, todo: list[int], workers: int | None, schedule
         try:
             client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError) as exc:
-            raise InputError(f"--scheduler {scheduler}: cannot connect ({' '.join(str(exc).split())[:160]})") from None
+            raise InputError(f"--scheduler {scheduler}: cannot connect ({one_line(exc, QUOTE_LIMIT)})") from None
         with client:
             _run_dask(plan, todo, client, finished)
         return
