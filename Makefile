@@ -5,6 +5,8 @@ VENV := .venv
 VPY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 PYTEST_ARGS ?= -q
+# what pytest collects: `make test TESTS=test/test_errors.py` runs one file
+TESTS ?= test
 
 # The ROS wheels install their ament index under the venv prefix. Tests also pick
 # their own ROS_DOMAIN_ID (test/conftest.py); DDS never leaves loopback.
@@ -26,7 +28,7 @@ $(STAMP): requirements.txt requirements-dev.txt setup.py setup.cfg package.xml |
 
 # pytest exits 5 when it collected nothing: that is a failure here, not a pass.
 test: venv lint
-	@rc=0; $(ROS_ENV) $(VPY) -m pytest test $(PYTEST_ARGS) || rc=$$?; \
+	@rc=0; $(ROS_ENV) $(VPY) -m pytest $(TESTS) $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests (exit 5) - treating as failure" >&2; fi; \
 	exit $$rc
 
