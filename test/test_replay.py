@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 import tracemalloc
 from pathlib import Path
@@ -26,6 +27,7 @@ from occupant_ros.evaluation import OUTPUT_COLUMNS, replay_recording
 from occupant_ros.model import Stepper
 from occupant_ros.recording import RecordingWriter, open_recording
 from occupant_ros.recording import convention as cv
+from occupant_ros.recording.convention import DatasetMetadata
 
 G = 9.81
 ONSET = 1.0
@@ -48,6 +50,7 @@ def write_recording(
     path: Path, duration: float = 4.0, rate: float = 100.0, ref_rate: float = 100.0,
     ref_span: float | None = None, head_x: np.ndarray | None = None, t1: bool = True,
     with_imu: bool = True, ref_times: np.ndarray | None = None, chest: bool = False,
+    metadata: DatasetMetadata | None = None,
 ) -> Path:
     """A braking recording; references: raised-cosine lobes (or the given head_x mean on ref_times).
 
@@ -64,7 +67,7 @@ def write_recording(
     t1_x = lobe(ref_times, ONSET + 0.1, 1.4, 0.08)
     chest_x = lobe(ref_times, ONSET + 0.1, 1.4, 0.10)
     refs = [(ref_times[i], i) for i in range(ref_times.size)]
-    with RecordingWriter(path, dataset_metadata()) as w:
+    with RecordingWriter(path, metadata or dataset_metadata()) as w:
         j = 0
         for i in range(n):
             while j < len(refs) and refs[j][0] <= t_rel[i]:
@@ -165,7 +168,7 @@ def test_family_replay_writes_report_plots_and_output_bag(bag: Path, tmp_path: P
     md = (tmp_path / "r" / "report.md").read_text()
     assert "Reference data: reconstructed from published figures" in md
     assert "reference.head.x.peak_m" in md and "†" in md
-    assert "![braking_head](braking_head.png)" in md
+    assert r"![braking\_head](braking_head.png)" in md
     for body in ("head", "t1"):
         assert (tmp_path / "r" / f"braking_{body}.png").stat().st_size > 10_000
     # softer sets move the head further: the family is really seven different models
@@ -378,3 +381,23 @@ def test_memory_stays_bounded_on_long_recordings(tmp_path: Path) -> None:
     # at most 4 s at 10 kHz (n = 40 001, band half width 4000)
     n, w = 40001, 4000
     assert peak_long < 16 * 1024 * 1024 + (2 * n - 1) * ((w + 1 + 3) // 4)
+
+
+def test_recording_text_cannot_break_the_report_tables_or_add_markup(tmp_path: Path) -> None:
+    hostile = "A | B *bold* <img src=x> [link](http://x) `tick`\nnext line"
+    bag = write_recording(tmp_path / "odd|name.mcap", duration=2.0,
+                          metadata=dataset_metadata(study=hostile, generator=hostile))
+    code, stderr = run_cli(["replay", str(bag), "--report", str(tmp_path / "r")])
+    assert code == 0, stderr
+    md = (tmp_path / "r" / "report.md").read_text()
+    for markup in ("<img", "*bold", "](http", "`tick"):  # present only escaped
+        assert not re.search(r"(?<!\\)" + re.escape(markup), md), markup
+    assert "\\<img" in md
+    unescaped_pipe = re.compile(r"(?<!\\)\|")
+    rows = [line for line in md.splitlines() if line.startswith(("| study / dataset |", "| reconstruction |"))]
+    assert len(rows) == 2
+    for row in rows:  # a two-column row: three cell borders, whatever the text held
+        assert len(unescaped_pipe.findall(row)) == 3, row
+    for line in md.splitlines():  # every table row of the report keeps its header's column count
+        if line.startswith("| recording | ") and "sha256" in line:
+            assert len(unescaped_pipe.findall(line)) == 3, line

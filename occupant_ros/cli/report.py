@@ -5,10 +5,12 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 from dataclasses import asdict, dataclass, field
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 import numpy as np
 
@@ -41,6 +43,25 @@ def _fmt(value: float | None, scale: float = 1.0, digits: int = 1) -> str:
     if value is None or not math.isfinite(value):
         return "–"
     return f"{value * scale:.{digits}f}"
+
+
+# Markdown characters that would start markup or end a table cell in text we did not write
+_MARKUP = re.compile(r"([\\`*_\[\]<>|~#])")
+
+
+def md_text(value: object) -> str:
+    """`value` as literal Markdown text on one line: recording metadata, file and set names
+    cannot break a table or add markup (links, HTML, emphasis)."""
+    return _MARKUP.sub(r"\\\1", " ".join(str(value).split()))
+
+
+def md_code(value: object) -> str:
+    """`value` as a Markdown code span on one line, fenced by more backticks than it holds;
+    a pipe is escaped, since GFM ends a table cell at a pipe even inside a code span."""
+    text = " ".join(str(value).split()).replace("|", "\\|")
+    fence = "`" * (max((len(run) for run in re.findall(r"`+", text)), default=0) + 1)
+    pad = " " if text.startswith("`") or text.endswith("`") else ""
+    return f"{fence}{pad}{text}{pad}{fence}"
 
 
 def _body_of(channel: str) -> str:
@@ -303,25 +324,26 @@ def _save_png(fig: Any, path: Path, dpi: int) -> None:
 # --------------------------------------------------------------------------- markdown
 def _recording_markdown(rec: RecordingReplay, plots: list[Path]) -> list[str]:
     m = rec.metadata
-    lines = [f"### {rec.name}", ""]
+    lines = [f"### {md_text(rec.name)}", ""]
     err = "none" if m.err_settings is None else (
         f"{m.err_settings.force_N:g} N, triggered {m.err_settings.trigger_before_onset_s:g} s before onset")
     lines += [
         "| | |", "|---|---|",
-        f"| study / dataset | {m.study} / {m.dataset_no if m.dataset_no is not None else '–'} |",
-        f"| manoeuvre, occupant, belt | {m.manoeuvre}, {m.occupant}, {m.belt} (ERR: {err}) |",
+        f"| study / dataset | {md_text(m.study)} / {md_text(m.dataset_no) if m.dataset_no is not None else '–'} |",
+        f"| manoeuvre, occupant, belt | {md_text(m.manoeuvre)}, {md_text(m.occupant)}, {md_text(m.belt)} (ERR: {err}) |",
         f"| subjects | {m.subjects.male} male, {m.subjects.female} female |",
-        f"| corridor | {m.corridor_definition} |",
+        f"| corridor | {md_text(m.corridor_definition)} |",
         f"| onset | {m.onset_s:g} s after the first IMU stamp |",
         f"| sensor to hip | {', '.join(f'{v:g}' for v in m.sensor_to_hip_m)} m |",
         f"| seat-back angle | recorded {m.seat_back_angle_deg:g}°, model {rec.configured_back_angle_deg:g}° |",
         f"| samples | {rec.samples} over {rec.duration_s:.2f} s |",
-        f"| reconstruction | {'yes' if m.reconstruction else 'no'} ({m.generator or 'no generator'}) |",
+        f"| reconstruction | {'yes' if m.reconstruction else 'no'} ({md_text(m.generator or 'no generator')}) |",
         "",
     ]
     diverged = [name for name, d in rec.diverged.items() if d]
     if diverged:
-        lines += [f"**Diverged:** {', '.join(diverged)} (state left its valid range; values after that are not usable).", ""]
+        lines += [f"**Diverged:** {', '.join(map(md_text, diverged))} (state left its valid range; "
+                  "values after that are not usable).", ""]
     flagged = {c.name: assumed_reference_keys(rec, c.name) for c in rec.channels}
     header = ["set"]
     for c in rec.channels:
@@ -360,13 +382,13 @@ def _recording_markdown(rec: RecordingReplay, plots: list[Path]) -> list[str]:
         lines.append("")
         for channel, keys in flagged.items():
             if keys:
-                lines.append(f"- {channel}: " + ", ".join(f"`{k}`" for k in keys))
+                lines.append(f"- {channel}: " + ", ".join(md_code(k) for k in keys))
         lines.append("")
     other = sorted(k for k, p in m.provenance.items() if p.status == "assumed" and not k.startswith("reference."))
     if other:
-        lines += ["Other assumed recording values: " + ", ".join(f"`{k}`" for k in other), ""]
+        lines += ["Other assumed recording values: " + ", ".join(md_code(k) for k in other), ""]
     for plot in plots:
-        lines += [f"![{plot.stem}]({plot.name})", ""]
+        lines += [f"![{md_text(plot.stem)}]({quote(plot.name)})", ""]
     return lines
 
 
@@ -430,7 +452,7 @@ def _anchor(name: str) -> str:
 def _plot_links(rec: RecordingReplay, plots: list[Path]) -> str:
     names = {"overview": "overview (input, belt force)", "head": "head", "t1": "T1", "chest": "chest",
              "belt_force": "belt force"}
-    links = [f"[{names.get(p.stem[len(rec.name) + 1:], p.stem)}]({p.name})" for p in plots]
+    links = [f"[{names.get(p.stem[len(rec.name) + 1:], md_text(p.stem))}]({quote(p.name)})" for p in plots]
     return " · ".join(links + [f"[details](#{_anchor(rec.name)})"])
 
 
@@ -448,14 +470,14 @@ def first_page(results: list[RecordingReplay], plots: dict[str, list[Path]]) -> 
     else:
         total = len(best.ratings)
         worst = best.worst
-        md += [f"**Best set: {best.label}**: mean ISO/TS 18571 rating {best.mean_iso:.3f} "
+        md += [f"**Best set: {md_text(best.label)}**: mean ISO/TS 18571 rating {best.mean_iso:.3f} "
                f"(**{grade(best.mean_iso)}**) over {total} channel ratings in "
                f"{len({r for r, _, _ in best.ratings})} recording(s); good or excellent in "
                f"{best.count('good', 'excellent')} of {total}, poor in {best.count('poor')}. "
-               f"Weakest: {worst[1]} in {worst[0]} ({worst[2]:.3f}, {grade(worst[2])}).", ""]
+               f"Weakest: {worst[1]} in {md_text(worst[0])} ({worst[2]:.3f}, {grade(worst[2])}).", ""]
         if len(ranked) > 1 and ranked[1].ratings:
             gap = best.mean_iso - ranked[1].mean_iso
-            md += [f"Next: {ranked[1].label} ({ranked[1].mean_iso:.3f}), {gap:.3f} lower.", ""]
+            md += [f"Next: {md_text(ranked[1].label)} ({ranked[1].mean_iso:.3f}), {gap:.3f} lower.", ""]
     md += [f"ISO/TS 18571 grades of the overall rating: excellent > {GRADES[0][1]:.2f}, good > {GRADES[1][1]:.2f}, "
            f"fair > {GRADES[2][1]:.2f}, else poor. Ratings at 10 kHz against the reference mean over the "
            "evaluation window (onset to the end of the reference); docs/replay.md.", ""]
@@ -465,26 +487,26 @@ def first_page(results: list[RecordingReplay], plots: dict[str, list[Path]]) -> 
            "|---|---|---|---|---|---|---|---|---|"]
     for i, st in enumerate(ranked, 1):
         w = st.worst
-        worst = f"{w[1]} in {w[0]} ({w[2]:.2f})" if w else "–"
+        worst = f"{w[1]} in {md_text(w[0])} ({w[2]:.2f})" if w else "–"
         iso = st.mean_iso
-        flag = f" (diverged in {', '.join(st.diverged)})" if st.diverged else ""
-        md.append(f"| {i} | {st.label}{flag} | {_fmt(iso, 1.0, 3)} | {grade(iso) if math.isfinite(iso) else '–'} | "
+        flag = f" (diverged in {', '.join(map(md_text, st.diverged))})" if st.diverged else ""
+        md.append(f"| {i} | {md_text(st.label)}{flag} | {_fmt(iso, 1.0, 3)} | {grade(iso) if math.isfinite(iso) else '–'} | "
                   f"{st.count('good', 'excellent')} / {st.count('fair')} / {st.count('poor')} | {worst} | "
                   f"{_mean(st.peak_errors_mm, 1)} | {_mean(st.timing_errors_ms)} | "
                   f"{_fmt(float(np.mean(st.shares)) if st.shares else None, 100.0, 0)} |")
     md.append("")
     md += ["### Grades per recording", "", "Mean ISO overall over the recording's rated channels, and its grade.", ""]
-    md += ["| set | " + " | ".join(f"[{r.name}](#{_anchor(r.name)})" for r in results) + " |",
+    md += ["| set | " + " | ".join(f"[{md_text(r.name)}](#{_anchor(r.name)})" for r in results) + " |",
            "|---|" + "---|" * len(results)]
     for st in ranked:
         cells = []
         for rec in results:
             vals = [v for r, _, v in st.ratings if r == rec.name]
             cells.append(f"{np.mean(vals):.2f} {grade(float(np.mean(vals)))}" if vals else "–")
-        md.append(f"| {st.label} | " + " | ".join(cells) + " |")
+        md.append(f"| {md_text(st.label)} | " + " | ".join(cells) + " |")
     md.append("")
     if best is not None:
-        md += [f"### {best.label}: peak and timing errors, where it falls short", "",
+        md += [f"### {md_text(best.label)}: peak and timing errors, where it falls short", "",
                "| recording | channel | ISO | grade | reference peak | model peak | peak err | t-peak err [ms] "
                "| in corridor [%] | plots |", "|---|---|---|---|---|---|---|---|---|---|"]
         for rec in results:
@@ -496,13 +518,13 @@ def first_page(results: list[RecordingReplay], plots: dict[str, list[Path]]) -> 
                 iso = None if m.iso is None else m.iso.overall
                 g = grade(iso) if iso is not None else "undefined"
                 mark = "**" if g in ("fair", "poor") else ""
-                md.append(f"| {rec.name} | {ch.name} | {mark}{_fmt(iso, 1.0, 3)}{mark} | {mark}{g}{mark} | "
+                md.append(f"| {md_text(rec.name)} | {ch.name} | {mark}{_fmt(iso, 1.0, 3)}{mark} | {mark}{g}{mark} | "
                           f"{_fmt(m.peak_reference, scale)} {unit} | {_fmt(m.peak_model, scale)} {unit} | "
                           f"{_fmt(m.peak_error, scale)} {unit} | {_fmt(m.time_of_peak_error_s, 1000.0, 0)} | "
                           f"{_fmt(m.corridor_share, 100.0, 0)} | [plots](#{_anchor(rec.name)}) |")
         md.append("")
     md += ["### Plots", ""]
-    md += [f"- {rec.name}: {_plot_links(rec, plots[rec.name])}" for rec in results]
+    md += [f"- {md_text(rec.name)}: {_plot_links(rec, plots[rec.name])}" for rec in results]
     md.append("")
     return md
 
@@ -512,7 +534,8 @@ def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -
           "Everything needed to reproduce it; metrics.json holds the same under `provenance` and per recording "
           "under `restraints`.", ""]
     if prov.get("command"):
-        md += ["```sh", prov["command"], "```", ""]
+        fence = "`" * max(3, max((len(run) + 1 for run in re.findall(r"`+", prov["command"])), default=0))
+        md += [f"{fence}sh", " ".join(prov["command"].split()), fence, ""]
     pk = prov["packages"]
     md += ["| | |", "|---|---|",
            "| packages | " + ", ".join(f"{k} {v}" for k, v in pk.items() if v) + " |",
@@ -520,10 +543,10 @@ def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -
            f"| model, drive | {prov['model']}, {prov.get('drive') or '–'} |",
            "| overrides (--set) | " + (", ".join(f"`{k}={v}`" for k, v in prov["overrides"].items()) or "none") + " |"]
     for f in prov["parameter_set_files"]:
-        md.append(f"| parameter-set file | `{f['path']}` sha256 `{f['sha256']}` |")
-    md.append(f"| model constants | `{prov['model_yaml']['path']}` sha256 `{prov['model_yaml']['sha256']}` |")
+        md.append(f"| parameter-set file | {md_code(f['path'])} sha256 `{f['sha256']}` |")
+    md.append(f"| model constants | {md_code(prov['model_yaml']['path'])} sha256 `{prov['model_yaml']['sha256']}` |")
     for r in prov["recordings"]:
-        md.append(f"| recording | `{r['path']}` sha256 `{r['sha256']}` |")
+        md.append(f"| recording | {md_code(r['path'])} sha256 `{r['sha256']}` |")
     md.append("")
     if prov["parameter_sets"]:
         keys = list(prov["parameter_sets"][0]["values"])
@@ -532,7 +555,7 @@ def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -
                "| set | file | " + " | ".join(f"{k} [{units[k]}]" for k in keys) + " |",
                "|---|---|" + "---|" * len(keys)]
         for ps in prov["parameter_sets"]:
-            md.append(f"| {ps['label']} | {Path(ps['file'].split(' ')[0]).name}:{ps['name']} | "
+            md.append(f"| {md_text(ps['label'])} | {md_text(Path(ps['file'].split(' ')[0]).name)}:{md_text(ps['name'])} | "
                       + " | ".join(f"{ps['values'][k]:.6g}" for k in keys) + " |")
         md.append("")
     md += ["Restraints as run (per recording: its belt, the ERR settings after the recording's metadata and "
@@ -543,7 +566,7 @@ def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -
             continue
         c = rec.configs[0]
         act = "signal" if math.isnan(c.err.activation_time) else f"{c.err.activation_time:g}"
-        md.append(f"| {rec.name} | {c.belt_kind} | {c.belt.lock_acceleration:g} | {c.belt.film_spool_slack:g} | "
+        md.append(f"| {md_text(rec.name)} | {c.belt_kind} | {c.belt.lock_acceleration:g} | {c.belt.film_spool_slack:g} | "
                   f"{'on' if c.err.enabled else 'off'} | {c.err.peak_force:g} | {act} | {c.err.ramp_slope:g} | "
                   f"{c.err.duration:g} |")
     md.append("")
@@ -580,7 +603,7 @@ def write_report(directory: Path, results: list[RecordingReplay], failures: list
         md = ["# Replay report", "", REFERENCE_BANNER, ""]
         if failures:
             md += ["**Recordings that could not be replayed:**", ""]
-            md += [f"- `{p}`: {e}" for p, e in failures]
+            md += [f"- {md_code(p)}: {md_text(e)}" for p, e in failures]
             md.append("")
         md += first_page(results, plots)
         md += ["## Details per recording", "",
