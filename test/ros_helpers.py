@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import signal
+import subprocess
 import threading
 import time
 from collections.abc import Callable
+from typing import Any
 
+import numpy as np
 from rclpy.executors import Executor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -25,6 +29,77 @@ def wait_for(cond: Callable[[], bool], timeout: float = 120.0, poll: float = 0.0
             return True
         time.sleep(poll)
     return cond()
+
+
+def stamp_ns(msg: Any) -> int:
+    """A stamped message's header stamp [ns]."""
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def round_trip(send: Callable[[int], None], returned: Callable[[], bool], timeout: float = 120.0) -> int:
+    """send(k) for k = 0, 1, ... (one per poll) until returned(): the number sent.
+
+    Reliable, volatile topics can lose what is published before both ends have matched,
+    and a subscriber in this process cannot see whether another process's writer has
+    matched it yet. One message that made it through the node and back proves that the
+    input and the output path are both matched; what is sent after it is not lost.
+    """
+    sent = 0
+
+    def poll() -> bool:
+        nonlocal sent
+        if returned():
+            return True
+        send(sent)
+        sent += 1
+        return False
+    assert wait_for(poll, timeout=timeout), f"nothing came back after {sent} message(s)"
+    return sent
+
+
+NS = 1_000_000_000
+
+
+def imu_at(msg: Any, stamp_ns: int, ax: float = 0.0) -> Any:
+    """`msg` (an Imu, gravity on z) restamped to stamp_ns [ns] with forward acceleration ax [m/s²]."""
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns, NS)
+    msg.linear_acceleration.x = float(ax)
+    msg.linear_acceleration.z = 9.81
+    return msg
+
+
+def warm_up(pub: Any, msg: Any, before_ns: int, returned: Callable[[], bool]) -> int:
+    """round_trip of Imu samples at rest, 1 ms apart from 100 s before before_ns [ns].
+
+    The gap restarts the model at before_ns, so what follows runs as offline from rest;
+    the warm-up's outputs are stamped before before_ns (one sample per 10 ms poll within
+    round_trip's 120 s reaches 12 s of stamps at most).
+    """
+    return round_trip(lambda k: pub.publish(imu_at(msg, before_ns - 100 * NS + k * 1_000_000)), returned)
+
+
+def publish_braking(pub: Any, msg: Any, base_ns: int, n: int) -> tuple[Any, Any]:
+    """n Imu samples 1 ms apart from base_ns [ns], 10 every 10 ms: a 7 m/s² braking ramp.
+
+    Returns (t [s], ax [m/s²]) as published, for the offline run.
+    """
+    t = np.arange(n) * 0.001
+    ax = -7.0 * np.clip((t - 0.05) / 0.15, 0.0, 1.0)
+    t_next = time.monotonic()
+    for k in range(n):
+        pub.publish(imu_at(msg, base_ns + k * 1_000_000, ax[k]))
+        if k % 10 == 9:
+            t_next += 0.01
+            time.sleep(max(0.0, t_next - time.monotonic()))
+    return t, ax
+
+
+def stop_process(proc: subprocess.Popen) -> str:
+    """SIGINT `proc` as Ctrl-C would; its stderr once it exited 0 without a traceback."""
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0 and "Traceback" not in err, err
+    return err
 
 
 class ExecutorThread:

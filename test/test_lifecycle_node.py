@@ -2,22 +2,19 @@
 
 from __future__ import annotations
 
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 import rclpy
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3Stamped
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from ros_helpers import RELIABLE, ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, publish_braking, stamp_ns, stop_process, wait_for, warm_up
 from sensor_msgs.msg import Imu
 from test_node_process import node_env
 
@@ -113,24 +110,18 @@ def test_configure_activate_deactivate_cleanup_through_the_services(lifecycle):
     assert orch.transition(Transition.TRANSITION_ACTIVATE)
     assert orch.state() == State.PRIMARY_STATE_ACTIVE
     assert wait_for(lambda: imu_pub.get_subscription_count() == 1)
-    time.sleep(0.3)  # let the reliable output reader match before the first sample
     n = 300
-    t = np.arange(n) * 0.001
-    ax = -7.0 * np.clip((t - 0.05) / 0.15, 0.0, 1.0)
     base = 1_700_000_000 * NS
     m = Imu()
-    m.linear_acceleration.z = 9.81
-    for k in range(n):
-        s = base + k * 1_000_000
-        m.header.stamp = Time(sec=s // NS, nanosec=s % NS)
-        m.linear_acceleration.x = float(ax[k])
-        imu_pub.publish(m)
-        if k % 10 == 9:
-            time.sleep(0.01)
-    assert wait_for(lambda: len(heads) >= n), len(heads)
+    warm_up(imu_pub, m, base, lambda: bool(heads))
+    t, ax = publish_braking(imu_pub, m, base, n)
+
+    def run_heads() -> list[Vector3Stamped]:
+        return [h for h in heads if stamp_ns(h) >= base]
+    assert wait_for(lambda: len(run_heads()) >= n), len(run_heads())
     samples = np.column_stack([t, ax, np.zeros(n), np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)])
     ref = Stepper([load_model_config()]).run(samples).head[0]
-    got = sorted(heads, key=lambda h: (h.header.stamp.sec, h.header.stamp.nanosec))
+    got = sorted(run_heads(), key=stamp_ns)
     assert max(abs(h.vector.x - ref[k, 0]) for k, h in enumerate(got)) <= 1e-9 and abs(ref[-1, 0]) > 0.005
 
     assert orch.transition(Transition.TRANSITION_DEACTIVATE)
@@ -145,7 +136,5 @@ def test_configure_activate_deactivate_cleanup_through_the_services(lifecycle):
     assert orch.transition(Transition.TRANSITION_INACTIVE_SHUTDOWN)
     assert orch.state() == State.PRIMARY_STATE_FINALIZED
     assert wait_for(lambda: node.count_publishers("/lc/head_displacement") == 0)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
-    assert p.returncode == 0 and "Traceback" not in err, err
+    err = stop_process(p)
     assert "configure refused: model: 'triple' is not one of single, double" in err

@@ -22,7 +22,7 @@ from helpers import braking_signal
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from ros_helpers import RELIABLE, ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, stamp_ns, wait_for
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -56,6 +56,7 @@ class Harness:
         self.tester = rclpy.create_node(f"tester_{ns}", context=ctx, namespace=ns)
         self.imu_pub = self.tester.create_publisher(Imu, "imu", RELIABLE)
         self.received: dict[str, list[Any]] = {}
+        self.subscriptions: dict[str, Any] = {}
         self.lock = threading.Lock()
         self.diagnostics: list[DiagnosticStatus] = []
         self.tester.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
@@ -71,7 +72,7 @@ class Harness:
         def cb(msg: Any) -> None:
             with self.lock:
                 box.append(msg)
-        self.tester.create_subscription(msg_type, topic, cb, RELIABLE)
+        self.subscriptions[topic] = self.tester.create_subscription(msg_type, topic, cb, RELIABLE)
         return box
 
     def _on_diag(self, arr: DiagnosticArray) -> None:
@@ -80,10 +81,21 @@ class Harness:
                 self.diagnostics.append(st)
 
     def wait_connected(self, box_topics: list[str]) -> None:
-        assert wait_for(lambda: self.imu_pub.get_subscription_count() >= 1)
-        for topic in box_topics:
-            assert wait_for(lambda topic=topic: self.tester.count_publishers(f"/{self.ns}/{topic}") >= 1)
-        time.sleep(0.3)  # let the reliable output readers match before the first sample
+        """Until both ends of the input and of each listened output have matched each other.
+
+        Reliable, volatile: a sample sent before the reader and the writer have both
+        matched can be lost. The node runs in this process, so its own ends are asked.
+        """
+        def matched(pub: Any, sub: Any) -> bool:
+            return pub is not None and sub is not None and pub.get_subscription_count() >= 1 \
+                and sub.get_publisher_count() >= 1
+
+        def connected() -> bool:
+            node_pubs = {p.topic_name: p for p in self.node.publishers}
+            node_subs = {s.topic_name: s for s in self.node.subscriptions}
+            return matched(self.imu_pub, node_subs.get(self.imu_pub.topic_name)) and all(
+                matched(node_pubs.get(f"/{self.ns}/{topic}"), self.subscriptions[topic]) for topic in box_topics)
+        assert wait_for(connected), "the node's input or outputs never matched the tester's"
 
     def publish(self, stamps_ns: list[int] | None, signal: np.ndarray, fz: float = 9.81) -> None:
         """Publish at about 1 kHz (10 messages every 10 ms); stamps None = the clock at publication."""
@@ -280,14 +292,16 @@ def test_bad_input_is_counted_time_jumps_reset_and_no_nan_is_published(ros):
     h.wait_connected(["head_displacement"])
     base = BASE_SEC * NS
     ms = 1_000_000
-    # good, NaN, good, repeat, small step back, gap (0.5 s), jump back (5 s), good
+    # good, NaN, good, repeat, small step back, gap (0.5 s), jump back (5 s), good, good (the last)
     plan = [(0, 0.0), (1 * ms, math.nan), (2 * ms, -1.0), (2 * ms, -1.0), (1 * ms, -1.0),
-            (502 * ms, -1.0), (-4500 * ms, -1.0), (-4499 * ms, -1.0)]
+            (502 * ms, -1.0), (-4500 * ms, -1.0), (-4499 * ms, -1.0), (-4498 * ms, -1.0)]
     sig = np.array([[0.0, ax, 0.0, 0.0] for _, ax in plan])
     h.publish([base + dt for dt, _ in plan], sig)
-    assert wait_for(lambda: len(heads) >= 5)
-    time.sleep(0.2)
-    assert len(heads) == 5  # 8 sent - NaN - repeat - step back
+    # outputs arrive in input order, so once the last sample's is here every earlier one is too
+    last = base - 4498 * ms
+    assert wait_for(lambda: any(stamp_ns(m) == last for m in heads))
+    assert len(heads) == 6  # 9 sent - NaN - repeat - step back
+    assert stamp_ns(heads[-1]) == last
     assert all(np.isfinite([m.vector.x, m.vector.y, m.vector.z]).all() for m in heads)
     # the samples that restarted the model show the initial posture
     got = head_by_stamp(heads)

@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from ros_helpers import RELIABLE, ExecutorThread, wait_for
 from std_msgs.msg import Int32
@@ -184,7 +185,8 @@ def test_idle_still_runs_when_the_queue_never_empties(ros: Any) -> None:
         assert wait_for(lambda: pub.get_subscription_count() == 1)
         for k in range(500):
             pub.publish(Int32(data=k))
-        time.sleep(0.3)
+        # acknowledged = in the reader's queue, while the first one is held in handle()
+        assert pub.wait_for_all_acked(Duration(seconds=120))
         start = len(events)
         gate.set()
         assert wait_for(lambda: events.count("msg") == 500)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -18,7 +17,7 @@ from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
-from ros_helpers import RELIABLE, ExecutorThread, wait_for
+from ros_helpers import RELIABLE, ExecutorThread, publish_braking, stamp_ns, stop_process, wait_for, warm_up
 from sensor_msgs.msg import Imu
 
 from occupant_ros.config import load_model_config
@@ -117,9 +116,7 @@ def test_namespaced_start_reads_the_params_file_and_integers_for_doubles(node_pr
         spinner.stop()
         tester.destroy_node()
         rclpy.shutdown(context=ctx)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
-    assert p.returncode == 0 and "Traceback" not in err, err
+    stop_process(p)
 
 
 def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_path):
@@ -139,26 +136,18 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
     try:
         assert wait_for(lambda: pub.get_subscription_count() >= 1 and tester.count_publishers("/proc/head_displacement") >= 1), \
             f"node did not come up: {p.poll()}"
-        time.sleep(0.3)
         n = 1000
-        t = np.arange(n) * 0.001
-        ax = -7.0 * np.clip((t - 0.05) / 0.15, 0.0, 1.0)
         base = 1_700_000_000 * NS
         m = Imu()
-        m.linear_acceleration.z = 9.81
-        t_next = time.monotonic()
-        for k in range(n):
-            s = base + k * 1_000_000
-            m.header.stamp = Time(sec=s // NS, nanosec=s % NS)
-            m.linear_acceleration.x = float(ax[k])
-            pub.publish(m)
-            if k % 10 == 9:
-                t_next += 0.01
-                time.sleep(max(0.0, t_next - time.monotonic()))
-        assert wait_for(lambda: len(heads) >= n), f"received {len(heads)} of {n}"
+        warm_up(pub, m, base, lambda: bool(heads))
+        t, ax = publish_braking(pub, m, base, n)
+
+        def run_heads() -> list[Vector3Stamped]:
+            return [h for h in heads if stamp_ns(h) >= base]
+        assert wait_for(lambda: len(run_heads()) >= n), f"received {len(run_heads())} of {n}"
         samples = np.column_stack([t, ax, np.zeros(n), np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)])
         ref = Stepper([load_model_config()]).run(samples).head[0]
-        got = {h.header.stamp.sec * NS + h.header.stamp.nanosec: h for h in heads}
+        got = {stamp_ns(h): h for h in run_heads()}
         err = max(abs(got[base + k * 1_000_000].vector.x - ref[k, 0]) + abs(got[base + k * 1_000_000].vector.z - ref[k, 2])
                   for k in range(n))
         assert err <= 1e-9 and abs(ref[-1, 0]) > 0.01
@@ -191,10 +180,7 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
         spinner.stop()  # before the node it spins is destroyed
         tester.destroy_node()
         rclpy.shutdown(context=ctx)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
-    assert p.returncode == 0, err
-    assert "Traceback" not in err
+    err = stop_process(p)
     assert "parameter change (parameter_set): new model sets DB" in err
 
 
@@ -254,9 +240,7 @@ def test_a_reset_storm_logs_a_bounded_number_of_lines_and_counts_every_reset(nod
         spinner.stop()
         tester.destroy_node()
         rclpy.shutdown(context=ctx)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
-    assert p.returncode == 0, err
+    err = stop_process(p)
     lines = [line for line in err.splitlines() if "model reset to the initial posture" in line]
     # one line per throttle period per call site (the first at once), whatever the machine's speed
     assert 1 <= len(lines) <= elapsed / LOG_THROTTLE_S + 2, (len(lines), elapsed)

@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"demo_play: ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}, starting occupant_node", file=sys.stderr)
     node_proc = subprocess.Popen(node_cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
-        live = _play_through_node(args.bag, node_proc)
+        live = _play_through_node(args.bag, node_proc, t0)
     except OccupantError as exc:
         print(f"demo_play: error: {exc}", file=sys.stderr)
         return 2
@@ -135,12 +135,14 @@ def main(argv: list[str] | None = None) -> int:
     return 0 if ok else 1
 
 
-def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tuple[np.ndarray, np.ndarray]] | None:
+def _play_through_node(bag: Path, node_proc: subprocess.Popen,
+                       t0: float) -> dict[str, tuple[np.ndarray, np.ndarray]] | None:
     import rclpy
     from geometry_msgs.msg import Vector3Stamped, WrenchStamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from ros_helpers import ExecutorThread
+    from ros_helpers import ExecutorThread, wait_for, warm_up
+    from sensor_msgs.msg import Imu
 
     from occupant_ros.cli.play import RecordingPlayer
     from occupant_ros.errors import OccupantError
@@ -175,16 +177,20 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen) -> dict[str, tupl
             if time.monotonic() > deadline:
                 raise OccupantError(f"occupant_node not ready within {NODE_START_TIMEOUT_S:g} s")
             time.sleep(0.1)
-        time.sleep(1.0)  # reliable output matching settles
+        # One sample through the node and back proves input and outputs matched (reliable, volatile:
+        # what is sent before both ends match can be lost). The warm-up's outputs are dropped below.
+        warm_up(imu_pub, Imu(), round(t0 * 1e9), lambda: all(got.values()))
         print(f"demo_play: playing {bag.name}", file=sys.stderr)
         sent = player.play()
-        deadline = time.monotonic() + 10.0
-        while min(len(v) for v in got.values()) < sent and time.monotonic() < deadline:
-            time.sleep(0.05)
-        time.sleep(0.3)
+
+        def received() -> int:
+            return min(sum(1 for t, _ in v if t >= t0 - 1e-9) for v in got.values())
+        if not wait_for(lambda: received() >= sent or node_proc.poll() is not None):
+            raise OccupantError(f"occupant_node answered {received()} of {sent} samples")
         spinner.stop()
     finally:
         rclpy.shutdown(context=context)
+    got = {k: [(t, x) for t, x in v if t >= t0 - 1e-9] for k, v in got.items()}  # the recording's only
     if not got["head"]:
         return None
     return {k: (np.array([t for t, _ in v]), np.array([x for _, x in v]).squeeze(-1) if k == "belt"
