@@ -132,3 +132,19 @@ def test_a_4_s_window_at_10_khz_is_rated() -> None:
                                             (0.59, "fair"), (0.58, "poor"), (0.0, "poor")])
 def test_grades_follow_the_iso_bands(overall: float, grade: str) -> None:
     assert rating.grade(overall) == grade
+
+
+def test_the_dtw_kernel_is_vectorised_with_512_bit_registers_where_the_cpu_has_them() -> None:
+    from numba import njit
+    from numba.misc.numba_sysinfo import get_sysinfo
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # numba's sysinfo reads numpy internals
+        features = get_sysinfo().get("CPU Features", "").split()
+    if "avx512f" not in features:
+        pytest.skip("the CPU has no AVX-512")
+    # a fresh, uncached compilation: numba does not disassemble code loaded from its cache
+    kernel = njit(nogil=True)(rating._diagonal.py_func)
+    x = np.arange(64.0)
+    kernel(np.empty(64), np.empty(64, dtype=np.uint8), x, x, x, x, x)
+    assert "zmm" in kernel.inspect_asm(kernel.signatures[0])

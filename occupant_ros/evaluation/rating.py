@@ -19,12 +19,13 @@ The definitions follow the `objective-rating-metrics` package (TU Graz, class
 - overall 0.4 Z + 0.2 E_P + 0.2 E_M + 0.2 E_S.
 
 The reference implementation keeps the whole n x n DTW cost matrix (about 2 GB at 8192
-samples) and recompiles it on every run. Here the DTW keeps two rows of costs and 2 bits
-of step direction per cell of the band (O(n w) memory, 45 MB at 30 000 samples), and skips
-cells that cannot lie on an optimal path: a cell whose cost so far plus a lower bound of the
-rest (every later row and column must still be visited) exceeds the cost of the diagonal
-path. The lower bound is consistent, so every predecessor that ties for the minimum of a
-cell on the optimal path is kept and the path, ties included, is the reference's.
+samples) and recompiles it on every run. Here the DTW visits every cell of the band (cost
+bounds would skip few: on similar curves near-optimal paths fill most of it), sweeping it by
+anti-diagonals so that the inner loop vectorises; it keeps three diagonals of costs and 2 bits
+of step direction per cell of the band (O(n w) memory, 45 MB at 30 000 samples) and
+backtracks the path as the reference does, ties included. The kernels ask LLVM for 512-bit
+vectors (LLVM's own choice on AVX-512 CPUs is 256 bits), which makes the DTW about a fifth
+faster there and changes no result: the arithmetic is the same, lane by lane.
 The phase search uses FFT cross-correlation and prefix sums instead of one correlation
 coefficient per lag.
 """
@@ -35,7 +36,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
 
 from ..errors import OccupantError
 
@@ -171,9 +173,46 @@ def shifted(reference: np.ndarray, comparison: np.ndarray, lag: int) -> tuple[np
 
 
 # --------------------------------------------------------------------------- magnitude (DTW)
+def _wide_vector_attributes(attributes):
+    """A copy of an llvmlite function attribute set that also asks LLVM for 512-bit vectors."""
+
+    class WideVectorAttributes(type(attributes)):
+        def _to_list(self, ret_type):
+            return [*super()._to_list(ret_type), '"prefer-vector-width"="512"']
+
+        def __bool__(self) -> bool:  # llvmlite prints no attributes for an empty set
+            return True
+
+    wide = WideVectorAttributes(attributes)
+    wide.alignstack = attributes.alignstack
+    wide.personality = attributes.personality
+    return wide
+
+
+@intrinsic
+def _prefer_512_bit_vectors(typingctx):
+    """Let LLVM vectorise the calling function with 512-bit registers where the CPU has them.
+
+    LLVM prefers 256-bit vectors on AVX-512 CPUs unless a function says otherwise (the
+    attribute prefer-vector-width); on CPUs without AVX-512 the legal width caps it. Should
+    llvmlite's attribute objects ever change, the function compiles as before.
+    """
+    def codegen(context, builder, signature, args):
+        fn = builder.function
+        try:
+            if type(fn.attributes).__name__ != "WideVectorAttributes":
+                fn.attributes = _wide_vector_attributes(fn.attributes)
+        except Exception:  # an optimisation hint only
+            pass
+        return context.get_dummy_value()
+
+    return types.none(), codegen
+
+
 @njit(cache=True, nogil=True)
 def _diagonal(out, steps, a, b, c, x, y):
     """One anti-diagonal: out = min(a, b, c) + (x - y)^2 and the step taken (first minimum in a, b, c)."""
+    _prefer_512_bit_vectors()
     for k in range(out.size):
         ak = a[k]
         bk = b[k]
@@ -198,6 +237,7 @@ def dtw_path_sums(x, y, w):
     diagonals of costs are kept, and the step into each cell in 2 bits:
     (2n - 1) (w + 1) / 4 bytes in all.
     """
+    _prefer_512_bit_vectors()
     n = x.size
     inf = np.inf
     yr = y[::-1].copy()  # y[s - i] = yr[n - 1 - s + i]: increasing in i
