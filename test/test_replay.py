@@ -314,6 +314,23 @@ def test_good_recordings_are_processed_when_one_is_bad(bag: Path, tmp_path: Path
     assert "garbage.mcap" in (tmp_path / "r" / "report.md").read_text()
 
 
+def test_recordings_replayed_side_by_side_report_in_command_line_order(bag: Path, tmp_path: Path) -> None:
+    # two recordings are in flight at a time; lines and results still follow the command line
+    second = tmp_path / "second.mcap"
+    shutil.copyfile(bag, second)
+    bad = tmp_path / "garbage.mcap"
+    bad.write_bytes(b"not an mcap file at all")
+    code, stderr = run_cli(["replay", str(second), str(bad), str(bag), "--report", str(tmp_path / "r")])
+    assert code == 2
+    done = [line for line in stderr.splitlines() if "] " in line and " samples, " in line]
+    assert [line.split("] ")[1].split(":")[0] for line in done] == ["second.mcap", "braking.mcap"]
+    assert [line.split("[")[1].split("]")[0] for line in done] == ["1/3", "3/3"]
+    doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert [r["recording"] for r in doc["recordings"]] == ["second", "braking"]
+    assert [r["metrics"]["iso"] for r in doc["results"] if r["recording"] == "second"] == \
+        [r["metrics"]["iso"] for r in doc["results"] if r["recording"] == "braking"]
+
+
 def test_unknown_parameter_set_fails_before_reading(bag: Path, tmp_path: Path) -> None:
     code, stderr = run_cli(["replay", str(bag), "--report", str(tmp_path / "r"), "--parameter-set", "XX"])
     assert code == 2 and len(stderr.strip().splitlines()) == 1 and "XX" in stderr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 import time
@@ -62,16 +63,27 @@ def run(args: argparse.Namespace) -> int:
         raise OutputError("--output-bag: two recordings would write the same output bag (give them different names)")
     results: list[RecordingReplay] = []
     failures: list[tuple[Path, str]] = []
-    # Plots of one recording are drawn on a thread of their own while the next one is rated
-    # (the rating kernels release the GIL), not all at the end.
+    # Two recordings are in flight at a time: while one is read and stepped (Python, holding the
+    # GIL), the other's ratings run on the shared rating pool (numba kernels that release the
+    # GIL), so both CPUs stay busy. Plots of a recording are drawn on a thread of their own while
+    # later ones are rated, not all at the end. Results are taken in the order of the command line.
+    cpus = os.cpu_count() or 1
+    rating_pool = ThreadPoolExecutor(max_workers=cpus)
+    replays = ThreadPoolExecutor(max_workers=min(2, len(args.bags)))
     plotter = ThreadPoolExecutor(max_workers=1)
     plots: dict[str, Future] = {}
+
+    def replay_one(path: Path, out_bag: Path | None) -> tuple[RecordingReplay, float]:
+        started = time.monotonic()
+        result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
+                                  output_bag=out_bag, progress=_progress_printer(path), executor=rating_pool)
+        return result, time.monotonic() - started
+
     try:
-        for i, (path, out_bag) in enumerate(zip(args.bags, out_bags), 1):
-            started = time.monotonic()
+        pending = [replays.submit(replay_one, path, out_bag) for path, out_bag in zip(args.bags, out_bags)]
+        for i, (path, job) in enumerate(zip(args.bags, pending), 1):
             try:
-                result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
-                                          output_bag=out_bag, progress=_progress_printer(path))
+                result, seconds = job.result()
             except OccupantError as exc:
                 text = one_line(exc)
                 print(f"occupant replay: error: {text}", file=sys.stderr)
@@ -82,13 +94,15 @@ def run(args: argparse.Namespace) -> int:
                 report.prepare_directory(args.report)
             plots[result.name] = plotter.submit(report.plot_recording, result, Path(args.report))
             print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
-                  f"{len(sets)} set(s), {len(result.channels)} channel(s), {time.monotonic() - started:.1f} s",
+                  f"{len(sets)} set(s), {len(result.channels)} channel(s), {seconds:.1f} s",
                   file=sys.stderr)
         if results:
             report.write_report(args.report, results, failures, run=_run_record(args, sets, overrides), plots=plots)
             print(f"occupant replay: report in {args.report}", file=sys.stderr)
     finally:
+        replays.shutdown(wait=True, cancel_futures=True)
         plotter.shutdown(wait=True)
+        rating_pool.shutdown(wait=True)
     return 2 if failures else 0
 
 

@@ -12,7 +12,7 @@ import math
 import os
 import re
 from collections.abc import Iterator
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -139,11 +139,13 @@ def replay_recording(
     progress: Any = None,
     chunk_samples: int = CHUNK_SAMPLES,
     workers: int | None = None,
+    executor: Executor | None = None,
 ) -> RecordingReplay:
     """Replay one recording through all `sets` in one batched Stepper and compute every channel's metrics.
 
-    The channel ratings run on `workers` threads (default: one per CPU); the ISO/TS 18571
-    kernels release the GIL.
+    The channel ratings run on `executor` if one is given (a pool shared by recordings
+    replayed side by side), else on `workers` threads of their own (default: one per CPU);
+    the ISO/TS 18571 kernels release the GIL.
     """
     path = Path(path)
     choices = as_choices(list(sets))
@@ -230,7 +232,7 @@ def replay_recording(
                 model_peak = (float(fine[i]), float(plot_t[in_window][i]))
             jobs.append(((name, ch.name), (ch.t, ch.mean, predicted, ch.lower, ch.upper, start, float(ch.t[-1]),
                                            model_peak)))
-    for key, outcome in zip((k for k, _ in jobs), _map_parallel(_compare, [a for _, a in jobs], workers)):
+    for key, outcome in zip((k for k, _ in jobs), _map_parallel(_compare, [a for _, a in jobs], workers, executor)):
         if isinstance(outcome, ChannelMetrics):
             result.metrics[key] = outcome
         else:
@@ -252,7 +254,9 @@ def _compare(args: tuple) -> ChannelMetrics | str:
         return str(exc)
 
 
-def _map_parallel(fn, items: list, workers: int | None) -> list:
+def _map_parallel(fn, items: list, workers: int | None, executor: Executor | None = None) -> list:
+    if executor is not None:
+        return list(executor.map(fn, items))
     workers = min(len(items), workers or os.cpu_count() or 1)
     if workers <= 1:
         return [fn(a) for a in items]
