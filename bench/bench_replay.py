@@ -6,6 +6,10 @@ loading included; one untimed run before fills the numba cache):
 - one bundled bag, the default parameter set: target < 3 s;
 - the family of seven over the six bundled bags: target < 15 s.
 
+Then the cost of the rating's DTW kernel alone, in this process: one banded DTW of two
+30 000-sample curves (a 3 s window at 10 kHz), the thread CPU time of the best of three,
+per cell of the band.
+
 Prints wall time, CPU time of the process and the machine's load average, since the
 machine may be shared: wall time over CPU time says how much of it was waiting.
 Run: make bench, or AMENT_PREFIX_PATH=.venv .venv/bin/python bench/bench_replay.py
@@ -13,6 +17,7 @@ Run: make bench, or AMENT_PREFIX_PATH=.venv .venv/bin/python bench/bench_replay.
 
 from __future__ import annotations
 
+import math
 import os
 import resource
 import subprocess
@@ -42,6 +47,27 @@ def _run(args: list[str]) -> tuple[float, float]:
     return wall, cpu
 
 
+def _dtw_kernel() -> tuple[int, int, float]:
+    """(samples, band cells, best thread CPU s) of one 10 kHz DTW on analytic curves."""
+    import numpy as np
+
+    from occupant_ros.evaluation import rating
+
+    n = 30_000
+    t = np.linspace(0.0, 3.0, n)
+    reference = np.exp(-0.5 * ((t - 1.2) / 0.3) ** 2) - 0.3 * np.exp(-0.5 * ((t - 2.0) / 0.3) ** 2)
+    comparison = 1.1 * np.exp(-0.5 * ((t - 1.3) / 0.35) ** 2) - 0.25 * np.exp(-0.5 * ((t - 2.1) / 0.3) ** 2)
+    w = rating.dtw_band(n)
+    rating.dtw_path_sums(comparison[:100], reference[:100], 9)  # load the compiled kernel
+    best = math.inf
+    for _ in range(3):
+        start = time.thread_time()
+        rating.dtw_path_sums(comparison, reference, w)
+        best = min(best, time.thread_time() - start)
+    cells = n * (2 * w + 1) - w * (w + 1)
+    return n, cells, best
+
+
 def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         print(f"bench_replay: warm-up (fills the numba cache), {os.cpu_count()} CPU(s)", flush=True)
@@ -57,6 +83,9 @@ def main() -> int:
     print(f"{'case':40s} {'wall [s]':>9s} {'CPU [s]':>8s} {'target [s]':>10s} {'wall/target':>11s}")
     for name, wall, cpu, target in rows:
         print(f"{name:40s} {wall:9.2f} {cpu:8.2f} {target:10.1f} {wall / target:11.2f}")
+    n, cells, cpu = _dtw_kernel()
+    print(f"DTW kernel, {n} samples, {cells / 1e6:.0f} M band cells: {cpu * 1e3:.0f} ms CPU, "
+          f"{cpu / cells * 1e9:.2f} ns per cell (load average {os.getloadavg()[0]:.1f})")
     return 0
 
 
