@@ -107,6 +107,19 @@ def test_banded_dtw_is_the_full_dynamic_programme(n: int, w: int) -> None:
     assert got[0] == pytest.approx(sx, rel=1e-12) and got[1] == pytest.approx(sy, rel=1e-12)
 
 
+def test_a_reused_direction_table_gives_the_results_of_a_fresh_one() -> None:
+    # each thread keeps its step-direction table for the next DTW: stale steps must never be read
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(7)
+    pairs = [(np.round(rng.normal(size=n), 1), np.round(rng.normal(size=n), 1), w)
+             for n, w in ((500, 60), (120, 119), (500, 5), (37, 3), (500, 49))]
+    in_one_thread = [rating.dtw_path_sums(x, y, w) for x, y, w in pairs]
+    for (x, y, w), got in zip(pairs, in_one_thread):
+        with ThreadPoolExecutor(max_workers=1) as fresh:  # a new thread: a new table
+            assert fresh.submit(rating.dtw_path_sums, x, y, w).result() == got
+
+
 def test_curves_are_resampled_to_10_khz_over_the_window() -> None:
     t = np.linspace(1.0, 4.0, 301)  # 100 Hz
     grid, y = rating.resample(t, 2.0 * t)

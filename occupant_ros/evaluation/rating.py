@@ -22,8 +22,9 @@ The reference implementation keeps the whole n x n DTW cost matrix (about 2 GB a
 samples) and recompiles it on every run. Here the DTW visits every cell of the band (cost
 bounds would skip few: on similar curves near-optimal paths fill most of it), sweeping it by
 anti-diagonals so that the inner loop vectorises; it keeps three diagonals of costs and 2 bits
-of step direction per cell of the band (O(n w) memory, 45 MB at 30 000 samples) and
-backtracks the path as the reference does, ties included. The kernels ask LLVM for 512-bit
+of step direction per cell of the band (O(n w) memory, 45 MB at 30 000 samples, a table
+each thread keeps for its next DTW) and backtracks the path as the reference does, ties
+included. The kernels ask LLVM for 512-bit
 vectors (LLVM's own choice on AVX-512 CPUs is 256 bits), which makes the DTW about a fifth
 faster there and changes no result: the arithmetic is the same, lane by lane.
 The phase search uses FFT cross-correlation and prefix sums instead of one correlation
@@ -33,6 +34,7 @@ coefficient per lag.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -226,8 +228,7 @@ def _diagonal(out, steps, a, b, c, x, y):
         out[k] = m + e * e
 
 
-@njit(cache=True, nogil=True)
-def dtw_path_sums(x, y, w):
+def dtw_path_sums(x: np.ndarray, y: np.ndarray, w: int) -> tuple[float, float, int]:
     """DTW of x (rows i) and y (columns j) inside the band |i - j| <= w, squared differences.
 
     Returns (sum |x_i - y_j|, sum |y_j|, path length) along the optimal path as the
@@ -235,8 +236,25 @@ def dtw_path_sums(x, y, w):
     D[i-1, j], D[i, j-1], D[i-1, j-1]. The cost matrix is swept by anti-diagonals
     s = i + j (no cell of one depends on another, so the loop vectorises); three
     diagonals of costs are kept, and the step into each cell in 2 bits:
-    (2n - 1) (w + 1) / 4 bytes in all.
+    (2n - 1) (w + 1) / 4 bytes in all. That table is kept per thread and reused by the
+    next DTW of the thread (every cell of the band is written before it is read): a fresh
+    one costs a page fault per 4 kB, a sixth of the DTW's time at 10 kHz.
     """
+    x = np.ascontiguousarray(x, dtype=float)
+    y = np.ascontiguousarray(y, dtype=float)
+    n = x.size
+    rows, cols = max(1, 2 * n - 1), (w + 1 + 3) // 4
+    table = getattr(_direction_tables, "table", None)
+    if table is None or table.size < rows * cols:
+        table = _direction_tables.table = np.empty(rows * cols, dtype=np.uint8)
+    return _dtw_path_sums(x, y, w, table[:rows * cols].reshape(rows, cols))
+
+
+_direction_tables = threading.local()  # one step-direction table per thread, grown as needed
+
+
+@njit(cache=True, nogil=True)
+def _dtw_path_sums(x, y, w, dirs):
     _prefer_512_bit_vectors()
     n = x.size
     inf = np.inf
@@ -246,7 +264,6 @@ def dtw_path_sums(x, y, w):
     d1 = np.full(n + 2, inf)
     d2 = np.full(n + 2, inf)
     width = w + 1
-    dirs = np.zeros((2 * n - 1, (width + 3) // 4), dtype=np.uint8)
     lows = np.zeros(2 * n - 1, dtype=np.int64)
     steps = np.zeros(width + 4, dtype=np.uint8)
     d = x[0] - y[0]
