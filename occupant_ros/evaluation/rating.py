@@ -24,9 +24,9 @@ bounds would skip few: on similar curves near-optimal paths fill most of it), sw
 anti-diagonals so that the inner loop vectorises; it keeps three diagonals of costs and 2 bits
 of step direction per cell of the band (O(n w) memory, 45 MB at 30 000 samples, a table
 each thread keeps for its next DTW) and backtracks the path as the reference does, ties
-included. The kernels ask LLVM for 512-bit
-vectors (LLVM's own choice on AVX-512 CPUs is 256 bits), which makes the DTW about a fifth
-faster there and changes no result: the arithmetic is the same, lane by lane.
+included. The kernels ask LLVM for 512-bit vectors (LLVM's own choice on AVX-512 CPUs is
+256 bits), which makes the DTW about a fifth faster there and changes no result: the
+arithmetic is the same, lane by lane.
 The phase search uses FFT cross-correlation and prefix sums instead of one correlation
 coefficient per lag.
 """
