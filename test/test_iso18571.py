@@ -107,6 +107,19 @@ def test_banded_dtw_is_the_full_dynamic_programme(n: int, w: int) -> None:
     assert got[0] == pytest.approx(sx, rel=1e-12) and got[1] == pytest.approx(sy, rel=1e-12)
 
 
+def test_a_reused_direction_table_gives_the_results_of_a_fresh_one() -> None:
+    # each thread keeps its step-direction table for the next DTW: stale steps must never be read
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(7)
+    pairs = [(np.round(rng.normal(size=n), 1), np.round(rng.normal(size=n), 1), w)
+             for n, w in ((500, 60), (120, 119), (500, 5), (37, 3), (500, 49))]
+    in_one_thread = [rating.dtw_path_sums(x, y, w) for x, y, w in pairs]
+    for (x, y, w), got in zip(pairs, in_one_thread):
+        with ThreadPoolExecutor(max_workers=1) as fresh:  # a new thread: a new table
+            assert fresh.submit(rating.dtw_path_sums, x, y, w).result() == got
+
+
 def test_curves_are_resampled_to_10_khz_over_the_window() -> None:
     t = np.linspace(1.0, 4.0, 301)  # 100 Hz
     grid, y = rating.resample(t, 2.0 * t)
@@ -132,3 +145,19 @@ def test_a_4_s_window_at_10_khz_is_rated() -> None:
                                             (0.59, "fair"), (0.58, "poor"), (0.0, "poor")])
 def test_grades_follow_the_iso_bands(overall: float, grade: str) -> None:
     assert rating.grade(overall) == grade
+
+
+def test_the_dtw_kernel_is_vectorised_with_512_bit_registers_where_the_cpu_has_them() -> None:
+    from numba import njit
+    from numba.misc.numba_sysinfo import get_sysinfo
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # numba's sysinfo reads numpy internals
+        features = get_sysinfo().get("CPU Features", "").split()
+    if "avx512f" not in features:
+        pytest.skip("the CPU has no AVX-512")
+    # a fresh, uncached compilation: numba does not disassemble code loaded from its cache
+    kernel = njit(nogil=True)(rating._diagonal.py_func)
+    x = np.arange(64.0)
+    kernel(np.empty(64), np.empty(64, dtype=np.uint8), x, x, x, x, x)
+    assert "zmm" in kernel.inspect_asm(kernel.signatures[0])

@@ -19,12 +19,14 @@ The definitions follow the `objective-rating-metrics` package (TU Graz, class
 - overall 0.4 Z + 0.2 E_P + 0.2 E_M + 0.2 E_S.
 
 The reference implementation keeps the whole n x n DTW cost matrix (about 2 GB at 8192
-samples) and recompiles it on every run. Here the DTW keeps two rows of costs and 2 bits
-of step direction per cell of the band (O(n w) memory, 45 MB at 30 000 samples), and skips
-cells that cannot lie on an optimal path: a cell whose cost so far plus a lower bound of the
-rest (every later row and column must still be visited) exceeds the cost of the diagonal
-path. The lower bound is consistent, so every predecessor that ties for the minimum of a
-cell on the optimal path is kept and the path, ties included, is the reference's.
+samples) and recompiles it on every run. Here the DTW visits every cell of the band (cost
+bounds would skip few: on similar curves near-optimal paths fill most of it), sweeping it by
+anti-diagonals so that the inner loop vectorises; it keeps three diagonals of costs and 2 bits
+of step direction per cell of the band (O(n w) memory, 45 MB at 30 000 samples, a table
+each thread keeps for its next DTW) and backtracks the path as the reference does, ties
+included. The kernels ask LLVM for 512-bit vectors (LLVM's own choice on AVX-512 CPUs is
+256 bits), which makes the DTW about a fifth faster there and changes no result: the
+arithmetic is the same, lane by lane.
 The phase search uses FFT cross-correlation and prefix sums instead of one correlation
 coefficient per lag.
 """
@@ -32,10 +34,12 @@ coefficient per lag.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
 
 from ..errors import OccupantError
 
@@ -171,9 +175,46 @@ def shifted(reference: np.ndarray, comparison: np.ndarray, lag: int) -> tuple[np
 
 
 # --------------------------------------------------------------------------- magnitude (DTW)
+def _wide_vector_attributes(attributes):
+    """A copy of an llvmlite function attribute set that also asks LLVM for 512-bit vectors."""
+
+    class WideVectorAttributes(type(attributes)):
+        def _to_list(self, ret_type):
+            return [*super()._to_list(ret_type), '"prefer-vector-width"="512"']
+
+        def __bool__(self) -> bool:  # llvmlite prints no attributes for an empty set
+            return True
+
+    wide = WideVectorAttributes(attributes)
+    wide.alignstack = attributes.alignstack
+    wide.personality = attributes.personality
+    return wide
+
+
+@intrinsic
+def _prefer_512_bit_vectors(typingctx):
+    """Let LLVM vectorise the calling function with 512-bit registers where the CPU has them.
+
+    LLVM prefers 256-bit vectors on AVX-512 CPUs unless a function says otherwise (the
+    attribute prefer-vector-width); on CPUs without AVX-512 the legal width caps it. Should
+    llvmlite's attribute objects ever change, the function compiles as before.
+    """
+    def codegen(context, builder, signature, args):
+        fn = builder.function
+        try:
+            if type(fn.attributes).__name__ != "WideVectorAttributes":
+                fn.attributes = _wide_vector_attributes(fn.attributes)
+        except Exception:  # an optimisation hint only
+            pass
+        return context.get_dummy_value()
+
+    return types.none(), codegen
+
+
 @njit(cache=True, nogil=True)
 def _diagonal(out, steps, a, b, c, x, y):
     """One anti-diagonal: out = min(a, b, c) + (x - y)^2 and the step taken (first minimum in a, b, c)."""
+    _prefer_512_bit_vectors()
     for k in range(out.size):
         ak = a[k]
         bk = b[k]
@@ -187,8 +228,7 @@ def _diagonal(out, steps, a, b, c, x, y):
         out[k] = m + e * e
 
 
-@njit(cache=True, nogil=True)
-def dtw_path_sums(x, y, w):
+def dtw_path_sums(x: np.ndarray, y: np.ndarray, w: int) -> tuple[float, float, int]:
     """DTW of x (rows i) and y (columns j) inside the band |i - j| <= w, squared differences.
 
     Returns (sum |x_i - y_j|, sum |y_j|, path length) along the optimal path as the
@@ -196,8 +236,26 @@ def dtw_path_sums(x, y, w):
     D[i-1, j], D[i, j-1], D[i-1, j-1]. The cost matrix is swept by anti-diagonals
     s = i + j (no cell of one depends on another, so the loop vectorises); three
     diagonals of costs are kept, and the step into each cell in 2 bits:
-    (2n - 1) (w + 1) / 4 bytes in all.
+    (2n - 1) (w + 1) / 4 bytes in all. That table is kept per thread and reused by the
+    next DTW of the thread (every cell of the band is written before it is read): a fresh
+    one costs a page fault per 4 kB, a sixth of the DTW's time at 10 kHz.
     """
+    x = np.ascontiguousarray(x, dtype=float)
+    y = np.ascontiguousarray(y, dtype=float)
+    n = x.size
+    rows, cols = max(1, 2 * n - 1), (w + 1 + 3) // 4
+    table = getattr(_direction_tables, "table", None)
+    if table is None or table.size < rows * cols:
+        table = _direction_tables.table = np.empty(rows * cols, dtype=np.uint8)
+    return _dtw_path_sums(x, y, w, table[:rows * cols].reshape(rows, cols))
+
+
+_direction_tables = threading.local()  # one step-direction table per thread, grown as needed
+
+
+@njit(cache=True, nogil=True)
+def _dtw_path_sums(x, y, w, dirs):
+    _prefer_512_bit_vectors()
     n = x.size
     inf = np.inf
     yr = y[::-1].copy()  # y[s - i] = yr[n - 1 - s + i]: increasing in i
@@ -206,7 +264,6 @@ def dtw_path_sums(x, y, w):
     d1 = np.full(n + 2, inf)
     d2 = np.full(n + 2, inf)
     width = w + 1
-    dirs = np.zeros((2 * n - 1, (width + 3) // 4), dtype=np.uint8)
     lows = np.zeros(2 * n - 1, dtype=np.int64)
     steps = np.zeros(width + 4, dtype=np.uint8)
     d = x[0] - y[0]
