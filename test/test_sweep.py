@@ -146,6 +146,72 @@ def test_design_cases_depend_only_on_the_design_and_their_index():
     assert np.max(np.abs(c.samples[:, Sample.AX])) == pytest.approx((1 - share) * sev * 9.81, rel=1e-3)
 
 
+def _blocks_equal_the_manoeuvre_functions(tree: dict) -> None:
+    """A design's generated block against each case through Design.samples, i.e. the functions of
+    model/manoeuvres.py called one case at a time: the same bits, NaN and signed zeros included."""
+    d = parse_design(tree)
+    source = DesignSource(d)
+    n = len(d)
+    for start, stop in ((0, n), (n // 3, n)):  # any slice of the cases gives the same cases
+        block = source.batch(start, stop).load_block()
+        for k, i in enumerate(range(start, stop)):
+            f = d.factors(i)
+            want = d.samples(f)
+            a, b = block.bounds[k]
+            assert block.samples[a:b].tobytes() == want.tobytes(), (i, f)
+            case = d.case(i, len(str(max(n - 1, 0))))
+            assert block.ids[k] == case.case_id
+            assert {name: col[k] for name, col in block.meta.items()} == dict(case.meta)
+            assert {name: col[k] for name, col in block.fixed.items()} == dict(case.fixed)
+            assert block.crash_time[k] == case.crash_time or (math.isnan(block.crash_time[k])
+                                                              and math.isnan(case.crash_time))
+        block.release()
+
+
+@pytest.mark.parametrize("tree", [
+    SMALL,
+    {"seed": 3, "length": 2.0, "rate": 250.0,
+     "grid": {"manoeuvre": ["braking", "lane-change", "combined"], "rise": [0.0, 0.004, 0.3]},
+     "random": {"draws": 3, "onset": {"uniform": [0.0, 2.5]}, "duration": {"uniform": [0.001, 3.0]},
+                "left_first": {"uniform": [0.0, 1.0]}, "err_time": {"uniform": [0.0, 2.5]},
+                "speed": {"uniform": [0.1, 40.0]}, "severity_g": {"uniform": [0.0, 5.0]},
+                "crash_time": {"uniform": [0.0, 2.0]}, "occupant": {"choice": ["driver", "passenger"]}}},
+    # ramps and the sine starting exactly on a sample, ending after the last one, shorter than a sample
+    {"length": 1.0, "rate": 100.0, "grid": {"manoeuvre": ["braking", "combined", "lane-change"],
+                                             "onset": [0.0, 0.25, 0.9, 2.0], "duration": [0.001, 0.5, 0.75]}},
+    {"fixed": {"manoeuvre": "braking"}},  # every default
+    {"fixed": {"manoeuvre": "combined", "lateral_share": 0.25}},  # the split without a severity
+    {"fixed": {"manoeuvre": "lane-change", "severity_g": 0.3}, "grid": {"left_first": [0.0, 0.5, 1.0]},
+     "length": 0.5, "rate": 3.0},
+])
+def test_generated_cases_are_the_manoeuvre_functions_bit_for_bit(tree):
+    _blocks_equal_the_manoeuvre_functions(tree)
+
+
+@given(kind=st.sampled_from(["braking", "lane-change", "combined"]),
+       rate=st.sampled_from([10.0, 100.0, 333.0, 1000.0]), length=st.floats(0.05, 3.0),
+       lows=st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6),
+       widths=st.lists(st.floats(0.0, 2.0), min_size=6, max_size=6),
+       share=st.booleans(), err=st.booleans())
+def test_any_design_generates_the_manoeuvre_functions_bit_for_bit(kind, rate, length, lows, widths, share, err):
+    names = ["severity_g", "onset", "duration", "rise", "speed", "left_first"]
+    scale = {"severity_g": 5.0, "onset": 2.0, "duration": 2.0, "rise": 0.5, "speed": 30.0, "left_first": 1.0}
+    low = {"duration": 0.001, "speed": 0.1}
+    rnd: dict = {"draws": 3}
+    for name, lo, w in zip(names, lows, widths):
+        a = low.get(name, 0.0) + lo * scale[name]
+        b = a + w * scale[name]
+        top = {"severity_g": 5.0, "left_first": 1.0}.get(name, math.inf)  # the factors' valid ranges
+        a, b = min(a, top), min(b, top)
+        rnd[name] = {"uniform": [a, b]}
+    if share:
+        rnd["lateral_share"] = {"uniform": [0.0, 1.0]}
+    if err:
+        rnd["err_time"] = {"uniform": [0.0, length]}
+    _blocks_equal_the_manoeuvre_functions({"seed": 11, "length": length, "rate": rate,
+                                           "fixed": {"manoeuvre": kind}, "random": rnd})
+
+
 def test_design_err_time_drives_the_trigger_signal():
     d = parse_design({"fixed": {"manoeuvre": "braking", "err_time": 0.25}, "length": 1.0, "rate": 100.0})
     (c,) = DesignSource(d).batch(0, 1).load()

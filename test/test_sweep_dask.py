@@ -99,12 +99,19 @@ class _GatedBatch:
     index: int
     gate: str
 
-    def load(self):
+    def _wait(self) -> None:
         # partitions after the first wait for the gate: the sweep is surely mid-way when a worker dies
         if self.index > 0:
             while not os.path.exists(self.gate):
                 time.sleep(0.01)
+
+    def load(self):
+        self._wait()
         return self.inner.load()
+
+    def load_block(self):
+        self._wait()
+        return self.inner.load_block()
 
 
 class GatedSource:

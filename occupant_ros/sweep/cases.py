@@ -9,6 +9,11 @@ run, so a worker of a cluster reads or generates only its own cases.
 
 A case that cannot be used (unreadable file, NaN, time not increasing) is not
 an exception here: it comes back with its one-line reason and no samples.
+
+What a partition runs on is a batch's *block* (``load_block``): the same cases in
+columns, their samples one after another in one array taken from a small pool
+(`SampleBuffers`), so a worker reuses that memory from partition to partition
+instead of faulting in fresh pages for every one.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,8 +52,86 @@ class Case:
     meta: Mapping[str, Any] = field(default_factory=dict)
 
 
+class SampleBuffers:
+    """A few reusable samples arrays (rows, 6): `take` one, `give` it back when done with it."""
+
+    def __init__(self, keep: int = 2) -> None:
+        self.keep = keep
+        self._free: list[np.ndarray] = []
+        self._lock = threading.Lock()
+
+    def take(self, rows: int) -> np.ndarray:
+        """A (rows, 6) float array of undefined content."""
+        with self._lock:
+            fits = [k for k, b in enumerate(self._free) if len(b) >= rows]
+            if fits:
+                return self._free.pop(fits[0])[:rows]  # the smallest that fits (the list is sorted by size)
+        return np.empty((rows, N_SAMPLE))
+
+    def give(self, array: np.ndarray) -> None:
+        base = array if array.base is None else array.base
+        if not isinstance(base, np.ndarray) or base.ndim != 2 or base.shape[1] != N_SAMPLE:
+            return
+        with self._lock:
+            if all(b is not base for b in self._free):
+                self._free.append(base)
+                self._free.sort(key=len)
+                del self._free[:-self.keep]  # keep the largest
+
+
+BUFFERS = SampleBuffers()  # per process: a partition takes one, run_partition gives it back
+
+
+@dataclass
+class CaseBlock:
+    """The cases of a batch in columns: what one partition runs on.
+
+    samples (S, 6) holds the usable cases one after another; case i is
+    samples[bounds[i, 0]:bounds[i, 1]], (0, 0) with errors[i] its reason when
+    it cannot be used. crash_time (N,) [s] (NaN: not given); fixed: per
+    FIXED_FIELDS name a column of values (None: not fixed for that case); meta:
+    metadata columns. samples comes from BUFFERS: `release` returns it.
+    """
+
+    ids: Sequence[str]
+    samples: np.ndarray
+    bounds: np.ndarray
+    errors: Sequence[str | None]
+    crash_time: np.ndarray
+    fixed: Mapping[str, Sequence[str | None]]
+    meta: Mapping[str, Sequence[Any]]
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def release(self) -> None:
+        BUFFERS.give(self.samples)
+        self.samples = np.empty((0, N_SAMPLE))
+
+
+def block_of(cases: Sequence[Case]) -> CaseBlock:
+    """Cases as a block (their samples copied into one pooled array)."""
+    bounds = np.zeros((len(cases), 2), dtype=np.int64)
+    total = 0
+    for i, c in enumerate(cases):
+        if c.samples is not None:
+            bounds[i] = total, total + len(c.samples)
+            total += len(c.samples)
+    samples = BUFFERS.take(total)
+    for c, (a, b) in zip(cases, bounds):
+        if c.samples is not None:
+            samples[a:b] = c.samples
+    fixed_names = sorted({k for c in cases for k in c.fixed})
+    meta_names = sorted({k for c in cases for k in c.meta})
+    return CaseBlock([c.case_id for c in cases], samples, bounds, [c.error for c in cases],
+                     np.array([c.crash_time for c in cases], dtype=float),
+                     {k: [c.fixed.get(k) for c in cases] for k in fixed_names},
+                     {k: [c.meta.get(k) for c in cases] for k in meta_names})
+
+
 class CaseBatch(Protocol):
     def load(self) -> list[Case]: ...
+    def load_block(self) -> CaseBlock: ...
 
 
 class CaseSource(Protocol):
@@ -192,6 +276,9 @@ class _FileBatch:
             out.append(Case(case_id, None if problem else s, problem, **extra))
         return out
 
+    def load_block(self) -> CaseBlock:
+        return block_of(self.load())
+
 
 class DirectorySource:
     """Every ``*.csv`` in a directory, one case each (id: the file name without .csv).
@@ -288,6 +375,9 @@ class _ParquetBatch:
         data = {n: _float_column(t, n, path) for n in cols if n != "case_id"}
         return _cases_from_columns(_id_strings(t), data, self.table)
 
+    def load_block(self) -> CaseBlock:
+        return block_of(self.load())
+
 
 @dataclass(frozen=True)
 class _ArrayBatch:
@@ -295,6 +385,9 @@ class _ArrayBatch:
 
     def load(self) -> list[Case]:
         return list(self.cases)
+
+    def load_block(self) -> CaseBlock:
+        return block_of(self.cases)
 
 
 class LongTableSource:

@@ -24,9 +24,10 @@ depends only on the design and its index, never on how the cases are split.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,8 @@ from ..config import BELTS, DRIVES, OCCUPANTS
 from ..errors import ConfigError
 from ..model import Sample
 from ..model.manoeuvres import GENERATORS
-from .cases import FIXED_FIELDS, Case
+from .cases import BUFFERS, FIXED_FIELDS, Case, CaseBlock
+from .generate import KINDS, fill_manoeuvres, time_axis
 
 # factor -> (unit, kind): "float" factors need finite numbers; "choice" factors strings
 FACTORS: dict[str, tuple[str, str]] = {
@@ -143,6 +145,81 @@ class Design:
         meta = {k: (float(v) if FACTORS[k][1] == "float" else str(v)) for k, v in f.items() if k not in FIXED_FIELDS
                 and k != "crash_time"}
         return Case(case_id(index, width), self.samples(f), None, float(f.get("crash_time", math.nan)), fixed, meta)
+
+    def columns(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """The factor values of cases [start, stop) as columns, value for value those of factors():
+        float64 for numeric factors, object arrays of names for the others."""
+        n = max(stop - start, 0)
+        g, d = np.divmod(np.arange(start, start + n, dtype=np.int64), self.draws)
+
+        def column(name: str, values: Sequence[Any]) -> np.ndarray:
+            return np.array(values, dtype=float if FACTORS[name][1] == "float" else object)
+
+        cols = {name: np.repeat(column(name, [v]), n) for name, v in self.fixed.items()}
+        for name, options in reversed(self.grid):  # the last grid factor varies fastest
+            g, k = np.divmod(g, len(options))
+            cols[name] = column(name, options)[k]
+        if self.random:
+            # one generator per distinct draw: grid points of a batch share them
+            draws, inverse = np.unique(d, return_inverse=True)
+            values: dict[str, list[Any]] = {name: [] for name, _, _ in self.random}
+            for draw in draws:
+                rng = np.random.default_rng([self.seed, int(draw)])
+                for name, kind, args in self.random:
+                    if kind == "uniform":
+                        values[name].append(float(rng.uniform(args[0], args[1])))
+                    else:
+                        values[name].append(args[int(rng.integers(len(args)))])
+            for name, v in values.items():
+                cols[name] = column(name, v)[inverse.reshape(-1)]
+        return cols
+
+    def fill(self, cols: Mapping[str, np.ndarray], out: np.ndarray) -> None:
+        """The manoeuvres of factor columns (N,) into out (N, T, 6): samples() of each case, in one pass."""
+        n = len(out)
+        names = cols["manoeuvre"] if "manoeuvre" in cols else np.repeat(np.array(["combined"], dtype=object), n)
+        kind = np.array([KINDS[k] for k in names], dtype=np.int64)
+        by_kind = {k: kind == code for k, code in KINDS.items()}
+
+        def default(param: str) -> np.ndarray:
+            """The generators' own default of param, per case's manoeuvre."""
+            out = np.full(n, math.nan)
+            for k, mask in by_kind.items():
+                p = inspect.signature(GENERATORS[k]).parameters.get(param)
+                if p is not None and p.default is not None:
+                    out[mask] = float(p.default)
+            return out
+
+        def given(name: str, param: str | None = None) -> np.ndarray:
+            return cols[name] if name in cols else default(param or name)
+
+        sev = cols.get("severity_g")
+        lateral = given("severity_g")
+        braking = lateral.copy()  # braking: severity_g; combined: braking_severity_g=None means severity_g
+        if "lateral_share" in cols:
+            total = sev if sev is not None else np.full(n, 0.5)
+            share = cols["lateral_share"]
+            lateral = np.where(by_kind["combined"], total * share, lateral)
+            braking = np.where(by_kind["combined"], total * (1.0 - share), braking)
+        left_first = cols["left_first"] >= 0.5 if "left_first" in cols else default("left_first") == 1.0
+        err_time = cols["err_time"] if "err_time" in cols else np.full(n, math.nan)
+        fill_manoeuvres(out, time_axis(self.length, self.rate), kind, braking, lateral, given("onset"),
+                        given("duration"), given("rise"), left_first, given("speed"), err_time)
+
+    def block(self, start: int, stop: int, width: int) -> CaseBlock:
+        """Cases [start, stop) as a block, samples generated straight into a pooled array."""
+        cols = self.columns(start, stop)
+        n = max(stop - start, 0)
+        t = len(time_axis(self.length, self.rate))
+        samples = BUFFERS.take(n * t)
+        self.fill(cols, samples.reshape(n, t, -1))
+        ends = np.arange(1, n + 1, dtype=np.int64) * t
+        fixed = {k: [str(v) for v in cols[k]] for k in FIXED_FIELDS if k in cols}
+        meta = {k: (cols[k].tolist() if FACTORS[k][1] == "float" else [str(v) for v in cols[k]])
+                for k in cols if k not in FIXED_FIELDS and k != "crash_time"}
+        crash = cols["crash_time"] if "crash_time" in cols else np.full(n, math.nan)
+        return CaseBlock([case_id(i, width) for i in range(start, start + n)], samples,
+                         np.column_stack([ends - t, ends]), [None] * n, np.asarray(crash, dtype=float), fixed, meta)
 
 
 def case_id(index: int, width: int) -> str:
@@ -273,6 +350,9 @@ class _DesignBatch:
 
     def load(self) -> list[Case]:
         return [self.design.case(i, self.width) for i in range(self.start, self.stop)]
+
+    def load_block(self) -> CaseBlock:
+        return self.design.block(self.start, self.stop, self.width)
 
 
 class DesignSource:

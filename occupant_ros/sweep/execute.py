@@ -142,21 +142,27 @@ def execute(plan: Plan, out_dir: Path, threshold: float = 0.15, workers: int | N
 
 
 def _run_embedded(plan: Plan, todo: list[int], finished) -> None:
-    """In this process, the kernel on all cores; the next partition's cases load meanwhile
-    (the compiled kernel releases the GIL), so reading or generating cases hides behind it."""
+    """In this process, the kernel on all cores. The compiled kernel releases the GIL, so
+    while it runs one thread generates or reads the next partition's cases and another
+    writes the previous partition's file: the kernel never waits for either."""
     from concurrent.futures import ThreadPoolExecutor
 
     if not todo:
         return
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-load") as pool:
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-load") as loader, \
+            ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-write") as writer:
         parts = [plan.partition(k) for k in todo]
-        loading = pool.submit(parts[0].batch.load)
+        loading = loader.submit(parts[0].batch.load_block)
+        writing = None
         for i, part in enumerate(parts):
-            cases = loading.result()
+            block = loading.result()
             if i + 1 < len(parts):
-                loading = pool.submit(parts[i + 1].batch.load)
-            finished(part.index, run_partition(part, parallel=True, cases=cases))
-            del cases
+                loading = loader.submit(parts[i + 1].batch.load_block)
+            table = run_partition(part, parallel=True, block=block)
+            if writing is not None:
+                writing.result()  # one file in flight: its errors surface here, in order
+            writing = writer.submit(finished, part.index, table)
+        writing.result()
 
 
 def _run_with_cluster(plan: Plan, todo: list[int], workers: int | None, scheduler: str | None, finished) -> None:

@@ -21,9 +21,9 @@ import numpy as np
 from .. import __version__
 from ..config import BELTS, DRIVES, MODELS, OCCUPANTS, load_model_config, load_parameter_sets
 from ..errors import ConfigError
-from ..model import N_SAMPLE, N_SUMMARY, SUMMARY_FIELDS, ModelConfig, Sample, Stepper
+from ..model import N_SUMMARY, SUMMARY_FIELDS, ModelConfig, Sample, Stepper
 from ..paths import config_dir
-from .cases import Case, CaseBatch, CaseSource
+from .cases import FIXED_FIELDS, CaseBatch, CaseBlock, CaseSource
 
 CHOICES = {"occupant": OCCUPANTS, "belt": BELTS, "drive": DRIVES}
 
@@ -175,69 +175,105 @@ class Plan:
 KEY_COLUMNS = ("case_id", "parameter_set", "variant")
 
 
-def run_partition(part: Partition, parallel: bool = False, cases: list[Case] | None = None):
+class Rows(NamedTuple):
+    """A partition's result rows before their summaries, in columns (R,): the case's position
+    in the block, its variant and the row's error (None: it runs); block: the cases."""
+
+    block: CaseBlock
+    pos: np.ndarray
+    variant: list[Variant]
+    error: list[str | None]
+
+    @property
+    def n_samples(self) -> np.ndarray:
+        b = self.block.bounds[self.pos]
+        return b[:, 1] - b[:, 0]
+
+
+def run_partition(part: Partition, parallel: bool = False, block: CaseBlock | None = None):
     """Results of one partition as a pyarrow Table, rows sorted by case, then variant.
 
-    cases: the partition's cases if already loaded (part.batch.load()); the list is
-    emptied once their samples are copied for the kernel, to free memory early.
+    block: the partition's cases if already loaded (part.batch.load_block()); its
+    samples go back to the pool (CaseBlock.release) once the kernel is done with them.
     """
     from .results import results_table
 
-    cases = part.batch.load() if cases is None else cases
-    settings = part.settings
-    rows: list[Row] = []
-    lanes: dict[Variant, int] = {}
-    for pos, case in enumerate(cases):
-        n = 0 if case.samples is None else len(case.samples)
-        for v in settings.variants(case.fixed):
-            err = case.error or settings.problem(v)
-            if err is None and v not in lanes:
-                lanes[v] = len(lanes)
-            rows.append(Row(pos, case.case_id, case.crash_time, case.meta, n, v, err))
-    summaries = np.full((len(rows), N_SUMMARY), math.nan)
-    if lanes:
-        stepper = _stepper(settings, tuple(sorted(lanes, key=lanes.get)))
-        gap = stepper.max_sample_gap
-        # one copy of each used case's samples; runs are (start, stop) bounds into it
-        used = sorted({r.pos for r in rows if r.error is None})
-        where: dict[int, tuple[int, int]] = {}
-        gap_error: dict[int, str] = {}
-        total = 0
-        for pos in used:
-            s = cases[pos].samples
-            dt = np.diff(s[:, Sample.T])
-            if np.any(dt > gap):
-                k = int(np.argmax(dt > gap)) + 1
-                gap_error[pos] = f"sample {k}: gap of {float(dt[k - 1]):.6g} s exceeds numerics.max_sample_gap " \
-                                 f"({gap:g} s)"
-                continue
-            where[pos] = (total, total + len(s))
-            total += len(s)
-        flat = np.empty((total, N_SAMPLE))
-        for pos, (a, b) in where.items():
-            flat[a:b] = cases[pos].samples
-        cases.clear()  # the flat copy is all the kernel needs: free the cases now, also for the caller
-        rows = [r if r.error is not None or r.pos not in gap_error else r._replace(error=gap_error[r.pos])
-                for r in rows]
-        good = [i for i, r in enumerate(rows) if r.error is None]
-        if good:
-            bounds = np.array([where[rows[i].pos] for i in good], dtype=np.int64)
-            lane = np.array([lanes[rows[i].variant] for i in good], dtype=np.int64)
-            crash = np.array([rows[i].crash_time for i in good])
-            summaries[good] = stepper.summarize(flat, bounds, lane, crash, parallel=parallel)
+    block = part.batch.load_block() if block is None else block
+    try:
+        rows = _rows(part.settings, block)
+        summaries = _summaries(part.settings, rows, parallel)
+    finally:
+        block.release()
     return results_table(part, rows, summaries)
 
 
-class Row(NamedTuple):
-    """One result row before its summary: case position in the partition, case values, variant, error."""
+def _rows(settings: RunSettings, block: CaseBlock) -> Rows:
+    """Every case x variant of the block, with the errors known before running."""
+    names = [k for k in FIXED_FIELDS if k in block.fixed]
+    columns = [block.fixed[k] for k in names]
+    per_fixed: dict[tuple, list[tuple[Variant, str | None]]] = {}  # the cases' own values -> variants
+    pos: list[int] = []
+    variants: list[Variant] = []
+    errors: list[str | None] = []
+    for i, case_error in enumerate(block.errors):
+        key = tuple(c[i] for c in columns)
+        todo = per_fixed.get(key)
+        if todo is None:
+            fixed = {k: v for k, v in zip(names, key) if v is not None}
+            todo = per_fixed[key] = [(v, settings.problem(v)) for v in settings.variants(fixed)]
+        for v, problem in todo:
+            pos.append(i)
+            variants.append(v)
+            errors.append(case_error or problem)
+    return Rows(block, np.array(pos, dtype=np.int64), variants, errors)
 
-    pos: int
-    case_id: str
-    crash_time: float
-    meta: Mapping[str, Any]
-    n_samples: int
-    variant: Variant
-    error: str | None
+
+def _summaries(settings: RunSettings, rows: Rows, parallel: bool) -> np.ndarray:
+    """(R, N_SUMMARY): the kernel's summaries of the rows that run, NaN for the others.
+
+    A case whose samples have a gap over numerics.max_sample_gap gets that as
+    the error of its rows that would run."""
+    summaries = np.full((len(rows.pos), N_SUMMARY), math.nan)
+    lanes: dict[Variant, int] = {}
+    for v, e in zip(rows.variant, rows.error):
+        if e is None and v not in lanes:
+            lanes[v] = len(lanes)
+    if not lanes:
+        return summaries
+    stepper = _stepper(settings, tuple(sorted(lanes, key=lanes.get)))
+    block = rows.block
+    runs = np.flatnonzero(np.array([e is None for e in rows.error], dtype=bool))
+    for i, message in _gaps(block, np.unique(rows.pos[runs]), stepper.max_sample_gap).items():
+        for r in np.flatnonzero(rows.pos == i):
+            if rows.error[r] is None:
+                rows.error[r] = message
+    runs = np.array([r for r in runs if rows.error[r] is None], dtype=np.int64)
+    if len(runs):
+        case = rows.pos[runs]
+        lane = np.array([lanes[rows.variant[r]] for r in runs], dtype=np.int64)
+        summaries[runs] = stepper.summarize(block.samples, block.bounds[case], lane, block.crash_time[case],
+                                            parallel=parallel)
+    return summaries
+
+
+def _gaps(block: CaseBlock, cases: np.ndarray, gap: float) -> dict[int, str]:
+    """The cases (of `cases`) whose samples have a time step over `gap`: their error messages."""
+    if not len(cases):
+        return {}
+    t = block.samples[:, Sample.T]
+    dt = np.diff(t)
+    wide = np.flatnonzero(dt > gap)  # interval p lies between rows p and p + 1
+    out: dict[int, str] = {}
+    if not len(wide):
+        return out
+    a, b = block.bounds[cases, 0], block.bounds[cases, 1]
+    first = np.searchsorted(wide, a)  # the first wide interval at or after a case's first row
+    for i, k, stop in zip(cases, first, b):
+        if k < len(wide) and wide[k] < stop - 1:
+            p = int(wide[k])
+            out[int(i)] = (f"sample {p - int(block.bounds[i, 0]) + 1}: gap of {float(dt[p]):.6g} s exceeds "
+                           f"numerics.max_sample_gap ({gap:g} s)")
+    return out
 
 
 @lru_cache(maxsize=4)

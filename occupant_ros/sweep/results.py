@@ -37,24 +37,26 @@ def schema(meta_columns: tuple[tuple[str, str], ...]):
 
 
 def results_table(part, rows, summaries: np.ndarray):
-    """The partition's rows (plan.Row) and their summaries (R, N_SUMMARY) as a Table."""
+    """The partition's rows (plan.Rows) and their summaries (R, N_SUMMARY) as a Table."""
     import pyarrow as pa
 
     sch = schema(part.meta_columns)
-    n = len(rows)
+    block, pos = rows.block, rows.pos
+    n = len(pos)
+    ids = block.ids
     cols: dict[str, Any] = {
-        "case_index": [part.start + r.pos for r in rows],
-        "case_id": [r.case_id for r in rows],
-        "parameter_set": [r.variant.parameter_set for r in rows],
-        "occupant": [r.variant.occupant for r in rows],
-        "belt": [r.variant.belt for r in rows],
-        "drive": [r.variant.drive for r in rows],
-        "variant": [r.variant.label for r in rows],
+        "case_index": part.start + pos,
+        "case_id": [ids[p] for p in pos.tolist()],
+        "parameter_set": [v.parameter_set for v in rows.variant],
+        "occupant": [v.occupant for v in rows.variant],
+        "belt": [v.belt for v in rows.variant],
+        "drive": [v.drive for v in rows.variant],
+        "variant": [v.label for v in rows.variant],
         "model": [part.settings.model] * n,
-        "crash_time": [float(r.crash_time) for r in rows],
-        "n_samples": [r.n_samples for r in rows],
+        "crash_time": block.crash_time[pos],
+        "n_samples": rows.n_samples,
     }
-    failed = np.array([r.error is not None for r in rows], dtype=bool)
+    failed = np.array([e is not None for e in rows.error], dtype=bool)
     for k, name in enumerate(SUMMARY_FIELDS):
         if k == Summary.DIVERGED:
             cols[name] = pa.array(summaries[:, k] == 1.0, mask=failed)
@@ -64,12 +66,14 @@ def results_table(part, rows, summaries: np.ndarray):
     known = np.isfinite(at_impact)
     cols["head_excursion"] = np.where(known, at_impact, summaries[:, Summary.HEAD_XY_PEAK])
     cols["excursion_basis"] = [None if f else ("impact" if k else "peak") for f, k in zip(failed, known)]
-    cols["error"] = [r.error for r in rows]
+    cols["error"] = list(rows.error)
     for name, kind in part.meta_columns:
         if name in cols:
             continue
+        values = block.meta.get(name)
         default = math.nan if kind == "float" else None
-        cols[name] = [r.meta.get(name, default) for r in rows]
+        cols[name] = [default] * n if values is None else [default if (v := values[p]) is None else v
+                                                          for p in pos.tolist()]
     return pa.table({f.name: pa.array(cols[f.name], type=f.type) for f in sch}, schema=sch)
 
 
