@@ -127,6 +127,43 @@ def test_summarize_refuses_a_bad_run_by_its_index():
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
 
 
+@given(lengths=st.lists(st.integers(2, 6), min_size=1, max_size=4), shared=st.booleans(),
+       faults=st.lists(st.tuples(st.integers(0, 23), st.integers(0, 5),
+                                 st.sampled_from([math.nan, math.inf, -math.inf, -1.0, 0.0, 5.0])), max_size=3))
+def test_the_quick_run_check_passes_only_what_the_full_check_passes(lengths, shared, faults):
+    # Stepper._check_runs passes clean runs after one quick pass; whatever the samples, the outcome
+    # (which run, sample and message) is that of the full check alone
+    from occupant_ros.model import stepper as stepper_module
+
+    st_ = Stepper(load_model_config())
+    ends = np.cumsum(lengths)
+    flat = np.zeros((int(ends[-1]), 6))
+    for a, b in zip(ends - lengths, ends):
+        flat[a:b, Sample.T] = 3.0 + 0.001 * np.arange(b - a)  # each run on its own time axis
+    flat[:, Sample.YAW_ACC] = math.nan
+    for row, col, value in faults:
+        flat[row % len(flat), col] = value
+    bounds = np.column_stack([ends - lengths, ends])
+    if shared:  # runs may share rows: the same case for two lanes, or overlapping slices
+        bounds = np.concatenate([bounds, bounds[:1], [[0, len(flat)]]])
+
+    def outcome():
+        try:
+            st_._check_runs(flat, bounds)
+        except SampleError as exc:
+            return str(exc)
+        return None
+
+    quick = outcome()
+    original = stepper_module._runs_pass
+    stepper_module._runs_pass = lambda *_: False
+    try:
+        full = outcome()
+    finally:
+        stepper_module._runs_pass = original
+    assert quick == full
+
+
 # --- designs ---------------------------------------------------------------------------
 def test_design_cases_depend_only_on_the_design_and_their_index():
     d = parse_design(SMALL)

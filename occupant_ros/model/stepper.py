@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from ..errors import InputError, OccupantError
 from . import kernel
@@ -283,7 +284,7 @@ class Stepper:
 
     def _check_runs(self, s: np.ndarray, b: np.ndarray) -> None:
         """The checks of _check for every run, each starting afresh (vectorized over s)."""
-        if not len(b):
+        if not len(b) or _runs_pass(s, np.unique(b, axis=0), self.max_sample_gap):  # runs may share rows
             return
         dt = np.diff(s[:, L.Sample.T])
         problems = (  # (bad row mask, bad row's offset from its interval start, message)
@@ -311,6 +312,25 @@ class Stepper:
                 raise SampleError(f"run {run}, sample {row - start}: {message}")
 
 
+@njit(cache=True, nogil=True)
+def _runs_pass(s, b, gap):
+    """True when no run of s (S, 6) with bounds b (R, 2) can fail Stepper._check_runs: one pass
+    over the runs' rows. False: _check_runs looks closer (and words the error)."""
+    for r in range(b.shape[0]):
+        for i in range(b[r, 0], b[r, 1]):
+            for k in range(_N_REQUIRED):
+                if not math.isfinite(s[i, k]):
+                    return False
+            for k in range(_N_REQUIRED, s.shape[1]):
+                if math.isinf(s[i, k]):
+                    return False
+            if i > b[r, 0]:
+                dt = s[i, _T] - s[i - 1, _T]
+                if not (dt > 0.0 and dt <= gap):
+                    return False
+    return True
+
+
 def _initial_aux(p: np.ndarray) -> np.ndarray:
     """Bookkeeping state after reset for packed parameters p (N, N_PARAM)."""
     aux = np.zeros((p.shape[0], L.N_AUX))
@@ -323,3 +343,5 @@ def _initial_aux(p: np.ndarray) -> np.ndarray:
 _FIELD = L.SAMPLE_FIELDS
 # the sample columns that must be finite (yaw acceleration and ERR signal may be NaN)
 _REQUIRED = L.span(L.Sample.T, L.Sample.YAW_RATE)
+_N_REQUIRED = int(L.Sample.YAW_ACC)  # the leading columns that must be finite (_runs_pass)
+_T = int(L.Sample.T)
