@@ -2,14 +2,20 @@
 
 Figures printed:
 - bare batched kernel: Stepper.summarize on the same cases, pre-generated, in
-  one process on all cores (no partitions, files or case objects);
+  one process on all cores (no partitions, files or result rows);
+- generating the cases from the design (what a partition's loader does), apart;
 - embedded sweep (`execute`, no scheduler) on all cores: its overhead over the
-  bare kernel (target <= 10 %);
-- a local Dask cluster of 1 and of 2 single-threaded workers (target >= 1.7x);
-  the cluster is started before the clock starts;
+  bare kernel (target <= 10 %), split into the partition phase (per case) and
+  the fixed cost of a sweep's end (merge, flags, summary, histogram), which a
+  round of this bench pays once per round and a sweep of 10^5 cases once;
+- a local Dask cluster of 1 and of 2 single-threaded workers (target >= 1.7x):
+  both clusters start before the clock, partitions are sized so that every
+  round gives each worker of the larger cluster several; from the scheduler's
+  task stream, how busy each worker was (--timeline prints every partition's
+  start and end per worker);
 - peak RSS of a whole embedded sweep in a fresh process (--rss N ...).
 
-Usage: python bench/bench_sweep.py [--cases 100000] [--rss 10000 100000] [--skip-dask]
+Usage: python bench/bench_sweep.py [--cases 100000] [--rss 10000 100000] [--skip-dask] [--timeline]
 The machine is shared: figures are what this run measured.
 """
 
@@ -59,24 +65,57 @@ def bare_kernel(p: Plan, start: int, stop: int, chunk: int = 500) -> tuple[float
     generate = 0.0
     for a in range(start, stop, chunk):
         t0 = time.perf_counter()
-        cases = p.source.batch(a, min(a + chunk, stop)).load()
+        block = p.source.batch(a, min(a + chunk, stop)).load_block()
         generate += time.perf_counter() - t0
-        flat = np.concatenate([c.samples for c in cases])
-        lengths = np.array([len(c.samples) for c in cases])
-        ends = np.cumsum(lengths)
-        bounds = np.column_stack([ends - lengths, ends])
-        crash = np.full(len(cases), np.nan)
+        crash = np.full(len(block), np.nan)
         t0 = time.perf_counter()
-        st.summarize(flat, bounds, np.zeros(len(cases), dtype=np.int64), crash, parallel=True)
+        st.summarize(block.samples, block.bounds, np.zeros(len(block), dtype=np.int64), crash, parallel=True)
         total += time.perf_counter() - t0
+        block.release()
     return total, generate
 
 
-def timed_sweep(p: Plan, **kw) -> float:
+class _Clocked(Progress):
+    """Progress that notes when the last partition is written (the end of the partition phase)."""
+
+    def __init__(self, total: int) -> None:
+        super().__init__(total, _Quiet())
+        self.last = time.perf_counter()
+
+    def update(self, n: int) -> None:
+        super().update(n)
+        self.last = time.perf_counter()
+
+
+def timed_sweep(p: Plan, **kw) -> tuple[float, float]:
+    """Seconds of a whole sweep, and of its partition phase (start to the last partition file)."""
     with tempfile.TemporaryDirectory() as out:
+        progress = _Clocked(p.n_cases)
         t0 = time.perf_counter()
-        execute(p, Path(out), progress=Progress(p.n_cases, _Quiet()), **kw)
-        return time.perf_counter() - t0
+        execute(p, Path(out), progress=progress, **kw)
+        return time.perf_counter() - t0, progress.last - t0
+
+
+def dask_round(client, p: Plan) -> tuple[float, list[tuple[str, str, float, float]], float, float]:
+    """A sweep on a cluster: its seconds, and per partition (worker, key, start, stop) [s] from the
+    scheduler's task stream, with the client's clock at the start and at the last partition file."""
+    from distributed import get_task_stream
+
+    with get_task_stream(client=client) as ts:
+        t0 = time.time()
+        seconds, phase = timed_sweep(p, client=client)
+    spans = [(rec["worker"], str(rec["key"]), ss["start"], ss["stop"]) for rec in ts.data
+             for ss in rec.get("startstops", ()) if ss.get("action") == "compute" and "occupant-sweep" in
+             str(rec["key"])]
+    return seconds, spans, t0, t0 + phase
+
+
+def busy(spans, t0: float, t1: float) -> dict[str, float]:
+    """Each worker's share of [t0, t1] spent computing partitions."""
+    out: dict[str, float] = {}
+    for worker, _, a, b in spans:
+        out[worker] = out.get(worker, 0.0) + max(0.0, min(b, t1) - max(a, t0))
+    return {w: v / max(t1 - t0, 1e-9) for w, v in sorted(out.items())}
 
 
 def round_plan(n: int, start: int, stop: int, partition: int) -> Plan:
@@ -125,6 +164,10 @@ def main() -> None:
     ap.add_argument("--partition-size", type=int, default=500)
     ap.add_argument("--rss", type=int, nargs="*", default=[10_000, 100_000])
     ap.add_argument("--skip-dask", action="store_true")
+    ap.add_argument("--dask-partition-size", type=int, help="partition size of the cluster rounds (default: "
+                                                              "a sixteenth of a round)")
+    ap.add_argument("--timeline", action="store_true", help="print each partition's start and end per worker "
+                                                            "(2-worker rounds)")
     ap.add_argument("--rss-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.rss_child:
@@ -138,43 +181,56 @@ def main() -> None:
     bare_kernel(warm, 0, 64)
     edges = np.linspace(0, args.cases, args.rounds + 1).astype(int)
     rounds = [(int(a), int(b)) for a, b in zip(edges, edges[1:])]
-    bare_t = emb_t = gen_t = 0.0
+    bare_t = emb_t = gen_t = phase_t = 0.0
     ratios = []
+    phase_ratios = []
     for r, (a, b) in enumerate(rounds):
         def bare_side(a: int = a, b: int = b) -> tuple[float, float]:
             return bare_kernel(plan(args.cases, args.partition_size), a, b)
 
-        def sweep_side(a: int = a, b: int = b) -> float:
+        def sweep_side(a: int = a, b: int = b) -> tuple[float, float]:
             return timed_sweep(round_plan(args.cases, a, b, args.partition_size))
 
         if r % 2 == 0:
-            (kb, kg), ks = bare_side(), sweep_side()
+            (kb, kg), (ks, kp) = bare_side(), sweep_side()
         else:
-            ks = sweep_side()
+            ks, kp = sweep_side()
             kb, kg = bare_side()
-        bare_t, emb_t, gen_t = bare_t + kb, emb_t + ks, gen_t + kg
+        bare_t, emb_t, gen_t, phase_t = bare_t + kb, emb_t + ks, gen_t + kg, phase_t + kp
         ratios.append(ks / kb)
+        phase_ratios.append(kp / kb)
         print(f"  round {r}: {b - a} cases, bare kernel {kb:.2f} s, embedded sweep {ks:.2f} s "
-              f"({100 * (ks / kb - 1):+.1f} %)")
+              f"({100 * (ks / kb - 1):+.1f} %; partition phase {kp:.2f} s, {100 * (kp / kb - 1):+.1f} %)")
     n = args.cases
     print(f"bare batched kernel (summaries, all cores): {bare_t:.2f} s = {n / bare_t:.0f} cases/s = "
           f"{n / bare_t / cores:.0f} cases per core-second ({bare_t / n * cores * 1e3:.2f} ms per case per core)")
     print(f"generating the cases alone (one thread, not in the bare figure): {gen_t:.2f} s "
-          f"({gen_t / n * 1e3:.2f} ms per case)")
+          f"({gen_t / n * 1e3:.3f} ms per case)")
+    fixed = (emb_t - phase_t) / len(rounds)
     print(f"embedded sweep (all cores, everything: generation, checks, Parquet, merge, summary): {emb_t:.2f} s = "
           f"{n / emb_t:.0f} cases/s; overhead over the bare kernel: total {100 * (emb_t / bare_t - 1):+.1f} %, "
           f"median of rounds {100 * (median(ratios) - 1):+.1f} % (target <= 10 %)")
+    big = 100_000
+    print(f"  partition phase (generation, checks, rows, partition files): {100 * (phase_t / bare_t - 1):+.1f} % "
+          f"(median of rounds {100 * (median(phase_ratios) - 1):+.1f} %); the end of a sweep (merge, flags, "
+          f"summary, histogram) {fixed:.2f} s per sweep of {n // len(rounds)} cases; a sweep of {big} cases: "
+          f"{100 * ((phase_t / n * big + fixed) / (bare_t / n * big) - 1):+.1f} %")
     if not args.skip_dask:
         from distributed import Client, LocalCluster
 
+        # partitions for the cluster rounds: every worker of the 2-worker cluster gets several per round
+        dask_size = args.dask_partition_size or max(1, -(-(n // len(rounds)) // 16))
         w = {}
         kw = dict(threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0")
         with LocalCluster(n_workers=1, **kw) as c1, Client(c1) as k1, LocalCluster(n_workers=2, **kw) as c2, \
                 Client(c2) as k2:
             for client in (k1, k2):
+                client.wait_for_workers(len(client.cluster.workers))
                 timed_sweep(plan(4, 1), client=client)  # load the compiled kernel on every worker
             ratios = []
             w = {1: 0.0, 2: 0.0}
+            busiest: dict = {1: [], 2: []}
+            timeline = []
 
             def cpu(client) -> float:
                 # CPU seconds used so far by the cluster's worker processes
@@ -185,18 +241,35 @@ def main() -> None:
                 order = (k1, k2) if r % 2 == 0 else (k2, k1)
                 got = {}
                 for client in order:
-                    got[client] = timed_sweep(round_plan(n, a, b, args.partition_size), client=client)
+                    seconds, spans, t0, t1 = dask_round(client, round_plan(n, a, b, dask_size))
+                    got[client] = seconds
+                    nw = 1 if client is k1 else 2
+                    shares = busy(spans, t0, t1)
+                    busiest[nw].append(min(shares.values()) if len(shares) == nw else 0.0)
+                    if nw == 2:
+                        timeline.append((r, t0, spans))
                 w[1] += got[k1]
                 w[2] += got[k2]
                 ratios.append(got[k1] / got[k2])
-                print(f"  round {r}: 1 worker {got[k1]:.2f} s, 2 workers {got[k2]:.2f} s ({got[k1] / got[k2]:.2f}x)")
+                print(f"  round {r}: 1 worker {got[k1]:.2f} s, 2 workers {got[k2]:.2f} s ({got[k1] / got[k2]:.2f}x); "
+                      f"least busy worker during the partition phase: {100 * busiest[1][-1]:.0f} % (1 worker), "
+                      f"{100 * busiest[2][-1]:.0f} % (2 workers)")
             used = {k: cpu(k) - cpu0[k] for k in (k1, k2)}
-        print(f"local Dask cluster: 1 worker {w[1]:.2f} s ({n / w[1]:.0f} cases/s), 2 workers {w[2]:.2f} s "
-              f"({n / w[2]:.0f} cases/s): speed-up total {w[1] / w[2]:.2f}x, median of rounds "
+        print(f"local Dask cluster, partitions of {dask_size}: 1 worker {w[1]:.2f} s ({n / w[1]:.0f} cases/s), "
+              f"2 workers {w[2]:.2f} s ({n / w[2]:.0f} cases/s): speed-up total {w[1] / w[2]:.2f}x, median of rounds "
               f"{median(ratios):.2f}x (target >= 1.7x)")
         print(f"  CPU time in the workers: 1 worker {used[k1] / n * 1e3:.2f} ms per case, 2 workers "
               f"{used[k2] / n * 1e3:.2f} ms per case (bare kernel {bare_t / n * cores * 1e3:.2f} ms per case per core); "
               f"CPU share the workers got: 1 worker {used[k1] / w[1]:.2f} cores, 2 workers {used[k2] / w[2]:.2f} cores")
+        print(f"  worker busy fraction (computing partitions, from the first start to the last partition file), "
+              f"least busy worker, median of rounds: 1 worker {100 * median(busiest[1]):.0f} %, 2 workers "
+              f"{100 * median(busiest[2]):.0f} %")
+        if args.timeline:
+            for r, t0, spans in timeline:
+                print(f"  timeline, round {r}, 2 workers (seconds from the sweep's start):")
+                for worker in sorted({sp[0] for sp in spans}):
+                    parts = sorted((a - t0, b - t0, key.rsplit("-", 1)[-1]) for wk, key, a, b in spans if wk == worker)
+                    print(f"    {worker}: " + " ".join(f"[{k} {a:.2f}-{b:.2f}]" for a, b, k in parts))
     for m in args.rss:
         out = subprocess.run([sys.executable, __file__, "--rss-child", str(m)], capture_output=True, text=True,
                              check=True)
