@@ -10,7 +10,7 @@ Figures printed:
   round of this bench pays once per round and a sweep of 10^5 cases once;
 - a local Dask cluster of 1 and of 2 single-threaded workers (target >= 1.7x):
   both clusters start before the clock, partitions are sized so that every
-  round gives each worker of the larger cluster several; from the scheduler's
+  round gives each worker of the larger cluster 8 to 16; from the scheduler's
   task stream, how busy each worker was (--timeline prints every partition's
   start and end per worker);
 - peak RSS of a whole embedded sweep in a fresh process (--rss N ...).
@@ -165,7 +165,7 @@ def main() -> None:
     ap.add_argument("--rss", type=int, nargs="*", default=[10_000, 100_000])
     ap.add_argument("--skip-dask", action="store_true")
     ap.add_argument("--dask-partition-size", type=int, help="partition size of the cluster rounds (default: "
-                                                              "a sixteenth of a round)")
+                                                              "32 per round, 16 at least, of 100 cases where a round has enough)")
     ap.add_argument("--timeline", action="store_true", help="print each partition's start and end per worker "
                                                             "(2-worker rounds)")
     ap.add_argument("--rss-child", type=int, help=argparse.SUPPRESS)
@@ -181,7 +181,7 @@ def main() -> None:
     bare_kernel(warm, 0, 64)
     edges = np.linspace(0, args.cases, args.rounds + 1).astype(int)
     rounds = [(int(a), int(b)) for a, b in zip(edges, edges[1:])]
-    bare_t = emb_t = gen_t = phase_t = 0.0
+    bare_t = emb_t = gen_t = phase_t = bare_cpu = emb_cpu = 0.0
     ratios = []
     phase_ratios = []
     for r, (a, b) in enumerate(rounds):
@@ -191,12 +191,19 @@ def main() -> None:
         def sweep_side(a: int = a, b: int = b) -> tuple[float, float]:
             return timed_sweep(round_plan(args.cases, a, b, args.partition_size))
 
+        def cpu_of(side):
+            c0 = time.process_time()  # all threads of this process: less dependent on the load than wall time
+            got = side()
+            return got, time.process_time() - c0
+
         if r % 2 == 0:
-            (kb, kg), (ks, kp) = bare_side(), sweep_side()
+            ((kb, kg), cb), ((ks, kp), cs) = cpu_of(bare_side), cpu_of(sweep_side)
         else:
-            ks, kp = sweep_side()
-            kb, kg = bare_side()
+            (ks, kp), cs = cpu_of(sweep_side)
+            (kb, kg), cb = cpu_of(bare_side)
         bare_t, emb_t, gen_t, phase_t = bare_t + kb, emb_t + ks, gen_t + kg, phase_t + kp
+        bare_cpu += cb - kg  # the bare side's generation is not part of the bare kernel
+        emb_cpu += cs
         ratios.append(ks / kb)
         phase_ratios.append(kp / kb)
         print(f"  round {r}: {b - a} cases, bare kernel {kb:.2f} s, embedded sweep {ks:.2f} s "
@@ -210,6 +217,8 @@ def main() -> None:
     print(f"embedded sweep (all cores, everything: generation, checks, Parquet, merge, summary): {emb_t:.2f} s = "
           f"{n / emb_t:.0f} cases/s; overhead over the bare kernel: total {100 * (emb_t / bare_t - 1):+.1f} %, "
           f"median of rounds {100 * (median(ratios) - 1):+.1f} % (target <= 10 %)")
+    print(f"  CPU time of all threads: bare kernel {bare_cpu / n * 1e3:.2f} ms per case, embedded sweep "
+          f"{emb_cpu / n * 1e3:.2f} ms per case ({100 * (emb_cpu / bare_cpu - 1):+.1f} %)")
     big = 100_000
     print(f"  partition phase (generation, checks, rows, partition files): {100 * (phase_t / bare_t - 1):+.1f} % "
           f"(median of rounds {100 * (median(phase_ratios) - 1):+.1f} %); the end of a sweep (merge, flags, "
@@ -219,7 +228,8 @@ def main() -> None:
         from distributed import Client, LocalCluster
 
         # partitions for the cluster rounds: every worker of the 2-worker cluster gets several per round
-        dask_size = args.dask_partition_size or max(1, -(-(n // len(rounds)) // 16))
+        per_round = n // len(rounds)
+        dask_size = args.dask_partition_size or max(per_round // 32, min(100, -(-per_round // 16)), 1)
         w = {}
         kw = dict(threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0")
         with LocalCluster(n_workers=1, **kw) as c1, Client(c1) as k1, LocalCluster(n_workers=2, **kw) as c2, \

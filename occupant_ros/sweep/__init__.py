@@ -1,10 +1,11 @@
 """Screening many pre-crash cases: cases in, one summary row per case x set x variant out.
 
-cases.py   where cases come from (CSV directory, long table, per-case table)
-design.py  cases generated from the built-in manoeuvres (grids, seeded draws)
-plan.py    settings, variants and deterministic partitions; one partition's run
-execute.py embedded / Dask execution, resume, progress
-results.py result schema, atomic partition files, merge, flags, summary and histogram
+cases.py    where cases come from (CSV directory, long table, per-case table); blocks, sample buffers
+design.py   cases generated from the built-in manoeuvres (grids, seeded draws)
+generate.py many built-in manoeuvres at once into one samples array (design blocks)
+plan.py     settings, variants and deterministic partitions; one partition's run
+execute.py  embedded / Dask execution, resume, progress
+results.py  result schema, atomic partition files, merge, flags, summary and histogram
 """
 
 from .cases import Case, CaseTable, DirectorySource, LongTableSource, open_cases, read_case_table, sample_problem
