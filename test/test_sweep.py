@@ -399,6 +399,27 @@ def test_directory_and_long_tables_give_the_same_results(tmp_path):
     assert r[1]["n_samples"] == len(cases["b"])
 
 
+def test_a_gap_over_max_sample_gap_fails_its_case_the_same_way_from_a_design_or_files(tmp_path):
+    # a design's block knows its time step (no scan of the samples); files are scanned: the same reason
+    settings = make_settings("double", None, False, ["passenger"], ["standard"], ["lhd"],
+                             {"numerics.max_sample_gap": 0.003})
+    tree = {"length": 0.2, "rate": 250.0, "grid": {"manoeuvre": ["braking", "combined"]}}  # steps of 4 ms
+    design = DesignSource(parse_design(tree))
+    d = tmp_path / "cases"
+    d.mkdir()
+    for c in design.batch(0, 2).load():
+        _csv(d / f"{c.case_id}.csv", c.samples)
+    files = open_cases(d, read_samples)
+    for source in (design, files):
+        execute(Plan(source, settings, 5), tmp_path / f"out-{type(source).__name__}", progress=quiet(2))
+    a, b = (pq.read_table(tmp_path / f"out-{type(s).__name__}" / "results.parquet") for s in (design, files))
+    assert a.column("error").to_pylist() == b.column("error").to_pylist() == [
+        "sample 1: gap of 0.004 s exceeds numerics.max_sample_gap (0.003 s)"] * 2
+    # with the default bound both run
+    execute(Plan(design, small_plan().settings, 5), tmp_path / "ok", progress=quiet(2))
+    assert pq.read_table(tmp_path / "ok" / "results.parquet").column("error").to_pylist() == [None, None]
+
+
 def test_bad_cases_are_recorded_and_the_sweep_goes_on(tmp_path, capsys):
     d = tmp_path / "cases"
     d.mkdir()

@@ -91,6 +91,8 @@ class CaseBlock:
     it cannot be used. crash_time (N,) [s] (NaN: not given); fixed: per
     FIXED_FIELDS name a column of values (None: not fixed for that case); meta:
     metadata columns. samples comes from BUFFERS: `release` returns it.
+    max_step: the largest time step [s] within any case where the source knows
+    it (a design's common time axis), else None.
     """
 
     ids: Sequence[str]
@@ -100,6 +102,7 @@ class CaseBlock:
     crash_time: np.ndarray
     fixed: Mapping[str, Sequence[str | None]]
     meta: Mapping[str, Sequence[Any]]
+    max_step: float | None = None
 
     def __len__(self) -> int:
         return len(self.ids)

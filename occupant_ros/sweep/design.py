@@ -210,7 +210,8 @@ class Design:
         """Cases [start, stop) as a block, samples generated straight into a pooled array."""
         cols = self.columns(start, stop)
         n = max(stop - start, 0)
-        t = len(time_axis(self.length, self.rate))
+        axis = time_axis(self.length, self.rate)
+        t = len(axis)
         samples = BUFFERS.take(n * t)
         self.fill(cols, samples.reshape(n, t, -1))
         ends = np.arange(1, n + 1, dtype=np.int64) * t
@@ -219,7 +220,8 @@ class Design:
                 for k in cols if k not in FIXED_FIELDS and k != "crash_time"}
         crash = cols["crash_time"] if "crash_time" in cols else np.full(n, math.nan)
         return CaseBlock([case_id(i, width) for i in range(start, start + n)], samples,
-                         np.column_stack([ends - t, ends]), [None] * n, np.asarray(crash, dtype=float), fixed, meta)
+                         np.column_stack([ends - t, ends]), [None] * n, np.asarray(crash, dtype=float), fixed, meta,
+                         float(np.max(np.diff(axis))) if t > 1 else 0.0)
 
 
 def case_id(index: int, width: int) -> str:

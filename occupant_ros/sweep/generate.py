@@ -59,54 +59,64 @@ def _active(t: np.ndarray, t0: np.ndarray, width: np.ndarray, use: np.ndarray, v
     hi = np.maximum(hi, lo)
     offsets = np.zeros(len(lo), dtype=np.int64)
     np.cumsum((hi - lo)[:-1], out=offsets[1:])
-    tt, start, w = _gather(t, lo, hi, offsets, t0, width)
-    phase = np.clip((tt - start) / w, 0.0, 1.0)  # as manoeuvres.py computes it, on these samples only
+    # as manoeuvres.py computes it, on these samples only (numpy's clip: it keeps the sign of a zero)
+    phase = np.clip(_ratio(t, lo, hi, offsets, t0, width), 0.0, 1.0)
     return lo, hi, offsets, values(phase)
 
 
 @njit(cache=True, nogil=True)
-def _gather(t, lo, hi, offsets, t0, width):
-    """t, t0 and width at every active sample, one after another (copies only)."""
+def _ratio(t, lo, hi, offsets, t0, width):
+    """(t - t0) / width at every active sample, one after another (IEEE operations, as numpy's)."""
     m = offsets[-1] + hi[-1] - lo[-1]
-    tt = np.empty(m)
-    start = np.empty(m)
-    w = np.empty(m)
+    out = np.empty(m)
     for i in range(len(lo)):
         o = offsets[i] - lo[i]
+        a, w = t0[i], width[i]
         for j in range(lo[i], hi[i]):
-            tt[o + j] = t[j]
-            start[o + j] = t0[i]
-            w[o + j] = width[i]
-    return tt, start, w
+            out[o + j] = (t[j] - a) / w
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _segments(out, lo, hi, values, offset, ends):
+    """A ramp or sine over the whole axis: ends[0] before lo, the values on [lo, hi), ends[1] after."""
+    out[:lo] = ends[0]
+    out[lo:hi] = values[offset:offset + hi - lo]
+    out[hi:] = ends[1]
 
 
 @njit(cache=True, nogil=True)
 def _fill(out, t, braking, lane, cx, cy, speed, err_time, r1, r2, sn, ramp_ends, sine_ends):
-    nan = np.nan
-    lo1, hi1, o1, v1 = r1
-    lo2, hi2, o2, v2 = r2
-    lo3, hi3, o3, v3 = sn
-    before, after = ramp_ends[0], ramp_ends[1]
+    n_t = out.shape[1]
+    a = np.zeros(n_t)
+    b = np.zeros(n_t)
+    s = np.zeros(n_t)
     for i in range(out.shape[0]):
-        brakes, steers, e = braking[i], lane[i], err_time[i]
-        for j in range(out.shape[1]):
-            out[i, j, _T] = t[j]
-            ax = 0.0
-            if brakes:
-                a = before if j < lo1[i] else (after if j >= hi1[i] else v1[o1[i] + j - lo1[i]])
-                b = before if j < lo2[i] else (after if j >= hi2[i] else v2[o2[i] + j - lo2[i]])
-                ax = cx[i] * (a - b)
-            out[i, j, _AX] = ax
-            ay = 0.0
-            yaw_rate = 0.0
-            if steers:
-                s = sine_ends[0] if j < lo3[i] else (sine_ends[1] if j >= hi3[i] else v3[o3[i] + j - lo3[i]])
-                ay = cy[i] * s
-                yaw_rate = ay / speed[i]
-            out[i, j, _AY] = ay
-            out[i, j, _YAW_RATE] = yaw_rate
-            out[i, j, _YAW_ACC] = nan
-            out[i, j, _ERR] = nan if math.isnan(e) else (1.0 if t[j] >= e else 0.0)
+        o = out[i]
+        # a case without braking or steering: 0.0 * (0.0 - 0.0) and 0.0 * 0.0 / 1.0 are its zeros (+0.0)
+        c_ax, c_ay, v = 0.0, 0.0, 1.0
+        if braking[i]:
+            _segments(a, r1[0][i], r1[1][i], r1[3], r1[2][i], ramp_ends)
+            _segments(b, r2[0][i], r2[1][i], r2[3], r2[2][i], ramp_ends)
+            c_ax = cx[i]
+        else:
+            a[:] = 0.0
+            b[:] = 0.0
+        if lane[i]:
+            _segments(s, sn[0][i], sn[1][i], sn[3], sn[2][i], sine_ends)
+            c_ay, v = cy[i], speed[i]
+        else:
+            s[:] = 0.0
+        e = err_time[i]
+        no_err = math.isnan(e)
+        for j in range(n_t):
+            ay = c_ay * s[j]  # sign * severity_g * G * sin(...)
+            o[j, _T] = t[j]
+            o[j, _AX] = c_ax * (a[j] - b[j])  # -severity_g * G * level
+            o[j, _AY] = ay
+            o[j, _YAW_RATE] = ay / v
+            o[j, _YAW_ACC] = np.nan
+            o[j, _ERR] = np.nan if no_err else (1.0 if t[j] >= e else 0.0)
 
 
 def time_axis(length: float, rate: float) -> np.ndarray:

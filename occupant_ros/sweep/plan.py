@@ -258,7 +258,7 @@ def _summaries(settings: RunSettings, rows: Rows, parallel: bool) -> np.ndarray:
 
 def _gaps(block: CaseBlock, cases: np.ndarray, gap: float) -> dict[int, str]:
     """The cases (of `cases`) whose samples have a time step over `gap`: their error messages."""
-    if not len(cases):
+    if not len(cases) or (block.max_step is not None and block.max_step <= gap):
         return {}
     t = block.samples[:, Sample.T]
     dt = np.diff(t)
