@@ -20,8 +20,8 @@ from typing import IO
 
 from ..errors import InputError, OccupantError
 from ..outputs import write_text_atomic
-from .plan import Plan, run_partition
-from .results import Totals, merge, partition_done, schema, write_partition, write_summary
+from .plan import Plan, compute_partition, run_partition
+from .results import Totals, merge, partition_done, results_table, schema, write_partition, write_summary
 
 MANIFEST = "sweep.json"
 
@@ -144,11 +144,15 @@ def execute(plan: Plan, out_dir: Path, threshold: float = 0.15, workers: int | N
 def _run_embedded(plan: Plan, todo: list[int], finished) -> None:
     """In this process, the kernel on all cores. The compiled kernel releases the GIL, so
     while it runs one thread generates or reads the next partition's cases and another
-    writes the previous partition's file: the kernel never waits for either."""
+    builds and writes the previous partition's table: the kernel never waits for either."""
     from concurrent.futures import ThreadPoolExecutor
 
     if not todo:
         return
+
+    def write(part, rows, summaries) -> None:
+        finished(part.index, results_table(part, rows, summaries))
+
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-load") as loader, \
             ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-write") as writer:
         parts = [plan.partition(k) for k in todo]
@@ -158,10 +162,10 @@ def _run_embedded(plan: Plan, todo: list[int], finished) -> None:
             block = loading.result()
             if i + 1 < len(parts):
                 loading = loader.submit(parts[i + 1].batch.load_block)
-            table = run_partition(part, parallel=True, block=block)
+            rows, summaries = compute_partition(part, parallel=True, block=block)
             if writing is not None:
                 writing.result()  # one file in flight: its errors surface here, in order
-            writing = writer.submit(finished, part.index, table)
+            writing = writer.submit(write, part, rows, summaries)
         writing.result()
 
 

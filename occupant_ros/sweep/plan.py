@@ -198,13 +198,18 @@ def run_partition(part: Partition, parallel: bool = False, block: CaseBlock | No
     """
     from .results import results_table
 
+    return results_table(part, *compute_partition(part, parallel, block))
+
+
+def compute_partition(part: Partition, parallel: bool = False, block: CaseBlock | None = None) \
+        -> tuple[Rows, np.ndarray]:
+    """run_partition up to its table: the rows and their summaries (R, N_SUMMARY)."""
     block = part.batch.load_block() if block is None else block
     try:
         rows = _rows(part.settings, block)
-        summaries = _summaries(part.settings, rows, parallel)
+        return rows, _summaries(part.settings, rows, parallel)
     finally:
         block.release()
-    return results_table(part, rows, summaries)
 
 
 def _rows(settings: RunSettings, block: CaseBlock) -> Rows:
