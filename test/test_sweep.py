@@ -249,6 +249,20 @@ def test_any_design_generates_the_manoeuvre_functions_bit_for_bit(kind, rate, le
                                            "fixed": {"manoeuvre": kind}, "random": rnd})
 
 
+@given(seed=st.integers(0, 2**80), draws=st.lists(st.integers(0, 2**40), min_size=1, max_size=6),
+       ranges=st.lists(st.tuples(st.floats(-1e6, 1e6), st.floats(0.0, 1e6)), min_size=1, max_size=4))
+def test_compiled_uniform_draws_are_numpys_generators(seed, draws, ranges):
+    from occupant_ros.sweep.draws import uniform_draws
+
+    low = np.array([a for a, _ in ranges])
+    high = np.array([a + w for a, w in ranges])
+    got = uniform_draws(seed, np.array(draws), low, high)
+    for k, d in enumerate(draws):
+        rng = np.random.default_rng([seed, d])
+        want = np.array([rng.uniform(a, b) for a, b in zip(low, high)])
+        assert got[k].tobytes() == want.tobytes()
+
+
 def test_design_err_time_drives_the_trigger_signal():
     d = parse_design({"fixed": {"manoeuvre": "braking", "err_time": 0.25}, "length": 1.0, "rate": 100.0})
     (c,) = DesignSource(d).batch(0, 1).load()

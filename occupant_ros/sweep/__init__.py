@@ -3,6 +3,7 @@
 cases.py    where cases come from (CSV directory, long table, per-case table); blocks, sample buffers
 design.py   cases generated from the built-in manoeuvres (grids, seeded draws)
 generate.py many built-in manoeuvres at once into one samples array (design blocks)
+draws.py    a design's seeded uniform draws for many cases at once, numpy's numbers
 plan.py     settings, variants and deterministic partitions; one partition's run
 execute.py  embedded / Dask execution, resume, progress
 results.py  result schema, atomic partition files, merge, flags, summary and histogram

@@ -40,6 +40,7 @@ from ..errors import ConfigError
 from ..model import Sample
 from ..model.manoeuvres import GENERATORS
 from .cases import BUFFERS, FIXED_FIELDS, Case, CaseBlock
+from .draws import uniform_draws
 from .generate import KINDS, fill_manoeuvres, time_axis
 
 # factor -> (unit, kind): "float" factors need finite numbers; "choice" factors strings
@@ -159,7 +160,14 @@ class Design:
         for name, options in reversed(self.grid):  # the last grid factor varies fastest
             g, k = np.divmod(g, len(options))
             cols[name] = column(name, options)[k]
-        if self.random:
+        if self.random and all(kind == "uniform" for _, kind, _ in self.random):
+            # the same numbers as the generators below, compiled for all draws at once
+            draws, inverse = np.unique(d, return_inverse=True)
+            low, high = (np.array([args[j] for _, _, args in self.random]) for j in (0, 1))
+            got = uniform_draws(self.seed, draws, low, high)
+            for f, (name, _, _) in enumerate(self.random):
+                cols[name] = got[inverse.reshape(-1), f]
+        elif self.random:
             # one generator per distinct draw: grid points of a batch share them
             draws, inverse = np.unique(d, return_inverse=True)
             values: dict[str, list[Any]] = {name: [] for name, _, _ in self.random}
