@@ -57,16 +57,16 @@ class _Quiet:
 
 
 def bare_kernel(p: Plan, start: int, stop: int, chunk: int = 500) -> tuple[float, float]:
-    """Seconds of Stepper.summarize alone over cases [start, stop), and of generating them (apart)."""
+    """Seconds of Stepper.summarize alone over cases [start, stop), and CPU seconds of generating them (apart)."""
     from occupant_ros.sweep.plan import _stepper
 
     st = _stepper(p.settings, tuple(p.settings.variants({})))
     total = 0.0
     generate = 0.0
     for a in range(start, stop, chunk):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()  # CPU of this thread: the figure is subtracted from the side's CPU time
         block = p.source.batch(a, min(a + chunk, stop)).load_block()
-        generate += time.perf_counter() - t0
+        generate += time.thread_time() - t0
         crash = np.full(len(block), np.nan)
         t0 = time.perf_counter()
         st.summarize(block.samples, block.bounds, np.zeros(len(block), dtype=np.int64), crash, parallel=True)
@@ -81,10 +81,15 @@ class _Clocked(Progress):
     def __init__(self, total: int) -> None:
         super().__init__(total, _Quiet())
         self.last = time.perf_counter()
+        self.last_cpu = time.process_time()
 
     def update(self, n: int) -> None:
         super().update(n)
         self.last = time.perf_counter()
+        self.last_cpu = time.process_time()
+
+
+PHASE_CPU: list[float] = []  # process CPU time at the last partition file of each timed sweep
 
 
 def timed_sweep(p: Plan, **kw) -> tuple[float, float]:
@@ -93,6 +98,7 @@ def timed_sweep(p: Plan, **kw) -> tuple[float, float]:
         progress = _Clocked(p.n_cases)
         t0 = time.perf_counter()
         execute(p, Path(out), progress=progress, **kw)
+        PHASE_CPU.append(progress.last_cpu)
         return time.perf_counter() - t0, progress.last - t0
 
 
@@ -181,7 +187,7 @@ def main() -> None:
     bare_kernel(warm, 0, 64)
     edges = np.linspace(0, args.cases, args.rounds + 1).astype(int)
     rounds = [(int(a), int(b)) for a, b in zip(edges, edges[1:])]
-    bare_t = emb_t = gen_t = phase_t = bare_cpu = emb_cpu = 0.0
+    bare_t = emb_t = gen_t = phase_t = bare_cpu = emb_cpu = phase_cpu = 0.0
     ratios = []
     phase_ratios = []
     for r, (a, b) in enumerate(rounds):
@@ -196,14 +202,20 @@ def main() -> None:
             got = side()
             return got, time.process_time() - c0
 
+        def sweep_cpu():
+            c0 = time.process_time()
+            got = sweep_side()
+            return got, time.process_time() - c0, PHASE_CPU[-1] - c0
+
         if r % 2 == 0:
-            ((kb, kg), cb), ((ks, kp), cs) = cpu_of(bare_side), cpu_of(sweep_side)
+            ((kb, kg), cb), ((ks, kp), cs, cp) = cpu_of(bare_side), sweep_cpu()
         else:
-            (ks, kp), cs = cpu_of(sweep_side)
+            (ks, kp), cs, cp = sweep_cpu()
             (kb, kg), cb = cpu_of(bare_side)
         bare_t, emb_t, gen_t, phase_t = bare_t + kb, emb_t + ks, gen_t + kg, phase_t + kp
         bare_cpu += cb - kg  # the bare side's generation is not part of the bare kernel
         emb_cpu += cs
+        phase_cpu += cp
         ratios.append(ks / kb)
         phase_ratios.append(kp / kb)
         print(f"  round {r}: {b - a} cases, bare kernel {kb:.2f} s, embedded sweep {ks:.2f} s "
@@ -211,14 +223,16 @@ def main() -> None:
     n = args.cases
     print(f"bare batched kernel (summaries, all cores): {bare_t:.2f} s = {n / bare_t:.0f} cases/s = "
           f"{n / bare_t / cores:.0f} cases per core-second ({bare_t / n * cores * 1e3:.2f} ms per case per core)")
-    print(f"generating the cases alone (one thread, not in the bare figure): {gen_t:.2f} s "
+    print(f"generating the cases alone (one thread, not in the bare figure): {gen_t:.2f} CPU seconds "
           f"({gen_t / n * 1e3:.3f} ms per case)")
     fixed = (emb_t - phase_t) / len(rounds)
     print(f"embedded sweep (all cores, everything: generation, checks, Parquet, merge, summary): {emb_t:.2f} s = "
           f"{n / emb_t:.0f} cases/s; overhead over the bare kernel: total {100 * (emb_t / bare_t - 1):+.1f} %, "
           f"median of rounds {100 * (median(ratios) - 1):+.1f} % (target <= 10 %)")
-    print(f"  CPU time of all threads: bare kernel {bare_cpu / n * 1e3:.2f} ms per case, embedded sweep "
-          f"{emb_cpu / n * 1e3:.2f} ms per case ({100 * (emb_cpu / bare_cpu - 1):+.1f} %)")
+    print(f"  CPU time of all threads: bare kernel {bare_cpu / n * 1e3:.3f} ms per case, embedded sweep "
+          f"{emb_cpu / n * 1e3:.3f} ms per case ({100 * (emb_cpu / bare_cpu - 1):+.1f} %), of which the partition "
+          f"phase {phase_cpu / n * 1e3:.3f} ms ({100 * (phase_cpu / bare_cpu - 1):+.1f} %, "
+          f"{(phase_cpu - bare_cpu) / n * 1e3:+.3f} ms per case)")
     big = 100_000
     print(f"  partition phase (generation, checks, rows, partition files): {100 * (phase_t / bare_t - 1):+.1f} % "
           f"(median of rounds {100 * (median(phase_ratios) - 1):+.1f} %); the end of a sweep (merge, flags, "
