@@ -193,7 +193,8 @@ def _blocks_equal_the_manoeuvre_functions(tree: dict) -> None:
         block = source.batch(start, stop).load_block()
         for k, i in enumerate(range(start, stop)):
             f = d.factors(i)
-            want = d.samples(f)
+            with np.errstate(over="ignore"):  # a subnormal ramp time overflows (t - t0) / rise to inf: 1 after the clip
+                want = d.samples(f)
             a, b = block.bounds[k]
             assert block.samples[a:b].tobytes() == want.tobytes(), (i, f)
             case = d.case(i, len(str(max(n - 1, 0))))
