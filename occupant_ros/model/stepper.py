@@ -286,7 +286,8 @@ class Stepper:
         """The checks of _check for every run, each starting afresh (vectorized over s)."""
         if not len(b) or _runs_pass(s, np.unique(b, axis=0), self.max_sample_gap):  # runs may share rows
             return
-        dt = np.diff(s[:, L.Sample.T])
+        with np.errstate(invalid="ignore"):  # inf - inf: the finiteness check below words that error
+            dt = np.diff(s[:, L.Sample.T])
         problems = (  # (bad row mask, bad row's offset from its interval start, message)
             (~np.isfinite(s[:, :L.Sample.YAW_ACC]).all(axis=1), 0, None),
             (np.isinf(s[:, L.Sample.YAW_ACC:]).any(axis=1), 0, None),
