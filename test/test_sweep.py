@@ -127,6 +127,43 @@ def test_summarize_refuses_a_bad_run_by_its_index():
         st_.summarize(flat, [[0, n], [n, 2 * n]], [0, 0])
 
 
+@given(lengths=st.lists(st.integers(2, 6), min_size=1, max_size=4), shared=st.booleans(),
+       faults=st.lists(st.tuples(st.integers(0, 23), st.integers(0, 5),
+                                 st.sampled_from([math.nan, math.inf, -math.inf, -1.0, 0.0, 5.0])), max_size=3))
+def test_the_quick_run_check_passes_only_what_the_full_check_passes(lengths, shared, faults):
+    # Stepper._check_runs passes clean runs after one quick pass; whatever the samples, the outcome
+    # (which run, sample and message) is that of the full check alone
+    from occupant_ros.model import stepper as stepper_module
+
+    st_ = Stepper(load_model_config())
+    ends = np.cumsum(lengths)
+    flat = np.zeros((int(ends[-1]), 6))
+    for a, b in zip(ends - lengths, ends):
+        flat[a:b, Sample.T] = 3.0 + 0.001 * np.arange(b - a)  # each run on its own time axis
+    flat[:, Sample.YAW_ACC] = math.nan
+    for row, col, value in faults:
+        flat[row % len(flat), col] = value
+    bounds = np.column_stack([ends - lengths, ends])
+    if shared:  # runs may share rows: the same case for two lanes, or overlapping slices
+        bounds = np.concatenate([bounds, bounds[:1], [[0, len(flat)]]])
+
+    def outcome():
+        try:
+            st_._check_runs(flat, bounds)
+        except SampleError as exc:
+            return str(exc)
+        return None
+
+    quick = outcome()
+    original = stepper_module._runs_pass
+    stepper_module._runs_pass = lambda *_: False
+    try:
+        full = outcome()
+    finally:
+        stepper_module._runs_pass = original
+    assert quick == full
+
+
 # --- designs ---------------------------------------------------------------------------
 def test_design_cases_depend_only_on_the_design_and_their_index():
     d = parse_design(SMALL)
@@ -144,6 +181,87 @@ def test_design_cases_depend_only_on_the_design_and_their_index():
     share, sev = c.meta["lateral_share"], c.meta["severity_g"]
     assert np.max(np.abs(c.samples[:, Sample.AY])) == pytest.approx(share * sev * 9.81, rel=1e-3)
     assert np.max(np.abs(c.samples[:, Sample.AX])) == pytest.approx((1 - share) * sev * 9.81, rel=1e-3)
+
+
+def _blocks_equal_the_manoeuvre_functions(tree: dict) -> None:
+    """A design's generated block against each case through Design.samples, i.e. the functions of
+    model/manoeuvres.py called one case at a time: the same bits, NaN and signed zeros included."""
+    d = parse_design(tree)
+    source = DesignSource(d)
+    n = len(d)
+    for start, stop in ((0, n), (n // 3, n)):  # any slice of the cases gives the same cases
+        block = source.batch(start, stop).load_block()
+        for k, i in enumerate(range(start, stop)):
+            f = d.factors(i)
+            with np.errstate(over="ignore"):  # a subnormal ramp time overflows (t - t0) / rise to inf: 1 after the clip
+                want = d.samples(f)
+            a, b = block.bounds[k]
+            assert block.samples[a:b].tobytes() == want.tobytes(), (i, f)
+            case = d.case(i, len(str(max(n - 1, 0))))
+            assert block.ids[k] == case.case_id
+            assert {name: col[k] for name, col in block.meta.items()} == dict(case.meta)
+            assert {name: col[k] for name, col in block.fixed.items()} == dict(case.fixed)
+            assert block.crash_time[k] == case.crash_time or (math.isnan(block.crash_time[k])
+                                                              and math.isnan(case.crash_time))
+        block.release()
+
+
+@pytest.mark.parametrize("tree", [
+    SMALL,
+    {"seed": 3, "length": 2.0, "rate": 250.0,
+     "grid": {"manoeuvre": ["braking", "lane-change", "combined"], "rise": [0.0, 0.004, 0.3]},
+     "random": {"draws": 3, "onset": {"uniform": [0.0, 2.5]}, "duration": {"uniform": [0.001, 3.0]},
+                "left_first": {"uniform": [0.0, 1.0]}, "err_time": {"uniform": [0.0, 2.5]},
+                "speed": {"uniform": [0.1, 40.0]}, "severity_g": {"uniform": [0.0, 5.0]},
+                "crash_time": {"uniform": [0.0, 2.0]}, "occupant": {"choice": ["driver", "passenger"]}}},
+    # ramps and the sine starting exactly on a sample, ending after the last one, shorter than a sample
+    {"length": 1.0, "rate": 100.0, "grid": {"manoeuvre": ["braking", "combined", "lane-change"],
+                                             "onset": [0.0, 0.25, 0.9, 2.0], "duration": [0.001, 0.5, 0.75]}},
+    {"fixed": {"manoeuvre": "braking"}},  # every default
+    {"fixed": {"manoeuvre": "combined", "lateral_share": 0.25}},  # the split without a severity
+    {"fixed": {"manoeuvre": "lane-change", "severity_g": 0.3}, "grid": {"left_first": [0.0, 0.5, 1.0]},
+     "length": 0.5, "rate": 3.0},
+])
+def test_generated_cases_are_the_manoeuvre_functions_bit_for_bit(tree):
+    _blocks_equal_the_manoeuvre_functions(tree)
+
+
+@given(kind=st.sampled_from(["braking", "lane-change", "combined"]),
+       rate=st.sampled_from([10.0, 100.0, 333.0, 1000.0]), length=st.floats(0.05, 3.0),
+       lows=st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6),
+       widths=st.lists(st.floats(0.0, 2.0), min_size=6, max_size=6),
+       share=st.booleans(), err=st.booleans())
+def test_any_design_generates_the_manoeuvre_functions_bit_for_bit(kind, rate, length, lows, widths, share, err):
+    names = ["severity_g", "onset", "duration", "rise", "speed", "left_first"]
+    scale = {"severity_g": 5.0, "onset": 2.0, "duration": 2.0, "rise": 0.5, "speed": 30.0, "left_first": 1.0}
+    low = {"duration": 0.001, "speed": 0.1}
+    rnd: dict = {"draws": 3}
+    for name, lo, w in zip(names, lows, widths):
+        a = low.get(name, 0.0) + lo * scale[name]
+        b = a + w * scale[name]
+        top = {"severity_g": 5.0, "left_first": 1.0}.get(name, math.inf)  # the factors' valid ranges
+        a, b = min(a, top), min(b, top)
+        rnd[name] = {"uniform": [a, b]}
+    if share:
+        rnd["lateral_share"] = {"uniform": [0.0, 1.0]}
+    if err:
+        rnd["err_time"] = {"uniform": [0.0, length]}
+    _blocks_equal_the_manoeuvre_functions({"seed": 11, "length": length, "rate": rate,
+                                           "fixed": {"manoeuvre": kind}, "random": rnd})
+
+
+@given(seed=st.integers(0, 2**80), draws=st.lists(st.integers(0, 2**40), min_size=1, max_size=6),
+       ranges=st.lists(st.tuples(st.floats(-1e6, 1e6), st.floats(0.0, 1e6)), min_size=1, max_size=4))
+def test_compiled_uniform_draws_are_numpys_generators(seed, draws, ranges):
+    from occupant_ros.sweep.draws import uniform_draws
+
+    low = np.array([a for a, _ in ranges])
+    high = np.array([a + w for a, w in ranges])
+    got = uniform_draws(seed, np.array(draws), low, high)
+    for k, d in enumerate(draws):
+        rng = np.random.default_rng([seed, d])
+        want = np.array([rng.uniform(a, b) for a, b in zip(low, high)])
+        assert got[k].tobytes() == want.tobytes()
 
 
 def test_design_err_time_drives_the_trigger_signal():
@@ -294,6 +412,27 @@ def test_directory_and_long_tables_give_the_same_results(tmp_path):
     assert r[0]["excursion_basis"] == "impact" and r[1]["excursion_basis"] == "peak"
     assert r[2]["test_speed"] == 60.0 and math.isnan(r[1]["test_speed"])
     assert r[1]["n_samples"] == len(cases["b"])
+
+
+def test_a_gap_over_max_sample_gap_fails_its_case_the_same_way_from_a_design_or_files(tmp_path):
+    # a design's block knows its time step (no scan of the samples); files are scanned: the same reason
+    settings = make_settings("double", None, False, ["passenger"], ["standard"], ["lhd"],
+                             {"numerics.max_sample_gap": 0.003})
+    tree = {"length": 0.2, "rate": 250.0, "grid": {"manoeuvre": ["braking", "combined"]}}  # steps of 4 ms
+    design = DesignSource(parse_design(tree))
+    d = tmp_path / "cases"
+    d.mkdir()
+    for c in design.batch(0, 2).load():
+        _csv(d / f"{c.case_id}.csv", c.samples)
+    files = open_cases(d, read_samples)
+    for source in (design, files):
+        execute(Plan(source, settings, 5), tmp_path / f"out-{type(source).__name__}", progress=quiet(2))
+    a, b = (pq.read_table(tmp_path / f"out-{type(s).__name__}" / "results.parquet") for s in (design, files))
+    assert a.column("error").to_pylist() == b.column("error").to_pylist() == [
+        "sample 1: gap of 0.004 s exceeds numerics.max_sample_gap (0.003 s)"] * 2
+    # with the default bound both run
+    execute(Plan(design, small_plan().settings, 5), tmp_path / "ok", progress=quiet(2))
+    assert pq.read_table(tmp_path / "ok" / "results.parquet").column("error").to_pylist() == [None, None]
 
 
 def test_bad_cases_are_recorded_and_the_sweep_goes_on(tmp_path, capsys):

@@ -20,8 +20,8 @@ from typing import IO
 
 from ..errors import QUOTE_LIMIT, InputError, OccupantError, one_line
 from ..outputs import write_text_atomic
-from .plan import Plan, run_partition
-from .results import Totals, merge, partition_done, schema, write_partition, write_summary
+from .plan import Plan, compute_partition, run_partition
+from .results import Totals, merge, partition_done, results_table, schema, write_partition, write_summary
 
 MANIFEST = "sweep.json"
 
@@ -142,21 +142,31 @@ def execute(plan: Plan, out_dir: Path, threshold: float = 0.15, workers: int | N
 
 
 def _run_embedded(plan: Plan, todo: list[int], finished) -> None:
-    """In this process, the kernel on all cores; the next partition's cases load meanwhile
-    (the compiled kernel releases the GIL), so reading or generating cases hides behind it."""
+    """In this process, the kernel on all cores. The compiled kernel releases the GIL, so
+    while it runs one thread generates or reads the next partition's cases and another
+    builds and writes the previous partition's table: the kernel never waits for either."""
     from concurrent.futures import ThreadPoolExecutor
 
     if not todo:
         return
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-load") as pool:
+
+    def write(part, rows, summaries) -> None:
+        finished(part.index, results_table(part, rows, summaries))
+
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-load") as loader, \
+            ThreadPoolExecutor(max_workers=1, thread_name_prefix="sweep-write") as writer:
         parts = [plan.partition(k) for k in todo]
-        loading = pool.submit(parts[0].batch.load)
+        loading = loader.submit(parts[0].batch.load_block)
+        writing = None
         for i, part in enumerate(parts):
-            cases = loading.result()
+            block = loading.result()
             if i + 1 < len(parts):
-                loading = pool.submit(parts[i + 1].batch.load)
-            finished(part.index, run_partition(part, parallel=True, cases=cases))
-            del cases
+                loading = loader.submit(parts[i + 1].batch.load_block)
+            rows, summaries = compute_partition(part, parallel=True, block=block)
+            if writing is not None:
+                writing.result()  # one file in flight: its errors surface here, in order
+            writing = writer.submit(write, part, rows, summaries)
+        writing.result()
 
 
 def _run_with_cluster(plan: Plan, todo: list[int], workers: int | None, scheduler: str | None, finished) -> None:
