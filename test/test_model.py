@@ -233,6 +233,25 @@ def test_stepping_sample_by_sample_equals_a_whole_run() -> None:
     np.testing.assert_array_equal(heads, whole.head[0])
 
 
+def test_step_rows_equals_a_whole_run_in_one_reused_buffer() -> None:
+    """The live path: the numbers of Stepper.run, written into one buffer the stepper keeps."""
+    cfg = load_model_config()
+    sets = load_parameter_sets()["double"]
+    cfgs = [cfg.with_parameters(sets[n]) for n in ("DA", "DG")]
+    s = combined()[:1500]
+    whole = Stepper(cfgs).run(s)
+    st = Stepper(cfgs)
+    buffers = set()
+    for k, row in enumerate(s):
+        rows = st.step_rows(*row.tolist())
+        buffers.add(id(rows))
+        np.testing.assert_array_equal(rows[:, L.HEAD_OUT], whole.head[:, k])
+        np.testing.assert_array_equal(rows[:, L.Q_OUT], whole.q[:, k])
+        np.testing.assert_array_equal(rows[:, L.Out.BELT_FORCE], whole.belt_force[:, k])
+    assert len(buffers) == 1 and rows.shape == (2, L.N_OUT)
+    assert np.max(np.abs(whole.head[:, :, 0])) > 0.02  # over a real excursion
+
+
 def test_batch_lanes_equal_separate_runs() -> None:
     cfg = load_model_config()
     sets = load_parameter_sets()["double"]

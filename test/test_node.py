@@ -388,6 +388,33 @@ def test_family_mode_envelope(ros):
     assert np.max(np.abs(per_set["DA"][stamps[-1]] - per_set["DG"][stamps[-1]])) > 1e-3
 
 
+def test_joint_state_rate_thins_the_joint_states_only(ros):
+    """joint_state_rate = 100 Hz at 1 kHz input: every 10th sample's coordinates; the rest at full rate."""
+    h = ros("joints", [Parameter("joint_state_rate", value=100), Parameter("marker_rate", value=0.0)])
+    heads = h.listen("head_displacement", Vector3Stamped)
+    joints = h.listen("occupant_node/joint_states", JointState)
+    h.wait_connected(["head_displacement", "occupant_node/joint_states"])
+    sig = braking_signal(1000)
+    stamps = [BASE_SEC * NS + k * 1_000_000 for k in range(len(sig))]
+    h.publish(stamps, sig)
+    assert wait_for(lambda: len(heads) >= len(sig) and len(joints) >= len(sig) // 10)
+    assert sorted(head_by_stamp(heads)) == stamps
+    got = {m.header.stamp.sec * NS + m.header.stamp.nanosec: np.array(m.position) for m in joints}
+    assert sorted(got) == stamps[::10]  # the first sample, then one per 10 ms of stamps
+    q = offline_result(sig).q[0]
+    assert max(float(np.max(np.abs(got[s] - q[10 * k]))) for k, s in enumerate(stamps[::10])) <= 1e-9
+    # a bad value is refused and changes nothing; 0 is every sample again
+    refused = h.set_params([Parameter("joint_state_rate", value=-5.0), Parameter("joint_state_rate", value="fast")])
+    assert not any(r.successful for r in refused) and all("joint_state_rate" in r.reason for r in refused)
+    assert "\n" not in refused[1].reason and refused[1].reason.startswith("joint_state_rate:")
+    assert h.node.get_parameter("joint_state_rate").value == 100.0
+    assert h.set_params([Parameter("joint_state_rate", value=0.0)])[0].successful
+    more = [stamps[-1] + (k + 1) * 1_000_000 for k in range(20)]
+    h.publish(more, braking_signal(20))
+    assert wait_for(lambda: len(joints) >= len(sig) // 10 + len(more))
+    assert sorted(m.header.stamp.sec * NS + m.header.stamp.nanosec for m in joints)[-len(more):] == more
+
+
 def test_use_sim_time_drives_diagnostics_and_latency(ros):
     from rosgraph_msgs.msg import Clock
     h = ros("sim", [Parameter("use_sim_time", value=True)])

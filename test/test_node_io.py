@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from sensor_msgs.msg import Imu
 
 from occupant_ros import config as C
 from occupant_ros.errors import ConfigError, one_line
-from occupant_ros.model import Stepper
+from occupant_ros.model import Out, Stepper
 from occupant_ros.node import conversion, diagnostics, gate, live, messages
 from occupant_ros.node import parameters as P
 from occupant_ros.paths import config_dir
@@ -169,6 +170,53 @@ def test_divergence_resets_and_publishes_nothing(default_cfg):
     np.testing.assert_array_equal(lm.stepper.state, Stepper([default_cfg]).state)
 
 
+def test_a_message_allocates_no_arrays_or_result_objects(default_cfg):
+    """The hot path writes into buffers it keeps: per message, only the Python floats of its rows.
+
+    The bound is what a message may allocate for a moment (tracemalloc's peak above the memory
+    in use before it): one lane's row as a list of floats and the small tuples around it. A
+    result object with array views per message, as Stepper.step returns, is several times that.
+    """
+    lm = live_model(default_cfg)
+    sig = braking_signal(400)
+    for k in range(200):
+        lm.process(k * 1_000_000, float(sig[k, 1]), float(sig[k, 2]), 0.0)
+    peaks = []
+    tracemalloc.start()
+    try:
+        for k in range(200, 400):
+            tracemalloc.reset_peak()
+            before = tracemalloc.get_traced_memory()[0]
+            done = lm.process(k * 1_000_000, float(sig[k, 1]), float(sig[k, 2]), 0.0)
+            peaks.append(tracemalloc.get_traced_memory()[1] - before)
+            del done
+        stepper_peak = []
+        for k in range(400, 420):
+            tracemalloc.reset_peak()
+            before = tracemalloc.get_traced_memory()[0]
+            lm.stepper.step([(k - 200) * 1e-3, 0.0, 0.0, 0.0, math.nan, math.nan])
+            stepper_peak.append(tracemalloc.get_traced_memory()[1] - before)
+    finally:
+        tracemalloc.stop()
+    per_message = sorted(peaks)[len(peaks) // 2]
+    assert per_message <= 1024, per_message
+    assert sorted(stepper_peak)[10] > 2 * per_message  # the bound tells the two apart
+
+
+def test_diverged_rows_are_flagged_or_not_finite():
+    ok = [0.0] * len(Out)
+    assert not live.diverged([ok, ok])
+    for col in (Out.HEAD_X, Out.T1_Z, Out.CHEST_Y, Out.BELT_FORCE, Out.THETA2):
+        for bad in (math.nan, math.inf, -math.inf):
+            r = list(ok)
+            r[col] = bad
+            assert live.diverged([ok, r])
+    assert live.diverged([[*ok[:-1], 1.0]])  # the kernel's own flag
+    r = list(ok)
+    r[Out.ERR_FORCE] = math.nan  # not a published value
+    assert not live.diverged([r])
+
+
 def test_out_of_validity_is_flagged_but_integrated(default_cfg):
     lm = live_model(default_cfg)
     lm.process(0, 0.0, 0.0, 0.0)
@@ -210,8 +258,8 @@ def feed_and_check(lm: live.LiveModel, convert, messages) -> None:
             np.testing.assert_array_equal(lm.stepper.state, before)  # loses nothing, changes nothing
             continue
         if done is not None:
-            for arr in (done.out.head, done.out.t1, done.out.belt_force, done.out.q):
-                assert np.isfinite(arr).all()
+            for r in done.rows:
+                assert np.isfinite(r[Out.HEAD_X:Out.THETA2 + 1]).all()
     assert np.isfinite(lm.stepper.state).all()
 
 
@@ -245,12 +293,6 @@ def test_marker_head_moves_by_the_published_displacement(default_cfg):
     fresh = messages.MarkerMessage("base_link", geo).fill(Time(), q0)
     assert painter.fill(Time(), q0) == fresh
     assert len(messages.MarkerMessage("base_link", geo * 3).fill(Time(), np.repeat(q0, 3, axis=0)).markers) == 9
-
-
-def test_envelope_is_componentwise():
-    lo, hi = messages.envelope(np.array([[1.0, -2.0, 0.0], [-1.0, 3.0, 0.5]]))
-    np.testing.assert_array_equal(lo, [-1.0, -2.0, 0.0])
-    np.testing.assert_array_equal(hi, [1.0, 3.0, 0.5])
 
 
 def _ctx(**kw):
@@ -358,6 +400,16 @@ def test_generated_parameter_values_are_refused_with_one_line_naming_the_paramet
 def test_family_of_wrong_model_is_refused_by_the_config():
     with pytest.raises(ConfigError, match="SA"):
         P.build_configs(P.settings_from_values({"family": ["DA", "SA"]}))
+
+
+def test_joint_state_rate_defaults_to_every_sample_and_is_range_checked():
+    assert P.default_settings().joint_state_rate == P.EVERY_SAMPLE == 0.0
+    assert P.settings_from_values({"joint_state_rate": 100}).joint_state_rate == 100.0
+    with pytest.raises(ConfigError, match=r"^joint_state_rate: -1 is outside \[0, 10000\] Hz$"):
+        P.settings_from_values({"joint_state_rate": -1.0})
+    with pytest.raises(ConfigError, match=r"^joint_state_rate: 'fast' is not a number$"):
+        P.settings_from_values({"joint_state_rate": "fast"})
+    assert "joint_state_rate" not in P.STRUCTURAL  # a change applies from the next sample, no reset
 
 
 def test_structural_change_lists_names():

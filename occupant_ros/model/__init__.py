@@ -1,7 +1,7 @@
 """Occupant model core: numpy/numba only, no ROS, no files, no plots."""
 
 from .geometry import BodyPoints, RestraintPoints, body_points, restraint_points
-from .layout import N_SAMPLE, N_SUMMARY, SAMPLE_FIELDS, SUMMARY_FIELDS, Sample, Summary
+from .layout import N_SAMPLE, N_SUMMARY, SAMPLE_FIELDS, SUMMARY_FIELDS, Out, Sample, Summary
 from .params import ModelConfig, ParameterSet
 from .stability import PostureStiffness, gravity_stiffness, posture_stiffness, returns_to_posture, settle_time
 from .stepper import EquilibriumError, SampleError, SimulationResult, StepOutput, Stepper
@@ -10,6 +10,6 @@ __all__ = [
     "Sample", "N_SAMPLE", "SAMPLE_FIELDS", "ModelConfig", "ParameterSet", "Stepper", "StepOutput",
     "SimulationResult", "SampleError", "EquilibriumError",
     "BodyPoints", "RestraintPoints", "body_points", "restraint_points",
-    "Summary", "N_SUMMARY", "SUMMARY_FIELDS",
+    "Summary", "N_SUMMARY", "SUMMARY_FIELDS", "Out",
     "PostureStiffness", "posture_stiffness", "gravity_stiffness", "settle_time", "returns_to_posture",
 ]

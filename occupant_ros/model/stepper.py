@@ -140,6 +140,9 @@ class Stepper:
         self.max_sample_gap = min(c.max_sample_gap for c in configs)
         self._one_sample = np.empty((1, 1, L.N_SAMPLE))
         self._one_out = np.empty((self.n, 1, L.N_OUT))
+        # step_rows' views of these, and its sample loop, chosen once
+        self._sample_row, self._one_rows, self._aux_row0 = self._one_sample[0, 0], self._one_out[:, 0], self._aux[0]
+        self._run_one = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
         # load (or compile) the sample loop now, not on the first live sample:
         # numba's first call per process costs ~0.1 s, a burst of late messages
         self.reset()
@@ -175,27 +178,41 @@ class Stepper:
         """Advance to one sample: (6,) shared by all lanes, or (N, 6)."""
         s = np.asarray(sample, dtype=float)
         if s.shape == (L.N_SAMPLE,):
-            # the live path: scalar checks and reused buffers keep a call ~10 us
-            self._check_one(s)
-            self._one_sample[0, 0] = s
-            self._run(self._one_sample, self._one_out)
-            return StepOutput.from_row(float(s[L.Sample.T]), self._one_out[:, 0].copy())
+            rows = self.step_rows(*s.tolist())
+            return StepOutput.from_row(float(s[L.Sample.T]), rows.copy())
         s = s.reshape(s.shape[0], 1, L.N_SAMPLE) if s.ndim == 2 else s.reshape(1, 1, -1)
         return StepOutput.from_row(float(s[0, 0, L.Sample.T]), self._advance(s)[:, 0])
 
-    def _check_one(self, s: np.ndarray) -> None:
+    def step_rows(self, t: float, ax: float, ay: float, yaw_rate: float, yaw_acc: float, err: float) -> np.ndarray:
+        """The live path of `step`: one sample shared by all lanes, as Python floats (layout.Sample order).
+
+        Returns the output rows (N, N_OUT) (layout.Out columns), a buffer of the
+        stepper's that the next call overwrites: no array is made per call.
+        Raises SampleError (state unchanged) as `step` does.
+        """
+        isfinite, isinf = math.isfinite, math.isinf
+        if not (isfinite(t) and isfinite(ax) and isfinite(ay) and isfinite(yaw_rate)) or isinf(yaw_acc) or isinf(err):
+            self._refuse_values((t, ax, ay, yaw_rate, yaw_acc, err))
+        aux = self._aux_row0
+        if aux[_STARTED]:
+            prev = aux[_PREV_T]
+            if t <= prev:
+                raise SampleError(f"sample time {t!r} s is not after the previous sample ({prev!r} s)")
+            if t - prev > self.max_sample_gap:
+                raise SampleError(self._gap_message(t - prev))
+        s = self._sample_row
+        s[0], s[1], s[2], s[3], s[4], s[5] = t, ax, ay, yaw_rate, yaw_acc, err  # layout.Sample order
+        self._run_one(self._x, self._aux, self._p, self._one_sample, self._one_out)
+        return self._one_rows
+
+    @staticmethod
+    def _refuse_values(s: tuple[float, ...]) -> None:
         for col in range(_REQUIRED.start, _REQUIRED.stop):
             if not math.isfinite(s[col]):
                 raise SampleError(f"sample 0: {_FIELD[col]} is not a finite number")
         for col in (L.Sample.YAW_ACC, L.Sample.ERR):
             if math.isinf(s[col]):
                 raise SampleError(f"sample 0: {_FIELD[col]} is infinite")
-        t = float(s[L.Sample.T])
-        if self._aux[0, L.Aux.STARTED]:
-            if t <= self._aux[0, L.Aux.PREV_T]:
-                raise SampleError(f"sample time {t!r} s is not after the previous sample ({self._aux[0, L.Aux.PREV_T]!r} s)")
-            if t - self._aux[0, L.Aux.PREV_T] > self.max_sample_gap:
-                raise SampleError(self._gap_message(t - self._aux[0, L.Aux.PREV_T]))
 
     def run(self, samples: np.ndarray) -> SimulationResult:
         """Advance through samples (T, 6) shared by all lanes, or (N, T, 6)."""
@@ -323,3 +340,7 @@ def _initial_aux(p: np.ndarray) -> np.ndarray:
 _FIELD = L.SAMPLE_FIELDS
 # the sample columns that must be finite (yaw acceleration and ERR signal may be NaN)
 _REQUIRED = L.span(L.Sample.T, L.Sample.YAW_RATE)
+# step_rows' positions: plain ints, and the sample columns in the order of its arguments
+_STARTED, _PREV_T = int(L.Aux.STARTED), int(L.Aux.PREV_T)
+assert [int(c) for c in (L.Sample.T, L.Sample.AX, L.Sample.AY, L.Sample.YAW_RATE, L.Sample.YAW_ACC,
+                          L.Sample.ERR)] == list(range(L.N_SAMPLE))

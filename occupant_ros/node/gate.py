@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from .conversion import NS_PER_S, REJECT_NOT_INCREASING, MessageRejected
 
@@ -14,8 +14,7 @@ RESTART_SERVICE = "reset_service"
 RESTART_PARAMETERS = "parameter_change"
 RESTART_REASONS = (RESTART_GAP, RESTART_JUMP_BACK, RESTART_DIVERGED, RESTART_SERVICE, RESTART_PARAMETERS)
 
-@dataclass(frozen=True)
-class Admission:
+class Admission(NamedTuple):
     """A stamp the gate lets through: t [s] on the model's time axis, restart reason or None."""
 
     t: float

@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
-import numpy as np
-
-from ..model import N_SAMPLE, Sample, SampleError, StepOutput, Stepper
+from ..model import Out, SampleError, Stepper
 from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
 from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
 from .loss import LossCounter
@@ -33,17 +32,36 @@ class Window:
     messages: list[str] = field(default_factory=list)  # one-line events (restart reasons)
 
 
-@dataclass(frozen=True)
-class Processed:
-    out: StepOutput
+class Processed(NamedTuple):
+    """One integrated message. rows: per lane, the model outputs as Python floats in layout.Out columns."""
+
+    rows: list[list[float]]
     stamp_ns: int
     t: float
     restart: str | None
     out_of_validity: bool
 
 
+# the output columns that must be finite for a sample to be published: head, T1, chest, belt force, q
+_CHECKED = int(Out.THETA2) + 1  # Out.HEAD_X .. Out.THETA2
+_DIVERGED = int(Out.DIVERGED)  # plain ints index a list faster than enum members
+
+
+def diverged(rows: list[list[float]]) -> bool:
+    """A lane flagged diverged or with a non-finite displacement, belt force or coordinate.
+
+    One sum per lane: it is NaN or infinite when a term is, and otherwise only
+    when the terms exceed 1e308, a state no less diverged.
+    """
+    isfinite = math.isfinite
+    for r in rows:
+        if r[_DIVERGED] != 0.0 or not isfinite(sum(r[:_CHECKED])):
+            return True
+    return False
+
+
 class LiveModel:
-    """Input gate + Stepper + counters: one accepted message in, one StepOutput out.
+    """Input gate + Stepper + counters: one accepted message in, one row of outputs per lane out.
 
     input_kind "imu": samples carry the yaw rate, yaw_acc = NaN (stepper derives it).
     input_kind "accel": samples carry the yaw acceleration; the yaw rate is its
@@ -61,12 +79,12 @@ class LiveModel:
         self.total_rejected = dict.fromkeys(REJECT_REASONS, 0)
         self.total_restarts = dict.fromkeys(RESTART_REASONS, 0)
         self.loss = LossCounter(int(round(max_gap_s * 1e9)))
-        self.last: StepOutput | None = None
+        self.last: list[list[float]] | None = None  # the last published rows (Processed.rows)
         self.diverged_since_report = False
         self._yaw_rate = 0.0
         self._yaw_acc_prev = 0.0
         self._t_prev = 0.0
-        self._sample = np.empty(N_SAMPLE)
+        self._sample: tuple[float, ...] = ()  # the last sample given to the stepper (layout.Sample order)
 
     # -- state changes ---------------------------------------------------
     def restart(self, reason: str) -> None:
@@ -115,25 +133,23 @@ class LiveModel:
         if adm.restart is not None:
             self.restart(adm.restart)
             self.window.messages.append(f"{adm.restart}: state reset at stamp {t_ns} ns")
-        s = self._sample
-        s[Sample.T], s[Sample.AX], s[Sample.AY] = adm.t, ax, ay
         if self.input_kind == "accel":
             first = self.gate.last_ns is None or adm.restart is not None
             yaw_rate = 0.0 if first else self._yaw_rate + 0.5 * (self._yaw_acc_prev + third) * (adm.t - self._t_prev)
-            s[Sample.YAW_RATE], s[Sample.YAW_ACC] = yaw_rate, third
+            s = (adm.t, ax, ay, yaw_rate, third, self.err_signal)
         else:
-            s[Sample.YAW_RATE], s[Sample.YAW_ACC] = third, math.nan
-        s[Sample.ERR] = self.err_signal
+            s = (adm.t, ax, ay, third, math.nan, self.err_signal)
+        self._sample = s
         try:
-            out = self.stepper.step(s)
+            # Python floats in, the stepper's reused output buffer out: no array per message
+            rows = self.stepper.step_rows(*s).tolist()
         except SampleError as exc:
             self.reject(REJECT_MODEL)
             raise MessageRejected(REJECT_MODEL, str(exc)) from None
         self.gate.commit(adm)
         if self.input_kind == "accel":
-            self._yaw_rate, self._yaw_acc_prev, self._t_prev = s[Sample.YAW_RATE], third, adm.t
-        if out.diverged.any() or not (np.isfinite(out.head).all() and np.isfinite(out.t1).all()
-                                      and np.isfinite(out.belt_force).all() and np.isfinite(out.q).all()):
+            self._yaw_rate, self._yaw_acc_prev, self._t_prev = s[3], third, adm.t
+        if diverged(rows):
             self.diverged_since_report = True
             self.restart(RESTART_DIVERGED)
             self.window.messages.append(f"state diverged at stamp {t_ns} ns: reset, outputs not published")
@@ -149,8 +165,8 @@ class LiveModel:
             w.out_of_validity += 1
         if a > w.max_acceleration:
             w.max_acceleration = a
-        self.last = out
-        return Processed(out, t_ns, adm.t, adm.restart, outside)
+        self.last = rows
+        return Processed(rows, t_ns, adm.t, adm.restart, outside)
 
     def take_window(self) -> Window:
         w, self.window = self.window, Window()

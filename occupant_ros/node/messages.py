@@ -21,11 +21,6 @@ from . import serialized
 JOINT_NAMES = ("occupant_theta1", "occupant_phi", "occupant_theta2")
 
 
-def envelope(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Component-wise (min, max) over lanes of (N, 3)."""
-    return values.min(axis=0), values.max(axis=0)
-
-
 def vector_output(frame_id: str) -> serialized.StampedXYZ:
     """Vector3Stamped as bytes: a displacement is a free vector (tf2 rotates it, never offsets it)."""
     msg = Vector3Stamped()
@@ -78,10 +73,14 @@ class JointOutput:
         self.template = serialized.Template(msg, [(serialized.STAMP, set_stamp), (serialized.XYZ, set_position)])
 
     def fill(self, sec: int, nanosec: int, q: Sequence[float]) -> bytes:
+        return bytes(self.write(sec, nanosec, q[0], q[1], q[2]))
+
+    def write(self, sec: int, nanosec: int, theta1: float, phi: float, theta2: float) -> bytearray:
+        """`fill` without the copy: the template's own buffer, which the next call overwrites."""
         t = self.template
         t.set_stamps(sec, nanosec)
-        t.set_xyz(0, q[0], q[1], q[2])
-        return t.data()
+        t.set_xyz(0, theta1, phi, theta2)
+        return t.buffer
 
 
 @dataclass(frozen=True)
@@ -170,7 +169,7 @@ class MarkerMessage:
             m.header.frame_id = frame_id
 
     def fill(self, stamp: Time, q: np.ndarray) -> MarkerArray:
-        """q: (lanes, 3) generalized coordinates [rad], lanes in the order of the geometry."""
+        """q: per lane (in the order of the geometry) its coordinates (theta1, phi, theta2) [rad], (lanes, 3)."""
         ms = self.msg.markers
         for i, g in enumerate(self.lanes):
             body = body_points(g.config, q[i])

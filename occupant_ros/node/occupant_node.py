@@ -35,7 +35,7 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from ..errors import ConfigError, OccupantError, one_line
-from ..model import Stepper
+from ..model import Out, Stepper
 from . import conversion, diagnostics, gate, live, messages, serialized
 from . import parameters as P
 from .input_thread import InputThread
@@ -57,6 +57,8 @@ DIAGNOSTICS_PERIOD_NS = 1_000_000_000  # on the node clock
 LOG_THROTTLE_S = 1.0
 # joint_states is private (~/joint_states): the relative topic is a vehicle's robot_state_publisher's
 JOINT_STATES_TOPIC = "~/joint_states"
+# output-row columns as plain ints (they index Python lists per sample)
+_THETA1, _PHI, _THETA2 = int(Out.THETA1), int(Out.PHI), int(Out.THETA2)
 
 
 class _LaneOutputs:
@@ -77,6 +79,10 @@ class _LaneOutputs:
             self.chest_pub = node.create_publisher(Vector3Stamped, prefix + "chest_displacement", OUTPUT_QOS)
             self.head_pos_pub = node.create_publisher(PointStamped, prefix + "head_position", OUTPUT_QOS)
             self.t1_pos_pub = node.create_publisher(PointStamped, prefix + "t1_position", OUTPUT_QOS)
+        raw = serialized.raw_publisher
+        self._head, self._t1, self._belt = raw(self.head_pub), raw(self.t1_pub), raw(self.belt_pub)
+        if full:
+            self._chest, self._head_pos, self._t1_pos = raw(self.chest_pub), raw(self.head_pos_pub), raw(self.t1_pos_pub)
         self.set_frame(frame_id)
 
     def set_frame(self, frame_id: str) -> None:
@@ -88,21 +94,20 @@ class _LaneOutputs:
             self.head_pos = messages.point_output(frame_id)
             self.t1_pos = messages.point_output(frame_id)
 
-    def publish(self, sec: int, nanosec: int, head: list[float], t1: list[float], chest: list[float],
-                belt: float) -> None:
+    def publish(self, sec: int, nanosec: int, r: list[float]) -> None:
+        """r: the lane's output row (layout.Out columns, Python floats)."""
         g = self.geometry
-        hx, hy, hz = head
-        tx, ty, tz = t1
-        self.head_pub.publish(self.head.fill(sec, nanosec, hx, hy, hz))
-        self.t1_pub.publish(self.t1.fill(sec, nanosec, tx, ty, tz))
+        hx, hy, hz, tx, ty, tz, cx, cy, cz, belt = r[:10]  # Out.HEAD_X .. Out.BELT_FORCE
+        self._head(self.head.write(sec, nanosec, hx, hy, hz))
+        self._t1(self.t1.write(sec, nanosec, tx, ty, tz))
         s0 = g.sternum0
-        sternum = (s0[0] + chest[0], s0[1] + chest[1], s0[2] + chest[2])
-        self.belt_pub.publish(self.belt.fill(sec, nanosec, *messages.belt_force(belt, sternum, g.d_ring_xyz)))
+        sternum = (s0[0] + cx, s0[1] + cy, s0[2] + cz)
+        self._belt(self.belt.write(sec, nanosec, *messages.belt_force(belt, sternum, g.d_ring_xyz)))
         if self.full:
-            self.chest_pub.publish(self.chest.fill(sec, nanosec, chest[0], chest[1], chest[2]))
+            self._chest(self.chest.write(sec, nanosec, cx, cy, cz))
             h0, t0 = g.head0, g.t1_0
-            self.head_pos_pub.publish(self.head_pos.fill(sec, nanosec, h0[0] + hx, h0[1] + hy, h0[2] + hz))
-            self.t1_pos_pub.publish(self.t1_pos.fill(sec, nanosec, t0[0] + tx, t0[1] + ty, t0[2] + tz))
+            self._head_pos(self.head_pos.write(sec, nanosec, h0[0] + hx, h0[1] + hy, h0[2] + hz))
+            self._t1_pos(self.t1_pos.write(sec, nanosec, t0[0] + tx, t0[1] + ty, t0[2] + tz))
 
     def destroy(self, node: Node) -> None:
         pubs = [self.head_pub, self.t1_pub, self.belt_pub]
@@ -110,6 +115,12 @@ class _LaneOutputs:
             pubs += [self.chest_pub, self.head_pos_pub, self.t1_pos_pub]
         for pub in pubs:
             node.destroy_publisher(pub)
+
+
+def _due(rate_hz: float, last_ns: int | None, t_ns: int) -> bool:
+    """A rate-limited output is due at stamp t_ns: a period 1/rate_hz on the input time axis has passed
+    since the last one (or there was none, or the stamps went back: a restart)."""
+    return last_ns is None or t_ns - last_ns >= conversion.NS_PER_S / rate_hz or t_ns < last_ns
 
 
 class OccupantCore:
@@ -132,6 +143,7 @@ class OccupantCore:
         self._input: InputThread | None = None
         self._lanes: list[_LaneOutputs] = []
         self._env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]] = {}
+        self._env_slots: list[tuple[Callable[[bytearray], None], serialized.StampedXYZ, Callable[..., float], int]] = []
         self._static: list[Any] = []  # publishers of a configured node besides the lanes
         self._publishers = 0
         self.settings: P.NodeSettings | None = None
@@ -189,7 +201,10 @@ class OccupantCore:
         self._outputs_for(s)
         self.joint_msg = messages.JointOutput(s.frame_id)
         self._last_marker_ns: int | None = None
+        self._last_joint_ns: int | None = None
+        self._clock = node.get_clock()
         self.joint_pub = node.create_publisher(JointState, JOINT_STATES_TOPIC, OUTPUT_QOS)
+        self._joint = serialized.raw_publisher(self.joint_pub)
         self.marker_pub = node.create_publisher(MarkerArray, "markers", MARKER_QOS)
         self.diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._static = [self.joint_pub, self.marker_pub, self.diag_pub]
@@ -227,7 +242,8 @@ class OccupantCore:
                 out.destroy(node)
             for pub, _ in self._env.values():
                 node.destroy_publisher(pub)
-            self._lanes, self._env = [], {}
+            self._lanes = []
+            self._set_env({})
             for pub in self._static:
                 node.destroy_publisher(pub)
             self._static = []
@@ -243,17 +259,25 @@ class OccupantCore:
             out.destroy(node)
         for pub, _ in self._env.values():
             node.destroy_publisher(pub)
-        self._env = {}
+        self._set_env({})
         if s.family:
             self._lanes = [_LaneOutputs(node, f"{name}/", s.frame_id, g, full=False)
                            for name, g in zip(s.family, self._geometry)]
-            self._env = {
+            self._set_env({
                 (body, bound): (node.create_publisher(Vector3Stamped, f"family/{body}_displacement/{bound}",
                                                       OUTPUT_QOS), messages.vector_output(s.frame_id))
                 for body in ("head", "t1") for bound in ("min", "max")
-            }
+            })
         else:
             self._lanes = [_LaneOutputs(node, "", s.frame_id, self._geometry[0])]
+
+    def _set_env(self, env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]]) -> None:
+        """Family mode's envelope outputs; `_env_slots` has them in publishing order with min or max and
+        the first Out column of the body, so a sample looks nothing up."""
+        self._env = env
+        first = {"head": int(Out.HEAD_X), "t1": int(Out.T1_X)}
+        self._env_slots = [(serialized.raw_publisher(pub), m, min if bound == "min" else max, first[body])
+                           for (body, bound), (pub, m) in env.items()]
 
     # -- inputs (input thread, holding self._lock) ------------------------------
     def _input_failed(self, exc: BaseException) -> None:
@@ -289,38 +313,45 @@ class OccupantCore:
             done = lm.process(t_ns, ax, ay, third)
         except conversion.MessageRejected:
             return  # counted by LiveModel, reported in diagnostics
-        log = self.node.get_logger()
         if done is None:
-            log.error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture",
-                      throttle_duration_sec=LOG_THROTTLE_S)
+            self.node.get_logger().error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture",
+                                         throttle_duration_sec=LOG_THROTTLE_S)
             return
         if done.restart is not None:
-            log.warning(f"{done.restart}: model reset to the initial posture at stamp {t_ns} ns "
-                        f"(at most one such line per {LOG_THROTTLE_S:g} s; all counted in the diagnostics)",
-                        throttle_duration_sec=LOG_THROTTLE_S)
-        out = done.out
+            self.node.get_logger().warning(
+                f"{done.restart}: model reset to the initial posture at stamp {t_ns} ns "
+                f"(at most one such line per {LOG_THROTTLE_S:g} s; all counted in the diagnostics)",
+                throttle_duration_sec=LOG_THROTTLE_S)
+        rows = done.rows
         sec, nanosec = divmod(t_ns, conversion.NS_PER_S)  # the input's stamp, exactly
-        heads, t1s, chests, belts = out.head.tolist(), out.t1.tolist(), out.chest.tolist(), out.belt_force.tolist()
-        for i, lane in enumerate(self._lanes):
-            lane.publish(sec, nanosec, heads[i], t1s[i], chests[i], belts[i])
+        for lane, r in zip(self._lanes, rows):
+            lane.publish(sec, nanosec, r)
         if self._env:
-            for body, values in (("head", out.head), ("t1", out.t1)):
-                lo, hi = messages.envelope(values)
-                for bound, v in (("min", lo), ("max", hi)):
-                    pub, m = self._env[(body, bound)]
-                    pub.publish(m.fill(sec, nanosec, *v.tolist()))
+            columns = list(zip(*rows))  # per Out column, the lanes' values
+            for publish, m, bound, c in self._env_slots:
+                publish(m.write(sec, nanosec, bound(columns[c]), bound(columns[c + 1]), bound(columns[c + 2])))
         else:
-            self.joint_pub.publish(self.joint_msg.fill(sec, nanosec, out.q[0].tolist()))
+            rate = self.settings.joint_state_rate
+            if rate == P.EVERY_SAMPLE or _due(rate, self._last_joint_ns, t_ns):
+                self._last_joint_ns = t_ns
+                r = rows[0]
+                self._joint(self.joint_msg.write(sec, nanosec, r[_THETA1], r[_PHI], r[_THETA2]))
         # stamp-to-publish of the displacements on the node clock (sim time when use_sim_time);
         # processing (CPU clock) also covers the markers
         w = lm.window
-        w.latency_s.append((self.node.get_clock().now().nanoseconds - t_ns) / conversion.NS_PER_S)
+        w.latency_s.append((self._now_ns() - t_ns) / conversion.NS_PER_S)
         rate = self.settings.marker_rate
-        if rate > 0.0 and (self._last_marker_ns is None or t_ns - self._last_marker_ns >= conversion.NS_PER_S / rate
-                           or t_ns < self._last_marker_ns):
+        if rate > 0.0 and _due(rate, self._last_marker_ns, t_ns):
             self._last_marker_ns = t_ns
-            self.marker_pub.publish(self._markers.fill(Time(sec=sec, nanosec=nanosec), out.q))
+            q = [r[_THETA1:_THETA2 + 1] for r in rows]
+            self.marker_pub.publish(self._markers.fill(Time(sec=sec, nanosec=nanosec), q))
         w.processing_s.append(time.perf_counter() - t0)
+
+    def _now_ns(self) -> int:
+        """The node clock's time [ns] (ROS time: /clock with use_sim_time), without a Time object."""
+        handle = self._clock.handle
+        with handle:
+            return int(handle.get_now().nanoseconds)
 
     # -- service and diagnostics ----------------------------------------------
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -366,8 +397,8 @@ class OccupantCore:
             hardware_id=node.get_fully_qualified_name(), period_s=period,
             set_names=s.set_names, belt=s.belt,
             diverged=lm.diverged_since_report,
-            locked=None if last is None else [bool(v) for v in last.locked],
-            err_force=None if last is None else [float(v) for v in last.err_force],
+            locked=None if last is None else [r[Out.LOCKED] != 0.0 for r in last],
+            err_force=None if last is None else [r[Out.ERR_FORCE] for r in last],
             err_signal=lm.err_signal, total_rejected=lm.total_rejected,
             total_restarts=lm.total_restarts, validity_acceleration=s.validity_acceleration,
             input_topic=inp.topic_name, input_publishers=self._publishers,
@@ -435,7 +466,7 @@ class OccupantCore:
             for lane, g in zip(self._lanes, self._geometry):
                 lane.geometry = g
                 lane.set_frame(new.frame_id)
-            self._env = {key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()}
+            self._set_env({key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()})
         if new.frame_id != old.frame_id:
             self.joint_msg = messages.JointOutput(new.frame_id)
         self._markers.set_frame(new.frame_id)

@@ -43,6 +43,7 @@ DEFAULT_MAX_TIME_JUMP_BACK = 1.0  # s: a looping recording jumps back by its len
 DEFAULT_VALIDITY_ACCELERATION = 15.0  # m/s^2 ~ 1.5 g: beyond the volunteer manoeuvres the model was tuned on
 DEFAULT_FRAME_ID = "base_link"  # REP 105 vehicle frame
 DEFAULT_MARKER_RATE = 30.0  # Hz: enough for RViz, markers are heavy messages
+EVERY_SAMPLE = 0.0  # Hz: joint_state_rate = 0 publishes joint_states with every sample (the default)
 DISABLED_ACTIVATION_TIME = -1.0  # s: err_activation_time < 0 = no time trigger
 DEFAULT_MAX_INPUT_LOSS = 0.001  # -: 1 in 1000 samples lost before the node (the soak lost 3 in 10,000)
 DEFAULT_MAX_LATENCY_P99 = 0.01  # s: 10 ms stamp-to-publish, ten 1 kHz samples late
@@ -79,6 +80,7 @@ class NodeSettings:
     max_input_loss: float  # -, share of the input lost before the node above which diagnostics warn
     max_latency_p99: float  # s, stamp-to-publish p99 above which diagnostics warn
     parameter_sets_file: str = ""  # parameter-set file; "" = the bundled config/parameter_sets.yaml
+    joint_state_rate: float = EVERY_SAMPLE  # Hz on the input time axis, 0 = every sample
 
     @property
     def set_names(self) -> tuple[str, ...]:
@@ -129,6 +131,7 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec("validity_acceleration", "m/s^2", "horizontal acceleration above which outputs are flagged out of validity (diagnostics WARN)", lo=0.1, hi=1000.0),
     ParamSpec("frame_id", "-", "frame_id of the published displacements and markers (vehicle frame)"),
     ParamSpec("marker_rate", "Hz", "marker publication rate on the input time axis; 0 = no markers", lo=0.0, hi=1000.0),
+    ParamSpec("joint_state_rate", "Hz", "~/joint_states publication rate on the input time axis; 0 = every sample", lo=0.0, hi=1e4),
     ParamSpec("family", "-", "parameter set names simulated together (family mode); empty = single-set mode"),
     ParamSpec("max_input_loss", "-", "share of input samples lost before the node (sequence or stamp gaps) above which diagnostics warn", lo=0.0, hi=1.0),
     ParamSpec("max_latency_p99", "s", "stamp-to-publish latency p99 above which diagnostics warn", lo=1e-4, hi=10.0),
@@ -155,7 +158,7 @@ def default_settings() -> NodeSettings:
         err_activation_time=DISABLED_ACTIVATION_TIME if math.isnan(t_act) else t_act,
         max_input_gap=DEFAULT_MAX_INPUT_GAP, max_time_jump_back=DEFAULT_MAX_TIME_JUMP_BACK,
         validity_acceleration=DEFAULT_VALIDITY_ACCELERATION, frame_id=DEFAULT_FRAME_ID,
-        marker_rate=DEFAULT_MARKER_RATE, family=(),
+        marker_rate=DEFAULT_MARKER_RATE, joint_state_rate=EVERY_SAMPLE, family=(),
         max_input_loss=DEFAULT_MAX_INPUT_LOSS, max_latency_p99=DEFAULT_MAX_LATENCY_P99,
     )
 

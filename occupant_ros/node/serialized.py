@@ -176,7 +176,29 @@ class StampedXYZ:
         self._pack_stamp, self._pack_xyz = t._stamp.pack_into, t._xyz.pack_into
 
     def fill(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
+        return bytes(self.write(sec, nanosec, x, y, z))
+
+    def write(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytearray:
+        """`fill` without the copy: the template's own buffer, which the next call overwrites."""
         buf = self._buf
         self._pack_stamp(buf, self._so, sec, nanosec)
         self._pack_xyz(buf, self._vo, x, y, z)
-        return bytes(buf)
+        return buf
+
+
+def raw_publisher(publisher: Any) -> Callable[[bytes | bytearray], None]:
+    """`publisher.publish(data)` for serialized data, without its per-call type checks.
+
+    rclpy's `Publisher.publish` takes the publisher handle and hands `bytes` to
+    the handle's `publish_raw`, which copies them into the middleware's
+    serialized message before it returns. This calls `publish_raw` the same way
+    and also takes a `bytearray` (a template's buffer, with no copy of it first).
+    """
+    handle = publisher.handle
+    publish_raw = handle.publish_raw
+
+    def publish(data: bytes | bytearray) -> None:
+        with handle:  # as Publisher.publish: the handle is not destroyed while in use
+            publish_raw(data)
+
+    return publish

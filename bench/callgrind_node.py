@@ -1,0 +1,226 @@
+"""Instructions per message of `occupant_node` (or of a bare relay), by library and by thread, under callgrind.
+
+CPU time on this machine scatters with its load and its stalls; instruction
+counts do not. This runs the process under test with `valgrind
+--tool=callgrind --separate-threads=yes`, feeds it Imu messages at a low rate
+from this process (reliable, as bench_node_latency.py's publisher) and takes its
+first output topic here (a reliable subscriber, as the bench's), zeroes the
+counters after a warm-up, sends `--messages` more, waits for their outputs and
+dumps. The report gives the instructions per message of each thread and of
+each group of shared objects (Fast DDS, rmw, rcl and rclpy's C++, the Python
+interpreter, numpy, numba's compiled code, the C and C++ runtimes).
+
+What counts is user-space instructions of the process; system calls, their
+kernel time and cache misses are not in it. Periodic work (Fast DDS's
+heartbeats and discovery, the node's 1 Hz diagnostics) is charged to the
+messages of the measured phase: at a low rate it weighs more per message than
+at 1 kHz. The code paths are those of the 1 kHz bench: every message is handled
+as it arrives either way.
+
+    AMENT_PREFIX_PATH=.venv .venv/bin/python bench/callgrind_node.py [--case single|family|executor|raw]
+        [--messages 300] [--rate 50] [--marker-rate 30] [--keep DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.setdefault("ROS_DOMAIN_ID", str(101 + os.getpid() % 100))
+os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
+
+NS = 1_000_000_000
+FAMILY = ["DA", "DB", "DC", "DD", "DE", "DF", "DG"]
+WARM_UP = 100
+# shared objects by what they are (first match of the object file's name)
+GROUPS = (
+    ("Fast DDS", r"libfast(dds|rtps|cdr)"),
+    ("rmw", r"librmw|librosidl_typesupport_fastrtps|libfastrtps_cpp"),
+    ("rcl, rclpy C++", r"librcl|_rclpy_pybind11|librcutils|librosidl|libtracetools|_rclpy|rosidl_generator_py|_s__rosidl"),
+    ("Python interpreter", r"libpython|/python3(\.\d+)?$|_struct|math\.cpython|_json|select\.cpython"),
+    ("numpy", r"numpy"),
+    ("numba compiled code", r"^\?\?\?$|numba|llvmlite"),
+    ("C/C++ runtime", r"libc\.so|libstdc\+\+|libm\.so|ld-linux|libgcc|libpthread|vgpreload|libdl"),
+)
+
+
+def group_of(obj: str) -> str:
+    for name, pattern in GROUPS:
+        if re.search(pattern, obj):
+            return name
+    return "other: " + Path(obj).name
+
+
+def annotate(path: Path) -> dict[str, int]:
+    """{object file: self instructions} of one callgrind output file."""
+    out = subprocess.run(["callgrind_annotate", "--inclusive=no", "--threshold=100", str(path)],
+                         capture_output=True, text=True, check=True).stdout
+    per_obj: dict[str, int] = collections.Counter()
+    for line in out.splitlines():
+        m = re.match(r"\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S.*?\[(.+)\]\s*$", line)
+        if m:
+            per_obj[m.group(2)] += int(m.group(1).replace(",", ""))
+        else:
+            m = re.match(r"\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\?\?\?:\S+\s*$", line)
+            if m:
+                per_obj["???"] += int(m.group(1).replace(",", ""))
+    return per_obj
+
+
+def thread_name(path: Path) -> str:
+    """The thread's name, from the `cmd:`/`thread:` lines callgrind writes."""
+    head = path.read_text(errors="replace")[:4000]
+    m = re.search(r"^thread: (\d+)", head, re.M)
+    return f"thread {m.group(1) if m else '?'}"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", choices=("single", "family", "executor", "raw"), default="single")
+    ap.add_argument("--messages", type=int, default=300)
+    ap.add_argument("--rate", type=float, default=50.0)
+    ap.add_argument("--marker-rate", type=float, default=30.0)
+    ap.add_argument("--node-args", default="", help="more ROS arguments for the node, e.g. '-p joint_state_rate:=30.0'")
+    ap.add_argument("--keep", type=Path, help="keep the callgrind files in this directory")
+    a = ap.parse_args()
+    if shutil.which("valgrind") is None:
+        print("valgrind is not installed", file=sys.stderr)
+        return 2
+
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from geometry_msgs.msg import PointStamped, Vector3Stamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu
+
+    sys.path.insert(0, str(REPO / "test"))
+    from ros_helpers import ExecutorThread, wait_for
+
+    relay = a.case in ("executor", "raw")
+    ns = f"cg_{a.case}"
+    work = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="callgrind_node_"))
+    work.mkdir(parents=True, exist_ok=True)
+    for old in work.glob("callgrind.out*"):
+        old.unlink()
+    if relay:
+        cmd = [sys.executable, str(REPO / "bench" / "bench_node_latency.py"), "--relay", a.case, ns]
+    else:
+        args = ["-r", f"__ns:=/{ns}", "-p", f"marker_rate:={a.marker_rate!r}", *a.node_args.split()]
+        if a.case == "family":
+            args += ["-p", f"family:=[{','.join(FAMILY)}]"]
+        cmd = [sys.executable, "-m", "occupant_ros.node", "--ros-args", *args]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.Popen(["valgrind", "--tool=callgrind", "--separate-threads=yes",
+                             f"--callgrind-out-file={work}/callgrind.out", *cmd],
+                            env=env, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node("callgrind_client", context=ctx, namespace=ns)
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20000, reliability=ReliabilityPolicy.RELIABLE)
+    topic = "relay" if relay else "family/head_displacement/max" if a.case == "family" else "head_displacement"
+    got: list[int] = []
+    lock = threading.Lock()
+
+    def on_out(msg: Vector3Stamped | PointStamped) -> None:
+        with lock:
+            got.append(msg.header.stamp.sec * NS + msg.header.stamp.nanosec)
+
+    node.create_subscription(PointStamped if relay else Vector3Stamped, topic, on_out, qos)
+    pub = node.create_publisher(Imu, "imu", qos)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    spinner = ExecutorThread(ex)
+    msg = Imu()
+    msg.linear_acceleration.z = 9.81
+    msg.angular_velocity.z = 0.1
+    stamp = [time.time_ns()]
+
+    def send(count: int) -> None:
+        period = 1.0 / a.rate
+        due = time.monotonic()
+        for k in range(count):
+            time.sleep(max(0.0, due - time.monotonic()))
+            stamp[0] += NS // int(a.rate)
+            msg.header.stamp = Time(sec=stamp[0] // NS, nanosec=stamp[0] % NS)
+            msg.linear_acceleration.x = -6.0 if (k // 100) % 2 else -1.0
+            pub.publish(msg)
+            due += period
+
+    try:
+        t0 = time.monotonic()
+        if not wait_for(lambda: pub.get_subscription_count() >= 1 and node.count_publishers(f"/{ns}/{topic}") >= 1,
+                        timeout=900.0):
+            print("the process under test did not come up", file=sys.stderr)
+            return 1
+        time.sleep(2.0)
+        send(WARM_UP)
+        if not wait_for(lambda: len(got) >= WARM_UP, timeout=600.0):
+            print(f"warm-up: {len(got)} of {WARM_UP} outputs", file=sys.stderr)
+            return 1
+        print(f"up and warm after {time.monotonic() - t0:.0f} s")
+        subprocess.run(["callgrind_control", "--zero", str(proc.pid)], check=True, capture_output=True)
+        n0 = len(got)
+        t_phase = time.monotonic()
+        send(a.messages)
+        if not wait_for(lambda: len(got) >= n0 + a.messages, timeout=600.0):
+            print(f"measured phase: {len(got) - n0} of {a.messages} outputs", file=sys.stderr)
+            return 1
+        phase_s = time.monotonic() - t_phase
+        subprocess.run(["callgrind_control", "--dump", str(proc.pid)], check=True, capture_output=True)
+        time.sleep(1.0)
+    finally:
+        spinner.stop()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    dumps = sorted(p for p in work.glob("callgrind.out.*") if re.search(r"\.out\.\d+\.1-\d+$", p.name))
+    if not dumps:
+        dumps = sorted(p for p in work.glob("callgrind.out.*") if "-" in p.name and not p.name.endswith("-01"))
+    per_thread: dict[str, int] = {}
+    per_group: dict[str, int] = collections.Counter()
+    for path in dumps:
+        objs = annotate(path)
+        total = sum(objs.values())
+        if total:
+            per_thread[f"{thread_name(path)} ({path.name})"] = total
+        for obj, n in objs.items():
+            per_group[group_of(obj)] += n
+    n = a.messages
+    total = sum(per_group.values())
+    print(f"case {a.case}: {n} messages at {a.rate:g} Hz over {phase_s:.1f} s under callgrind; "
+          f"{total / n / 1e3:.0f} k instructions per message")
+    print("by shared object (k instructions per message):")
+    for name, v in sorted(per_group.items(), key=lambda kv: -kv[1]):
+        if v / n >= 500:
+            print(f"  {name:<28} {v / n / 1e3:8.1f}  ({100 * v / total:4.1f} %)")
+    print("by thread (k instructions per message):")
+    for name, v in sorted(per_thread.items(), key=lambda kv: -kv[1]):
+        if v / n >= 500:
+            print(f"  {name:<40} {v / n / 1e3:8.1f}")
+    if not a.keep:
+        shutil.rmtree(work, ignore_errors=True)
+    else:
+        print(f"callgrind files in {work}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
