@@ -31,7 +31,8 @@ that machine would. `--after-freeze burst` sends them all at once instead (a
 sensor FIFO read out late). The number of re-phased periods is reported.
 
     AMENT_PREFIX_PATH=.venv .venv/bin/python bench/bench_node_latency.py [--messages 10000]
-        [--rounds 1] [--skip-relay] [--skip-family] [--marker-rate 30] [--node-prefix 'chrt -f 20'] [--after-freeze skip|burst]
+        [--rounds 1] [--skip-relay] [--skip-family] [--marker-rate 30] [--joint-state-rate 0]
+        [--node-prefix 'chrt -f 20'] [--after-freeze skip|burst]
         [--no-freeze-probes] [--dump /tmp/latency]
 
 The publisher starts only once this process's reader is matched with the
@@ -336,6 +337,7 @@ RELAYS = ("executor", "raw")
 
 
 def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_rate: float = 30.0,
+             joint_state_rate: float = 0.0,
              node_prefix: tuple[str, ...] = (), burst: bool = False, probes: bool = True,
              dump: Path | None = None, relay: str | None = None, repo: Path = REPO) -> dict[str, float]:
     """One process under test (the node from `repo`, or with `relay` a bare relay): its figures, printed and returned."""
@@ -353,6 +355,8 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
         cmd = [sys.executable, __file__, "--relay", relay, ns]
     else:
         args = ["-r", f"__ns:=/{ns}", "-p", f"marker_rate:={marker_rate!r}"]
+        if joint_state_rate:  # the node's default is every sample; older trees lack the parameter
+            args += ["-p", f"joint_state_rate:={joint_state_rate!r}"]
         if family:
             args += ["-p", f"family:=[{','.join(family)}]"]
         cmd = [sys.executable, "-m", "occupant_ros.node", "--ros-args", *args]
@@ -613,6 +617,9 @@ def main() -> int:
     ap.add_argument("--compare-repo", type=Path, metavar="DIR",
                     help="also run the node from this source tree (e.g. an export of another commit) in every round")
     ap.add_argument("--marker-rate", type=float, default=30.0, help="node marker rate [Hz] (0 = none)")
+    ap.add_argument("--joint-state-rate", type=float, default=0.0,
+                    help="node joint_states rate [Hz] (0 = every sample, the default; the goal is for every output at "
+                         "the input rate)")
     ap.add_argument("--node-prefix", default="", help="command prefix for the node, e.g. 'chrt -f 20'")
     ap.add_argument("--after-freeze", choices=("skip", "burst"), default="skip",
                     help="publisher pacing after a missed period: re-phase like rclcpp::Rate, or send the backlog")
@@ -623,7 +630,8 @@ def main() -> int:
     a = ap.parse_args()
     if a.machine_only is not None:
         return machine_only(a.machine_only)
-    extra = dict(marker_rate=a.marker_rate, node_prefix=tuple(a.node_prefix.split()), burst=a.after_freeze == "burst",
+    extra = dict(marker_rate=a.marker_rate, joint_state_rate=a.joint_state_rate,
+                 node_prefix=tuple(a.node_prefix.split()), burst=a.after_freeze == "burst",
                  probes=not a.no_freeze_probes)
     print(f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, cores: {os.cpu_count()}, "
           f"FASTDDS_BUILTIN_TRANSPORTS={os.environ.get('FASTDDS_BUILTIN_TRANSPORTS', '(unset: SHM + UDPv4)')}")

@@ -13,8 +13,8 @@ interpreter, numpy, numba's compiled code, the C and C++ runtimes).
 What counts is user-space instructions of the process; system calls, their
 kernel time and cache misses are not in it. Periodic work (Fast DDS's
 heartbeats and discovery, the node's 1 Hz diagnostics) is charged to the
-messages of the measured phase: at a low rate it weighs more per message than
-at 1 kHz. The code paths are those of the 1 kHz bench: every message is handled
+messages of the measured phase: at `--rate` R it weighs 1000 / R times more per
+message than at 1 kHz. The code paths are those of the 1 kHz bench: every message is handled
 as it arrives either way.
 
     AMENT_PREFIX_PATH=.venv .venv/bin/python bench/callgrind_node.py [--case single|family|executor|raw]
@@ -45,14 +45,18 @@ os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 NS = 1_000_000_000
 FAMILY = ["DA", "DB", "DC", "DD", "DE", "DF", "DG"]
 WARM_UP = 100
+# Stamps advance by 1 ms a message, as at 1 kHz, whatever the sending rate: the node integrates
+# (and rate-limits its markers) on stamps, so each message costs what it costs at 1 kHz.
+STAMP_STEP_NS = 1_000_000
 # shared objects by what they are (first match of the object file's name)
 GROUPS = (
     ("Fast DDS", r"libfast(dds|rtps|cdr)"),
-    ("rmw", r"librmw|librosidl_typesupport_fastrtps|libfastrtps_cpp"),
-    ("rcl, rclpy C++", r"librcl|_rclpy_pybind11|librcutils|librosidl|libtracetools|_rclpy|rosidl_generator_py|_s__rosidl"),
-    ("Python interpreter", r"libpython|/python3(\.\d+)?$|_struct|math\.cpython|_json|select\.cpython"),
-    ("numpy", r"numpy"),
+    ("rmw", r"librmw"),
+    ("rcl, rclpy C++", r"librcl|_rclpy_pybind11|librcutils|librosidl_runtime|libtracetools|libspdlog"),
+    ("numpy", r"numpy|_multiarray|_umath"),
+    ("Python interpreter", r"libpython|/python3(\.\d+)?$|_struct|/math\.cpython|_json|select\.cpython|array\.cpython"),
     ("numba compiled code", r"^\?\?\?$|numba|llvmlite"),
+    ("message type support", r"rosidl_typesupport|rosidl_generator"),
     ("C/C++ runtime", r"libc\.so|libstdc\+\+|libm\.so|ld-linux|libgcc|libpthread|vgpreload|libdl"),
 )
 
@@ -64,27 +68,43 @@ def group_of(obj: str) -> str:
     return "other: " + Path(obj).name
 
 
-def annotate(path: Path) -> dict[str, int]:
-    """{object file: self instructions} of one callgrind output file."""
-    out = subprocess.run(["callgrind_annotate", "--inclusive=no", "--threshold=100", str(path)],
-                         capture_output=True, text=True, check=True).stdout
+def self_cost_by_object(path: Path) -> dict[str, int]:
+    """{object file: self instructions} of one callgrind output file (its `ob=` and cost lines).
+
+    A cost line right after `calls=` is the inclusive cost of that call, charged to
+    the callee's own lines as well, so it is skipped.
+    """
+    names: dict[str, str] = {}
     per_obj: dict[str, int] = collections.Counter()
-    for line in out.splitlines():
-        m = re.match(r"\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\S.*?\[(.+)\]\s*$", line)
-        if m:
-            per_obj[m.group(2)] += int(m.group(1).replace(",", ""))
-        else:
-            m = re.match(r"\s*([\d,]+)\s+(?:\([^)]*\)\s+)?\?\?\?:\S+\s*$", line)
+    obj = "???"
+    after_call = False
+    for line in path.read_text(errors="replace").splitlines():
+        if not line:
+            continue
+        c = line[0]
+        if c.isdigit() or c in "+-*":
+            if after_call:
+                after_call = False
+                continue
+            parts = line.split()
+            if len(parts) >= 2:
+                per_obj[obj] += int(parts[1])
+            continue
+        if line.startswith("ob="):
+            m = re.match(r"ob=\((\d+)\)(?: (.*))?", line)
             if m:
-                per_obj["???"] += int(m.group(1).replace(",", ""))
+                if m.group(2):
+                    names[m.group(1)] = m.group(2)
+                obj = names.get(m.group(1), "???")
+            else:
+                obj = line[3:]
+        elif line.startswith("cob="):
+            m = re.match(r"cob=\((\d+)\) (.*)", line)  # defines a name; the object of the call, not ours
+            if m:
+                names[m.group(1)] = m.group(2)
+        elif line.startswith("calls="):
+            after_call = True
     return per_obj
-
-
-def thread_name(path: Path) -> str:
-    """The thread's name, from the `cmd:`/`thread:` lines callgrind writes."""
-    head = path.read_text(errors="replace")[:4000]
-    m = re.search(r"^thread: (\d+)", head, re.M)
-    return f"thread {m.group(1) if m else '?'}"
 
 
 def main() -> int:
@@ -124,9 +144,10 @@ def main() -> int:
             args += ["-p", f"family:=[{','.join(FAMILY)}]"]
         cmd = [sys.executable, "-m", "occupant_ros.node", "--ros-args", *args]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+    log = (work / "process.log").open("w")  # a file: valgrind's and the node's messages never fill a pipe
     proc = subprocess.Popen(["valgrind", "--tool=callgrind", "--separate-threads=yes",
                              f"--callgrind-out-file={work}/callgrind.out", *cmd],
-                            env=env, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            env=env, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, text=True)
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("callgrind_client", context=ctx, namespace=ns)
@@ -154,7 +175,7 @@ def main() -> int:
         due = time.monotonic()
         for k in range(count):
             time.sleep(max(0.0, due - time.monotonic()))
-            stamp[0] += NS // int(a.rate)
+            stamp[0] += STAMP_STEP_NS  # 1 kHz stamps at any sending rate: one model step per message
             msg.header.stamp = Time(sec=stamp[0] // NS, nanosec=stamp[0] % NS)
             msg.linear_acceleration.x = -6.0 if (k // 100) % 2 else -1.0
             pub.publish(msg)
@@ -191,16 +212,16 @@ def main() -> int:
             proc.wait(timeout=120)
         except subprocess.TimeoutExpired:
             proc.kill()
-    dumps = sorted(p for p in work.glob("callgrind.out.*") if re.search(r"\.out\.\d+\.1-\d+$", p.name))
-    if not dumps:
-        dumps = sorted(p for p in work.glob("callgrind.out.*") if "-" in p.name and not p.name.endswith("-01"))
-    per_thread: dict[str, int] = {}
+    # the dump taken after the measured phase: callgrind.out.1-<thread> (the files at exit cover the shutdown)
+    dumps = sorted(work.glob("callgrind.out.1-*"))
+    per_thread: dict[str, tuple[int, str]] = {}
     per_group: dict[str, int] = collections.Counter()
     for path in dumps:
-        objs = annotate(path)
+        objs = self_cost_by_object(path)
         total = sum(objs.values())
         if total:
-            per_thread[f"{thread_name(path)} ({path.name})"] = total
+            top = max(objs, key=lambda o: objs[o])
+            per_thread[f"thread {path.name.rsplit('-', 1)[1]}"] = (total, group_of(top))
         for obj, n in objs.items():
             per_group[group_of(obj)] += n
     n = a.messages
@@ -212,9 +233,9 @@ def main() -> int:
         if v / n >= 500:
             print(f"  {name:<28} {v / n / 1e3:8.1f}  ({100 * v / total:4.1f} %)")
     print("by thread (k instructions per message):")
-    for name, v in sorted(per_thread.items(), key=lambda kv: -kv[1]):
+    for name, (v, top) in sorted(per_thread.items(), key=lambda kv: -kv[1][0]):
         if v / n >= 500:
-            print(f"  {name:<40} {v / n / 1e3:8.1f}")
+            print(f"  {name:<12} {v / n / 1e3:8.1f}  (most in {top})")
     if not a.keep:
         shutil.rmtree(work, ignore_errors=True)
     else:

@@ -139,7 +139,7 @@ def test_live_model_equals_offline_run(default_cfg):
     base = 1_700_000_123 * conversion.NS_PER_S
     heads = []
     for k, (_t, ax, ay, w) in enumerate(sig):
-        heads.append(lm.process(base + k * 1_000_000, ax, ay, w).out.head[0].copy())
+        heads.append(lm.process(base + k * 1_000_000, ax, ay, w).rows[0][Out.HEAD_X:Out.HEAD_Z + 1])
     samples = np.column_stack([sig, np.full(len(sig), np.nan), np.full(len(sig), np.nan)])
     ref = Stepper([default_cfg]).run(samples)
     np.testing.assert_allclose(np.array(heads), ref.head[0], atol=1e-12, rtol=0)
@@ -191,10 +191,11 @@ def test_a_message_allocates_no_arrays_or_result_objects(default_cfg):
             peaks.append(tracemalloc.get_traced_memory()[1] - before)
             del done
         stepper_peak = []
-        for k in range(400, 420):
+        t0 = lm.stepper.time
+        for k in range(1, 21):
             tracemalloc.reset_peak()
             before = tracemalloc.get_traced_memory()[0]
-            lm.stepper.step([(k - 200) * 1e-3, 0.0, 0.0, 0.0, math.nan, math.nan])
+            lm.stepper.step([t0 + k * 1e-3, 0.0, 0.0, 0.0, math.nan, math.nan])
             stepper_peak.append(tracemalloc.get_traced_memory()[1] - before)
     finally:
         tracemalloc.stop()

@@ -371,7 +371,7 @@ class OccupantCore:
         Here rather than on an executor timer: building the report is ~0.3-1 ms of
         Python, which in another thread would share the GIL with the next sample.
         """
-        n = self.node.get_clock().now().nanoseconds
+        n = self._now_ns()  # after every drain of the input queue, so no Time object
         due = self._next_report_ns
         if n < due - DIAGNOSTICS_PERIOD_NS or n >= due + DIAGNOSTICS_PERIOD_NS:
             # the clock jumped (sim time starting, a looping recording): re-phase as an rcl timer
