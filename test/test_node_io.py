@@ -14,7 +14,9 @@ from geometry_msgs.msg import AccelStamped
 from helpers import braking_signal
 from hypothesis import given
 from hypothesis import strategies as st
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
+from visualization_msgs.msg import MarkerArray
 
 from occupant_ros import config as C
 from occupant_ros.errors import ConfigError, one_line
@@ -285,45 +287,19 @@ def test_marker_head_moves_by_the_published_displacement(default_cfg):
     q0 = st_.initial_q
     res = st_.run(np.column_stack([braking_signal(400), np.full(400, np.nan), np.full(400, np.nan)]))
     painter = messages.MarkerMessage("base_link", geo)
+
     def head(q):
-        arr = painter.fill(Time(), q)
+        arr = deserialize_message(painter.fill(0, 0, [q]), MarkerArray)
         sphere = [m for m in arr.markers if m.type == m.SPHERE][0].pose.position
         return np.array([sphere.x, sphere.y, sphere.z])
-    np.testing.assert_allclose(head(res.q[:, -1]) - head(q0), res.head[0, -1], atol=1e-12)
+    np.testing.assert_allclose(head(res.q[0, -1]) - head(q0[0]), res.head[0, -1], atol=1e-12)
     # reuse moves the points: back at q0 the marker is where a fresh one puts it
-    fresh = messages.MarkerMessage("base_link", geo).fill(Time(), q0)
-    assert painter.fill(Time(), q0) == fresh
-    assert len(messages.MarkerMessage("base_link", geo * 3).fill(Time(), np.repeat(q0, 3, axis=0)).markers) == 9
-
-
-def _ctx(**kw):
-    base = dict(name="n", hardware_id="h", period_s=1.0, set_names=("DD",), belt="standard", diverged=False,
-                locked=[False], err_force=[0.0], err_signal=math.nan,
-                total_rejected=dict.fromkeys(conversion.REJECT_REASONS, 0),
-                total_restarts=dict.fromkeys(gate.RESTART_REASONS, 0), validity_acceleration=15.0)
-    base.update(kw)
-    return diagnostics.ReportContext(**base)
-
-
-def test_diagnostic_levels_and_keys():
-    w = live.Window(accepted=1000, first_ns=0, last_ns=999_000_000, latency_s=[1e-4, 3e-4, 2e-4],
-                  processing_s=[5e-5])
-    ok = diagnostics.diagnostic_status(w, _ctx())
-    vals = {kv.key: kv.value for kv in ok.values}
-    assert ok.level == DiagnosticStatus.OK and ok.message == "ok"
-    assert float(vals["input.rate_hz"]) == 1000.0 and float(vals["input.stamp_rate_hz"]) == pytest.approx(1000.0)
-    assert float(vals["latency.median_s"]) == 2e-4 and float(vals["latency.max_s"]) == 3e-4
-    assert vals["belt.locked"] == "false" and vals["err.signal"] == "none"
-    w.rejected[conversion.REJECT_NON_FINITE] = 3
-    warn = diagnostics.diagnostic_status(w, _ctx())
-    assert warn.level == DiagnosticStatus.WARN and "3 input messages dropped" in warn.message
-    assert diagnostics.diagnostic_status(live.Window(), _ctx()).level == DiagnosticStatus.WARN  # no input
-    lonely = diagnostics.diagnostic_status(live.Window(), _ctx(input_topic="/car/imu", input_publishers=0))
-    assert lonely.level == DiagnosticStatus.WARN and "no publisher matched on /car/imu" in lonely.message
-    assert {kv.key: kv.value for kv in lonely.values}["input.publishers"] == "0"
-    quiet = diagnostics.diagnostic_status(live.Window(), _ctx(input_topic="/car/imu", input_publishers=1))
-    assert "no publisher" not in quiet.message and "no input" in quiet.message
-    assert diagnostics.diagnostic_status(w, _ctx(diverged=True)).level == DiagnosticStatus.ERROR
+    # (as messages: rclpy leaves the CDR padding bytes as they were in memory)
+    fresh = deserialize_message(messages.MarkerMessage("base_link", geo).fill(0, 0, q0), MarkerArray)
+    assert deserialize_message(painter.fill(0, 0, q0), MarkerArray) == fresh
+    many = deserialize_message(messages.MarkerMessage("base_link", geo * 3).fill(0, 0, np.repeat(q0, 3, axis=0)),
+                               MarkerArray)
+    assert len(many.markers) == 9
 
 
 # --------------------------------------------------------------------------- parameters

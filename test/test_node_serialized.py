@@ -19,7 +19,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu, JointState
+from visualization_msgs.msg import MarkerArray
 
+from occupant_ros.config import load_model_config, load_parameter_sets
+from occupant_ros.model import body_points
 from occupant_ros.node import conversion, messages, serialized
 
 INT32 = st.integers(-(2**31), 2**31 - 1)
@@ -164,6 +167,35 @@ def test_filled_joint_states_deserialize_to_the_message(frame_id, sec, nanosec, 
     assert list(got.name) == list(messages.JOINT_NAMES)
     assert len(got.position) == 3 and all(same(a, b) for a, b in zip(got.position, q))
     assert len(got.velocity) == 0 and len(got.effort) == 0
+
+
+_CFG = load_model_config()
+_SETS = load_parameter_sets()["double"]
+LANES = [messages.LaneGeometry.from_config(n, _CFG.with_parameters(_SETS[n])) for n in ("DA", "DD", "DG")]
+
+
+@settings(max_examples=60, deadline=None)
+@given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, lanes=st.integers(1, 3),
+       q=st.lists(st.tuples(*(st.floats(-4.0, 4.0) for _ in range(3))), min_size=3, max_size=3))
+def test_filled_markers_deserialize_to_the_message(frame_id, sec, nanosec, lanes, q):
+    """The markers' bytes are the MarkerArray the message API builds with the same points and stamps."""
+    geo = LANES[:lanes]
+    painter = messages.MarkerMessage(frame_id, geo)
+    painter.fill(0, 0, [(0.1, 0.2, 0.3)] * lanes)  # a previous fill leaves nothing behind
+    got = deserialize_message(painter.fill(sec, nanosec, q), MarkerArray)
+    want = deserialize_message(serialize_message(painter.msg), MarkerArray)
+    for i, g in enumerate(geo):
+        body = body_points(g.config, q[i])
+        rods, sphere, belt = want.markers[3 * i:3 * i + 3]
+        for point, v in ((rods.points[1], body.t1), (rods.points[2], body.head), (sphere.pose.position, body.head),
+                         (belt.points[1], body.sternum)):
+            point.x, point.y, point.z = v.tolist()
+        for m in (rods, sphere, belt):
+            m.header.stamp.sec, m.header.stamp.nanosec = sec, nanosec
+            assert m.header.frame_id == frame_id and m.ns == g.name
+        assert [rods.points[0].x, rods.points[0].y, rods.points[0].z] == g.hip.tolist()
+        assert [belt.points[2].x, belt.points[2].y, belt.points[2].z] == g.buckle.tolist()
+    assert got == want and len(got.markers) == 3 * lanes
 
 
 def test_a_template_refuses_a_slot_it_cannot_find():

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, PointStamped, Vector3Stamped, WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA
@@ -133,11 +132,12 @@ def _set(p: Point, v: np.ndarray) -> None:
 
 
 class MarkerMessage:
-    """A reused MarkerArray: rods (hip-T1-head), head sphere, belt (D-ring-sternum-buckle) per lane; ns = set name.
+    """A MarkerArray as bytes: rods (hip-T1-head), head sphere, belt (D-ring-sternum-buckle) per lane; ns = set name.
 
-    Built once per geometry; `fill` moves the points in place. Constructing
-    Marker messages costs a few hundred µs, which at 30 Hz would delay the
-    following input samples.
+    Serialized once per geometry and frame; `fill` writes the stamps and the
+    moving points into the bytes (see serialized.Template). Converting a
+    MarkerArray object for publishing costs about 0.1 ms of Python and C per
+    lane, which the sample that carries the markers would wait for.
     """
 
     def __init__(self, frame_id: str, lanes: Sequence[LaneGeometry]) -> None:
@@ -160,24 +160,43 @@ class MarkerMessage:
             _set(belt.points[0], g.d_ring)
             _set(belt.points[2], g.buckle)
             for m in (rods, sphere, belt):
-                m.header.frame_id = frame_id
                 m.pose.orientation.w = 1.0
                 self.msg.markers.append(m)
+        self.set_frame(frame_id)
 
     def set_frame(self, frame_id: str) -> None:
+        """Relabel the markers (serializes the template again)."""
         for m in self.msg.markers:
             m.header.frame_id = frame_id
-
-    def fill(self, stamp: Time, q: np.ndarray) -> MarkerArray:
-        """q: per lane (in the order of the geometry) its coordinates (theta1, phi, theta2) [rad], (lanes, 3)."""
+        slots: list[serialized.Slot] = []
         ms = self.msg.markers
+        for i in range(len(self.lanes)):
+            rods, sphere, belt = ms[3 * i], ms[3 * i + 1], ms[3 * i + 2]
+            slots += [(serialized.STAMP, _stamp_setter(m)) for m in (rods, sphere, belt)]
+            # in fill's order: T1, head (rods), head (sphere), sternum (belt)
+            slots += [(serialized.XYZ, _point_setter(p))
+                      for p in (rods.points[1], rods.points[2], sphere.pose.position, belt.points[1])]
+        self.template = serialized.Template(self.msg, slots)
+
+    def fill(self, sec: int, nanosec: int, q: Sequence[Sequence[float]]) -> bytes:
+        """q: per lane (in the order of the geometry) its coordinates (theta1, phi, theta2) [rad], (lanes, 3)."""
+        t = self.template
+        t.set_stamps(sec, nanosec)
         for i, g in enumerate(self.lanes):
             body = body_points(g.config, q[i])
-            rods, sphere, belt = ms[3 * i], ms[3 * i + 1], ms[3 * i + 2]
-            _set(rods.points[1], body.t1)
-            _set(rods.points[2], body.head)
-            _set(sphere.pose.position, body.head)
-            _set(belt.points[1], body.sternum)
-            for m in (rods, sphere, belt):
-                m.header.stamp = stamp
-        return self.msg
+            t1, head, sternum = body.t1.tolist(), body.head.tolist(), body.sternum.tolist()
+            for k, v in enumerate((t1, head, head, sternum)):
+                t.set_xyz(4 * i + k, v[0], v[1], v[2])
+        return t.data()
+
+
+def _stamp_setter(m: Marker) -> Callable[[Sequence[int]], None]:
+    def set_stamp(v: Sequence[int]) -> None:
+        m.header.stamp.sec, m.header.stamp.nanosec = v
+    return set_stamp
+
+
+def _point_setter(p: Point) -> Callable[[Sequence[float]], None]:
+    def set_point(v: Sequence[float]) -> None:
+        p.x, p.y, p.z = v
+    return set_point

@@ -19,7 +19,6 @@ from collections.abc import Callable
 from typing import Any, NoReturn
 
 import rclpy
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped, WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
@@ -206,6 +205,7 @@ class OccupantCore:
         self.joint_pub = node.create_publisher(JointState, JOINT_STATES_TOPIC, OUTPUT_QOS)
         self._joint = serialized.raw_publisher(self.joint_pub)
         self.marker_pub = node.create_publisher(MarkerArray, "markers", MARKER_QOS)
+        self._marker = serialized.raw_publisher(self.marker_pub)
         self.diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._static = [self.joint_pub, self.marker_pub, self.diag_pub]
         self._err_sub = node.create_subscription(Bool, "err_command", self._on_err, 10)
@@ -344,7 +344,7 @@ class OccupantCore:
         if rate > 0.0 and _due(rate, self._last_marker_ns, t_ns):
             self._last_marker_ns = t_ns
             q = [r[_THETA1:_THETA2 + 1] for r in rows]
-            self.marker_pub.publish(self._markers.fill(Time(sec=sec, nanosec=nanosec), q))
+            self._marker(self._markers.fill(sec, nanosec, q))
         w.processing_s.append(time.perf_counter() - t0)
 
     def _now_ns(self) -> int:
@@ -469,7 +469,8 @@ class OccupantCore:
             self._set_env({key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()})
         if new.frame_id != old.frame_id:
             self.joint_msg = messages.JointOutput(new.frame_id)
-        self._markers.set_frame(new.frame_id)
+        if new.frame_id != old.frame_id:
+            self._markers.set_frame(new.frame_id)
         log = self.node.get_logger()
         if stepper is not None:
             lm.replace_stepper(stepper, ", ".join(structural))
