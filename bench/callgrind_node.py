@@ -18,7 +18,7 @@ message than at 1 kHz. The code paths are those of the 1 kHz bench: every messag
 as it arrives either way.
 
     AMENT_PREFIX_PATH=.venv .venv/bin/python bench/callgrind_node.py [--case single|family|executor|raw]
-        [--messages 300] [--rate 50] [--marker-rate 30] [--keep DIR]
+        [--messages 300] [--rate 50] [--marker-rate 30] [--repo DIR] [--keep DIR] [--no-valgrind]
 """
 
 from __future__ import annotations
@@ -107,6 +107,36 @@ def self_cost_by_object(path: Path) -> dict[str, int]:
     return per_obj
 
 
+def thread_cpu(pid: int) -> dict[str, tuple[float, float]]:
+    """{thread name (tid): (user s, system s)} from /proc/<pid>/task/*/stat."""
+    tick = os.sysconf("SC_CLK_TCK")
+    out = {}
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            stat = (task / "stat").read_text()
+        except OSError:
+            continue
+        name = stat[stat.index("(") + 1:stat.rindex(")")]
+        fields = stat[stat.rindex(")") + 2:].split()
+        out[f"{name} ({task.name})"] = (int(fields[11]) / tick, int(fields[12]) / tick)
+    return out
+
+
+def report_thread_cpu(before: dict[str, tuple[float, float]], after: dict[str, tuple[float, float]], n: int,
+                      case: str, rate: float, phase_s: float) -> None:
+    rows = []
+    for name, (u1, s1) in after.items():
+        u0, s0 = before.get(name, (0.0, 0.0))
+        rows.append((name, (u1 - u0) / n * 1e6, (s1 - s0) / n * 1e6))
+    user, system = sum(r[1] for r in rows), sum(r[2] for r in rows)
+    print(f"case {case}: {n} messages at {rate:g} Hz over {phase_s:.1f} s, CPU from /proc (clock ticks of "
+          f"{1e3 / os.sysconf('SC_CLK_TCK'):g} ms): {user + system:.0f} us per message, user {user:.0f}, "
+          f"system {system:.0f}; load average {os.getloadavg()[0]:.2f}")
+    for name, u, s in sorted(rows, key=lambda r: -(r[1] + r[2])):
+        if u + s >= 1.0:
+            print(f"  {name:<28} user {u:6.0f} us, system {s:6.0f} us")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", choices=("single", "family", "executor", "raw"), default="single")
@@ -114,9 +144,14 @@ def main() -> int:
     ap.add_argument("--rate", type=float, default=50.0)
     ap.add_argument("--marker-rate", type=float, default=30.0)
     ap.add_argument("--node-args", default="", help="more ROS arguments for the node, e.g. '-p joint_state_rate:=30.0'")
+    ap.add_argument("--repo", type=Path, default=REPO,
+                    help="run the node from this source tree (e.g. an export of another commit), for an A/B")
     ap.add_argument("--keep", type=Path, help="keep the callgrind files in this directory")
+    ap.add_argument("--no-valgrind", action="store_true",
+                    help="run the process as it is and report user and system CPU per message per thread from "
+                         "/proc instead (load-dependent; pair with --rate 1000)")
     a = ap.parse_args()
-    if shutil.which("valgrind") is None:
+    if not a.no_valgrind and shutil.which("valgrind") is None:
         print("valgrind is not installed", file=sys.stderr)
         return 2
 
@@ -143,11 +178,13 @@ def main() -> int:
         if a.case == "family":
             args += ["-p", f"family:=[{','.join(FAMILY)}]"]
         cmd = [sys.executable, "-m", "occupant_ros.node", "--ros-args", *args]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+    repo = a.repo.resolve()
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")]))
     log = (work / "process.log").open("w")  # a file: valgrind's and the node's messages never fill a pipe
-    proc = subprocess.Popen(["valgrind", "--tool=callgrind", "--separate-threads=yes",
-                             f"--callgrind-out-file={work}/callgrind.out", *cmd],
-                            env=env, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, text=True)
+    prefix = [] if a.no_valgrind else ["valgrind", "--tool=callgrind", "--separate-threads=yes",
+                                       f"--callgrind-out-file={work}/callgrind.out"]
+    # cwd: `python -m` puts the working directory first on sys.path, before PYTHONPATH
+    proc = subprocess.Popen([*prefix, *cmd], env=env, cwd=repo, stdout=log, stderr=subprocess.STDOUT, text=True)
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("callgrind_client", context=ctx, namespace=ns)
@@ -183,9 +220,10 @@ def main() -> int:
 
     try:
         t0 = time.monotonic()
-        if not wait_for(lambda: pub.get_subscription_count() >= 1 and node.count_publishers(f"/{ns}/{topic}") >= 1,
-                        timeout=900.0):
-            print("the process under test did not come up", file=sys.stderr)
+        if not wait_for(lambda: proc.poll() is not None or (
+                pub.get_subscription_count() >= 1 and node.count_publishers(f"/{ns}/{topic}") >= 1), timeout=900.0) \
+                or proc.poll() is not None:
+            print(f"the process under test did not come up (see {log.name})", file=sys.stderr)
             return 1
         time.sleep(2.0)
         send(WARM_UP)
@@ -193,7 +231,10 @@ def main() -> int:
             print(f"warm-up: {len(got)} of {WARM_UP} outputs", file=sys.stderr)
             return 1
         print(f"up and warm after {time.monotonic() - t0:.0f} s")
-        subprocess.run(["callgrind_control", "--zero", str(proc.pid)], check=True, capture_output=True)
+        if a.no_valgrind:
+            before = thread_cpu(proc.pid)
+        else:
+            subprocess.run(["callgrind_control", "--zero", str(proc.pid)], check=True, capture_output=True)
         n0 = len(got)
         t_phase = time.monotonic()
         send(a.messages)
@@ -201,8 +242,11 @@ def main() -> int:
             print(f"measured phase: {len(got) - n0} of {a.messages} outputs", file=sys.stderr)
             return 1
         phase_s = time.monotonic() - t_phase
-        subprocess.run(["callgrind_control", "--dump", str(proc.pid)], check=True, capture_output=True)
-        time.sleep(1.0)
+        if a.no_valgrind:
+            after = thread_cpu(proc.pid)
+        else:
+            subprocess.run(["callgrind_control", "--dump", str(proc.pid)], check=True, capture_output=True)
+            time.sleep(1.0)
     finally:
         spinner.stop()
         node.destroy_node()
@@ -212,6 +256,9 @@ def main() -> int:
             proc.wait(timeout=120)
         except subprocess.TimeoutExpired:
             proc.kill()
+    if a.no_valgrind:
+        report_thread_cpu(before, after, a.messages, a.case, a.rate, phase_s)
+        return 0
     # the dump taken after the measured phase: callgrind.out.1-<thread> (the files at exit cover the shutdown)
     dumps = sorted(work.glob("callgrind.out.1-*"))
     per_thread: dict[str, tuple[int, str]] = {}
