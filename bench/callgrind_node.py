@@ -3,8 +3,10 @@
 CPU time on this machine scatters with its load and its stalls; instruction
 counts do not. This runs the process under test with `valgrind
 --tool=callgrind --separate-threads=yes`, feeds it Imu messages at a low rate
-from this process (reliable, as bench_node_latency.py's publisher) and takes its
-first output topic here (a reliable subscriber, as the bench's), zeroes the
+from this process (reliable, as bench_node_latency.py's publisher), stamped 1 ms
+apart whatever the sending rate, and takes the output the bench takes here
+(head_displacement; family/head_displacement/max; the relay's, with a reliable
+subscriber, as the bench's), zeroes the
 counters after a warm-up, sends `--messages` more, waits for their outputs and
 dumps. The report gives the instructions per message of each thread and of
 each group of shared objects (Fast DDS, rmw, rcl and rclpy's C++, the Python
@@ -17,8 +19,12 @@ messages of the measured phase: at `--rate` R it weighs 1000 / R times more per
 message than at 1 kHz. The code paths are those of the 1 kHz bench: every message is handled
 as it arrives either way.
 
+With `--no-valgrind` the process runs as it is, and the report gives the user and
+system CPU per message of each of its threads from /proc/<pid>/task (which, unlike
+instruction counts, depends on the machine's load; use --rate 1000).
+
     AMENT_PREFIX_PATH=.venv .venv/bin/python bench/callgrind_node.py [--case single|family|executor|raw]
-        [--messages 300] [--rate 50] [--marker-rate 30] [--repo DIR] [--keep DIR] [--no-valgrind]
+        [--messages 1000] [--rate 200] [--marker-rate 30] [--repo DIR] [--keep DIR] [--no-valgrind]
 """
 
 from __future__ import annotations
@@ -140,8 +146,8 @@ def report_thread_cpu(before: dict[str, tuple[float, float]], after: dict[str, t
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", choices=("single", "family", "executor", "raw"), default="single")
-    ap.add_argument("--messages", type=int, default=300)
-    ap.add_argument("--rate", type=float, default=50.0)
+    ap.add_argument("--messages", type=int, default=1000)
+    ap.add_argument("--rate", type=float, default=200.0, help="sending rate [Hz]; stamps are 1 ms apart at any rate")
     ap.add_argument("--marker-rate", type=float, default=30.0)
     ap.add_argument("--node-args", default="", help="more ROS arguments for the node, e.g. '-p joint_state_rate:=30.0'")
     ap.add_argument("--repo", type=Path, default=REPO,
@@ -152,8 +158,8 @@ def main() -> int:
                          "/proc instead (load-dependent; pair with --rate 1000)")
     a = ap.parse_args()
     if not a.no_valgrind and shutil.which("valgrind") is None:
-        print("valgrind is not installed", file=sys.stderr)
-        return 2
+        print("callgrind_node.py: valgrind is not installed: nothing measured (or use --no-valgrind)")
+        return 0  # `make bench` runs every script; a missing tool is no failure of the code
 
     import rclpy
     from builtin_interfaces.msg import Time
