@@ -1,4 +1,4 @@
-"""The node's output messages: serialized once and refilled per sample (markers: a reused message object)."""
+"""The node's output messages: serialized once and refilled per sample."""
 
 from __future__ import annotations
 

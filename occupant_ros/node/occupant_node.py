@@ -469,7 +469,6 @@ class OccupantCore:
             self._set_env({key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()})
         if new.frame_id != old.frame_id:
             self.joint_msg = messages.JointOutput(new.frame_id)
-        if new.frame_id != old.frame_id:
             self._markers.set_frame(new.frame_id)
         log = self.node.get_logger()
         if stepper is not None:
