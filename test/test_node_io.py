@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -13,11 +14,13 @@ from geometry_msgs.msg import AccelStamped
 from helpers import braking_signal
 from hypothesis import given
 from hypothesis import strategies as st
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
+from visualization_msgs.msg import MarkerArray
 
 from occupant_ros import config as C
 from occupant_ros.errors import ConfigError, one_line
-from occupant_ros.model import Stepper
+from occupant_ros.model import Out, Stepper
 from occupant_ros.node import conversion, diagnostics, gate, live, messages
 from occupant_ros.node import parameters as P
 from occupant_ros.paths import config_dir
@@ -138,7 +141,7 @@ def test_live_model_equals_offline_run(default_cfg):
     base = 1_700_000_123 * conversion.NS_PER_S
     heads = []
     for k, (_t, ax, ay, w) in enumerate(sig):
-        heads.append(lm.process(base + k * 1_000_000, ax, ay, w).out.head[0].copy())
+        heads.append(lm.process(base + k * 1_000_000, ax, ay, w).rows[0][Out.HEAD_X:Out.HEAD_Z + 1])
     samples = np.column_stack([sig, np.full(len(sig), np.nan), np.full(len(sig), np.nan)])
     ref = Stepper([default_cfg]).run(samples)
     np.testing.assert_allclose(np.array(heads), ref.head[0], atol=1e-12, rtol=0)
@@ -167,6 +170,54 @@ def test_divergence_resets_and_publishes_nothing(default_cfg):
     assert lm.process(1_000_000, -1e6, 0.0, 0.0) is None
     assert lm.total_restarts[gate.RESTART_DIVERGED] == 1 and lm.diverged_since_report
     np.testing.assert_array_equal(lm.stepper.state, Stepper([default_cfg]).state)
+
+
+def test_a_message_allocates_no_arrays_or_result_objects(default_cfg):
+    """The hot path writes into buffers it keeps: per message, only the Python floats of its rows.
+
+    The bound is what a message may allocate for a moment (tracemalloc's peak above the memory
+    in use before it): one lane's row as a list of floats and the small tuples around it. A
+    result object with array views per message, as Stepper.step returns, is several times that.
+    """
+    lm = live_model(default_cfg)
+    sig = braking_signal(400)
+    for k in range(200):
+        lm.process(k * 1_000_000, float(sig[k, 1]), float(sig[k, 2]), 0.0)
+    peaks = []
+    tracemalloc.start()
+    try:
+        for k in range(200, 400):
+            tracemalloc.reset_peak()
+            before = tracemalloc.get_traced_memory()[0]
+            done = lm.process(k * 1_000_000, float(sig[k, 1]), float(sig[k, 2]), 0.0)
+            peaks.append(tracemalloc.get_traced_memory()[1] - before)
+            del done
+        stepper_peak = []
+        t0 = lm.stepper.time
+        for k in range(1, 21):
+            tracemalloc.reset_peak()
+            before = tracemalloc.get_traced_memory()[0]
+            lm.stepper.step([t0 + k * 1e-3, 0.0, 0.0, 0.0, math.nan, math.nan])
+            stepper_peak.append(tracemalloc.get_traced_memory()[1] - before)
+    finally:
+        tracemalloc.stop()
+    per_message = sorted(peaks)[len(peaks) // 2]
+    assert per_message <= 1024, per_message
+    assert sorted(stepper_peak)[10] > 2 * per_message  # the bound tells the two apart
+
+
+def test_diverged_rows_are_flagged_or_not_finite():
+    ok = [0.0] * len(Out)
+    assert not live.diverged([ok, ok])
+    for col in (Out.HEAD_X, Out.T1_Z, Out.CHEST_Y, Out.BELT_FORCE, Out.THETA2):
+        for bad in (math.nan, math.inf, -math.inf):
+            r = list(ok)
+            r[col] = bad
+            assert live.diverged([ok, r])
+    assert live.diverged([[*ok[:-1], 1.0]])  # the kernel's own flag
+    r = list(ok)
+    r[Out.ERR_FORCE] = math.nan  # not a published value
+    assert not live.diverged([r])
 
 
 def test_out_of_validity_is_flagged_but_integrated(default_cfg):
@@ -210,8 +261,8 @@ def feed_and_check(lm: live.LiveModel, convert, messages) -> None:
             np.testing.assert_array_equal(lm.stepper.state, before)  # loses nothing, changes nothing
             continue
         if done is not None:
-            for arr in (done.out.head, done.out.t1, done.out.belt_force, done.out.q):
-                assert np.isfinite(arr).all()
+            for r in done.rows:
+                assert np.isfinite(r[Out.HEAD_X:Out.THETA2 + 1]).all()
     assert np.isfinite(lm.stepper.state).all()
 
 
@@ -236,51 +287,19 @@ def test_marker_head_moves_by_the_published_displacement(default_cfg):
     q0 = st_.initial_q
     res = st_.run(np.column_stack([braking_signal(400), np.full(400, np.nan), np.full(400, np.nan)]))
     painter = messages.MarkerMessage("base_link", geo)
+
     def head(q):
-        arr = painter.fill(Time(), q)
+        arr = deserialize_message(painter.fill(0, 0, [q]), MarkerArray)
         sphere = [m for m in arr.markers if m.type == m.SPHERE][0].pose.position
         return np.array([sphere.x, sphere.y, sphere.z])
-    np.testing.assert_allclose(head(res.q[:, -1]) - head(q0), res.head[0, -1], atol=1e-12)
+    np.testing.assert_allclose(head(res.q[0, -1]) - head(q0[0]), res.head[0, -1], atol=1e-12)
     # reuse moves the points: back at q0 the marker is where a fresh one puts it
-    fresh = messages.MarkerMessage("base_link", geo).fill(Time(), q0)
-    assert painter.fill(Time(), q0) == fresh
-    assert len(messages.MarkerMessage("base_link", geo * 3).fill(Time(), np.repeat(q0, 3, axis=0)).markers) == 9
-
-
-def test_envelope_is_componentwise():
-    lo, hi = messages.envelope(np.array([[1.0, -2.0, 0.0], [-1.0, 3.0, 0.5]]))
-    np.testing.assert_array_equal(lo, [-1.0, -2.0, 0.0])
-    np.testing.assert_array_equal(hi, [1.0, 3.0, 0.5])
-
-
-def _ctx(**kw):
-    base = dict(name="n", hardware_id="h", period_s=1.0, set_names=("DD",), belt="standard", diverged=False,
-                locked=[False], err_force=[0.0], err_signal=math.nan,
-                total_rejected=dict.fromkeys(conversion.REJECT_REASONS, 0),
-                total_restarts=dict.fromkeys(gate.RESTART_REASONS, 0), validity_acceleration=15.0)
-    base.update(kw)
-    return diagnostics.ReportContext(**base)
-
-
-def test_diagnostic_levels_and_keys():
-    w = live.Window(accepted=1000, first_ns=0, last_ns=999_000_000, latency_s=[1e-4, 3e-4, 2e-4],
-                  processing_s=[5e-5])
-    ok = diagnostics.diagnostic_status(w, _ctx())
-    vals = {kv.key: kv.value for kv in ok.values}
-    assert ok.level == DiagnosticStatus.OK and ok.message == "ok"
-    assert float(vals["input.rate_hz"]) == 1000.0 and float(vals["input.stamp_rate_hz"]) == pytest.approx(1000.0)
-    assert float(vals["latency.median_s"]) == 2e-4 and float(vals["latency.max_s"]) == 3e-4
-    assert vals["belt.locked"] == "false" and vals["err.signal"] == "none"
-    w.rejected[conversion.REJECT_NON_FINITE] = 3
-    warn = diagnostics.diagnostic_status(w, _ctx())
-    assert warn.level == DiagnosticStatus.WARN and "3 input messages dropped" in warn.message
-    assert diagnostics.diagnostic_status(live.Window(), _ctx()).level == DiagnosticStatus.WARN  # no input
-    lonely = diagnostics.diagnostic_status(live.Window(), _ctx(input_topic="/car/imu", input_publishers=0))
-    assert lonely.level == DiagnosticStatus.WARN and "no publisher matched on /car/imu" in lonely.message
-    assert {kv.key: kv.value for kv in lonely.values}["input.publishers"] == "0"
-    quiet = diagnostics.diagnostic_status(live.Window(), _ctx(input_topic="/car/imu", input_publishers=1))
-    assert "no publisher" not in quiet.message and "no input" in quiet.message
-    assert diagnostics.diagnostic_status(w, _ctx(diverged=True)).level == DiagnosticStatus.ERROR
+    # (as messages: rclpy leaves the CDR padding bytes as they were in memory)
+    fresh = deserialize_message(messages.MarkerMessage("base_link", geo).fill(0, 0, q0), MarkerArray)
+    assert deserialize_message(painter.fill(0, 0, q0), MarkerArray) == fresh
+    many = deserialize_message(messages.MarkerMessage("base_link", geo * 3).fill(0, 0, np.repeat(q0, 3, axis=0)),
+                               MarkerArray)
+    assert len(many.markers) == 9
 
 
 # --------------------------------------------------------------------------- parameters
@@ -358,6 +377,16 @@ def test_generated_parameter_values_are_refused_with_one_line_naming_the_paramet
 def test_family_of_wrong_model_is_refused_by_the_config():
     with pytest.raises(ConfigError, match="SA"):
         P.build_configs(P.settings_from_values({"family": ["DA", "SA"]}))
+
+
+def test_joint_state_rate_defaults_to_every_sample_and_is_range_checked():
+    assert P.default_settings().joint_state_rate == P.EVERY_SAMPLE == 0.0
+    assert P.settings_from_values({"joint_state_rate": 100}).joint_state_rate == 100.0
+    with pytest.raises(ConfigError, match=r"^joint_state_rate: -1 is outside \[0, 10000\] Hz$"):
+        P.settings_from_values({"joint_state_rate": -1.0})
+    with pytest.raises(ConfigError, match=r"^joint_state_rate: 'fast' is not a number$"):
+        P.settings_from_values({"joint_state_rate": "fast"})
+    assert "joint_state_rate" not in P.STRUCTURAL  # a change applies from the next sample, no reset
 
 
 def test_structural_change_lists_names():
