@@ -6,13 +6,15 @@ parameter-set file, MCAP recordings) goes through `AtomicFile`:
 - the output path must be a regular file or not exist yet: a directory, symbolic
   link, FIFO, socket or device node is refused (as root, `--output /dev/null`
   must not replace /dev/null), and so is a path that is one of the run's inputs;
-- the data go to a temporary file in the target directory, created by
-  `tempfile.mkstemp` (O_CREAT | O_EXCL | O_NOFOLLOW, unpredictable name), so a
-  symbolic link planted under any name is never followed;
+- the data go to a temporary file in the target directory, created with
+  O_CREAT | O_EXCL | O_NOFOLLOW under an unpredictable name, so a symbolic link
+  planted under any name is never followed;
 - the finished file gets the mode a new file gets from the umask
   (0666 & ~umask), or the mode of the file it replaces, and is renamed over the
   target in one step: readers see the old file or the new one, never half;
-- on an exception, and on SIGTERM, SIGHUP or SIGINT, the temporary is removed.
+- on an exception, and on SIGTERM, SIGHUP or SIGINT, the temporary is removed
+  (its name is registered for that before the file exists, so no moment is
+  left uncovered);
   Temporaries are named `.occupant-tmp-<pid>-<random>.tmp`; opening an output
   removes those of its directory whose process no longer exists (SIGKILL cannot
   be caught, so the next run cleans up after it).
@@ -22,9 +24,9 @@ from __future__ import annotations
 
 import os
 import re
+import secrets
 import signal
 import stat
-import tempfile
 import threading
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
@@ -114,13 +116,10 @@ class AtomicFile:
         self.path = check_output_path(path, inputs)
         directory = _parent(self.path)
         remove_stale_temporaries(directory)
-        with _lock:
-            try:
-                fd, tmp = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-", suffix=TEMP_SUFFIX,
-                                           dir=directory)
-            except OSError as exc:
-                raise OutputError(f"{self.path}: cannot write ({exc.strerror})") from None
-            _register(tmp)
+        try:
+            fd, tmp = _create_temporary(directory)
+        except OSError as exc:
+            raise OutputError(f"{self.path}: cannot write ({exc.strerror or exc})") from None
         self.temporary = Path(tmp)
         self._done = False
         try:
@@ -238,6 +237,29 @@ def _mode_for(path: Path) -> int:
 _lock = threading.RLock()
 _live: set[str] = set()
 _previous: dict[int, Any] = {}
+
+
+def _create_temporary(directory: Path) -> tuple[int, str]:
+    """A new, exclusive temporary in `directory`, registered for the signal cleanup: (fd, path).
+
+    Its name is registered, and the handlers installed, before the file exists: a signal
+    at any moment finds every temporary this process has made (mkstemp would leave a
+    window between creating the file and registering it). A name that exists already
+    carries this process's pid, so it can only be a dead process's leftover.
+    """
+    flags = os.O_RDWR | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOFOLLOW", 0)
+    for _ in range(100):
+        tmp = str(directory / f"{TEMP_PREFIX}{os.getpid()}-{secrets.token_hex(6)}{TEMP_SUFFIX}")
+        with _lock:
+            _register(tmp)
+        try:
+            return os.open(tmp, flags, 0o600), tmp
+        except FileExistsError:
+            _unregister(tmp)
+        except BaseException:
+            _unregister(tmp)
+            raise
+    raise FileExistsError(f"no free temporary name in {directory}")
 
 
 def _register(tmp: str) -> None:
