@@ -17,6 +17,7 @@ import yaml
 
 from .errors import ConfigError, is_finite_number, quote, shorten
 from .model.params import (
+    INTEGRATION_METHODS,
     LOCK_SENSINGS,
     NECK_REFERENCES,
     Arms,
@@ -88,6 +89,7 @@ SCHEMA: dict[str, Spec] = {
     "arms.stiffness": Spec("N/m", "float", 0.0, 1e6),
     "arms.damping": Spec("N*s/m", "float", 0.0, 1e5),
     "numerics.dt": Spec("s", "float", 1e-5, 0.01),
+    "numerics.method": Spec("-", "choice", choices=INTEGRATION_METHODS),
     "numerics.max_rate": Spec("rad/s", "float", 1.0, 1e4),
     "numerics.max_sample_gap": Spec("s", "float", 0.001, 3600.0),
 }
@@ -408,6 +410,7 @@ def build_config(
         max_rate=v["numerics.max_rate"],
         max_sample_gap=v["numerics.max_sample_gap"],
         neck_reference=v["neck.reference"],
+        method=v["numerics.method"],
     )
 
 

@@ -68,15 +68,16 @@ def _energy(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
     return kin + pot, kin
 
 
-@pytest.mark.parametrize("model, neck", [("single", "vehicle"), ("double", "vehicle"), ("double", "torso")])
-def test_energy_is_conserved_without_damping_and_restraints(model: str, neck: str) -> None:
+def _energy_drift(model: str, neck: str, method: str, dt: float) -> float:
+    """Largest energy drift over 4 s of a kicked, undamped, unrestrained pendulum, per peak kinetic energy."""
     cfg = load_model_config(model=model, overrides={**(SINGLE_OFF if model == "single" else OFF),
-                                                     "neck.reference": neck})
+                                                     "neck.reference": neck, "numerics.method": method,
+                                                     "numerics.dt": dt})
     p = pack(cfg)
     p[L.DAMPING] = 0.0
     x, p = initial_state(p)
     x[3:6] = (1.5, -1.0, 2.0 if model == "double" else 0.0)  # kick it
-    t = np.arange(0, 4.0 + 1e-9, 0.001)
+    t = np.arange(0, 4.0 + 1e-9, dt)
     xs, aux = x[None].copy(), np.zeros((1, L.N_AUX))
     aux[:, L.Aux.ERR_ON] = aux[:, L.Aux.ERR_OFF] = math.nan
     out = np.empty((1, 1, L.N_OUT))
@@ -88,7 +89,22 @@ def test_energy_is_conserved_without_damping_and_restraints(model: str, neck: st
         drift = max(drift, abs(e - e0))
         kin_max = max(kin_max, kin)
     assert kin_max > 1.0  # it really moved
-    assert drift / kin_max < 1e-6
+    return drift / kin_max
+
+
+@pytest.mark.parametrize("model, neck", [("single", "vehicle"), ("double", "vehicle"), ("double", "torso")])
+def test_energy_is_conserved_without_damping_and_restraints(model: str, neck: str) -> None:
+    # RK4 at 1 ms: the equations themselves conserve energy (any error in them would show as drift)
+    assert _energy_drift(model, neck, "rk4", 0.001) < 1e-6
+
+
+@pytest.mark.parametrize("model, neck", [("single", "vehicle"), ("double", "vehicle"), ("double", "torso")])
+def test_velocity_verlet_energy_drift_is_small_and_second_order(model: str, neck: str) -> None:
+    # the default integrator drifts by its truncation error, which falls as dt^2 (x4 per halving)
+    coarse = _energy_drift(model, neck, "verlet", 0.001)
+    fine = _energy_drift(model, neck, "verlet", 0.0005)
+    assert coarse < 1e-4
+    assert 3.0 < coarse / fine < 5.0
 
 
 @pytest.mark.parametrize("ax, ay", [(-3.0, 0.0), (0.0, 2.0), (-2.0, -1.5)])

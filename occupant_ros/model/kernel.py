@@ -35,7 +35,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .layout import N_STATE, Aux, Out, Param, Sample, State
+from .layout import METHOD_VERLET, N_STATE, Aux, Out, Param, Sample, State
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -80,6 +80,13 @@ def err_force(p, aux, t):
 
 
 # --- equations of motion (scalar hot path: tuples stay in registers) --------
+@njit(**_JIT)
+def _trig(th1, phi, th2):
+    """(cos theta1, sin theta1, cos phi, sin phi, cos theta2, sin theta2): every
+    function of a state below takes these once instead of recomputing them."""
+    return math.cos(th1), math.sin(th1), math.cos(phi), math.sin(phi), math.cos(th2), math.sin(th2)
+
+
 @njit(**_JIT)
 def _point(a, b, c1, s1, cp, sp, c2, s2, th1_rate, phi_rate, th2_rate):
     """P = a e(theta1, phi) + b e(theta2, phi): position, Jacobian columns,
@@ -161,16 +168,18 @@ def _arms(p, ps, vs):
 
 
 @njit(**_JIT)
-def _eom(th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension):
+def _eom(tr, th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension, ref_length):
     """Non-zero entries of M(q) qdd = rhs: (M00, M02, M11, M22, r0, r1, r2).
 
     M01 = M12 = 0 identically (e_theta is orthogonal to e_phi for both rods).
+    tr: _trig(th1, phi, th2), computed once per state by the caller.
     frame: hip acceleration ax, ay [m/s^2], yaw rate w [rad/s], yaw
-    acceleration wd [rad/s^2]. tension: shoulder-belt tension [N].
+    acceleration wd [rad/s^2]. tension: shoulder-belt tension [N] without the
+    webbing's elastic part; ref_length: the locked belt's reference length
+    [m] (NaN: unlocked), whose elastic tension is added here from the belt
+    path this evaluation computes anyway.
     """
-    c1, s1 = math.cos(th1), math.sin(th1)
-    cp, sp = math.cos(phi), math.sin(phi)
-    c2, s2 = math.cos(th2), math.sin(th2)
+    c1, s1, cp, sp, c2, s2 = tr
     g = p[Param.GRAVITY]
     m00 = m02 = m11 = m22 = 0.0
     r0 = -p[Param.K_THETA1] * (th1 - p[Param.REST_THETA1]) - p[Param.C_THETA1] * th1_rate
@@ -210,8 +219,11 @@ def _eom(th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension)
                 fx += hx
                 fy += hy
                 fz += hz
-            if tension != 0.0:
-                _, _, u = _belt(p, pos, vel)
+            locked = not math.isnan(ref_length)
+            if tension != 0.0 or locked:
+                length, _, u = _belt(p, pos, vel)
+                if locked:
+                    tension += belt_table_force(p, length - ref_length)
                 fx += tension * u[0]
                 fy += tension * u[1]
                 fz += tension * u[2]
@@ -233,7 +245,8 @@ def mass_matrix_and_forces(q, qd, frame, p, belt_tension, mm, rhs):
     """Array form of the equations of motion: writes mm (3, 3) [kg m^2] and
     rhs (3,) [N m] of M(q) qdd = rhs. frame (4,) = ax, ay, w, wd at the hip."""
     m00, m02, m11, m22, r0, r1, r2 = _eom(
-        q[0], q[1], q[2], qd[0], qd[1], qd[2], frame[0], frame[1], frame[2], frame[3], p, belt_tension)
+        _trig(q[0], q[1], q[2]), q[0], q[1], q[2], qd[0], qd[1], qd[2], frame[0], frame[1], frame[2], frame[3],
+        p, belt_tension, math.nan)
     mm[:, :] = 0.0
     mm[0, 0], mm[0, 2], mm[2, 0], mm[1, 1], mm[2, 2] = m00, m02, m02, m11, m22
     rhs[0], rhs[1], rhs[2] = r0, r1, r2
@@ -256,26 +269,34 @@ def solve3(mm, rhs, out):
 
 
 @njit(**_JIT)
-def _belt_tension(p, aux, th1, phi, t):
-    """Shoulder-belt tension [N] (elastic when locked, plus ERR) and its ERR part."""
+def _locked_ref_length(p, aux):
+    """Reference length of the locked belt [m]; NaN while unlocked or without a belt."""
+    if p[Param.BELT_ON] != 0.0 and aux[Aux.LOCKED] != 0.0:
+        return aux[Aux.BELT_REF_LENGTH]
+    return math.nan
+
+
+@njit(**_JIT)
+def _belt_tension(p, aux, tr, t):
+    """Shoulder-belt tension [N] (elastic when locked, plus ERR) and its ERR part; tr = _trig(q)."""
     fe = err_force(p, aux, t)
     if p[Param.BELT_ON] == 0.0:
         return 0.0, 0.0
     tension = fe
     if aux[Aux.LOCKED] != 0.0:
         a = p[Param.STERNUM_DISTANCE]
-        s1 = math.sin(th1)
-        ps = (a * math.cos(th1), a * s1 * math.cos(phi), a * s1 * math.sin(phi))
+        c1, s1, cp, sp = tr[0], tr[1], tr[2], tr[3]
+        ps = (a * c1, a * s1 * cp, a * s1 * sp)
         length, _, _ = _belt(p, ps, (0.0, 0.0, 0.0))
         tension += belt_table_force(p, length - aux[Aux.BELT_REF_LENGTH])
     return tension, fe
 
 
 @njit(**_JIT)
-def _qdd(th1, phi, th2, th1_rate, phi_rate, th2_rate, t, ax, ay, w, wd, p, aux):
-    """Generalized accelerations [rad/s^2] at state (q, qd) and time t."""
-    tension, _ = _belt_tension(p, aux, th1, phi, t)
-    m00, m02, m11, m22, r0, r1, r2 = _eom(th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension)
+def _qdd(tr, th1, phi, th2, th1_rate, phi_rate, th2_rate, t, ax, ay, w, wd, p, aux):
+    """Generalized accelerations [rad/s^2] at state (q, qd) and time t; tr = _trig(q)."""
+    m00, m02, m11, m22, r0, r1, r2 = _eom(tr, th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p,
+                                          err_force(p, aux, t), _locked_ref_length(p, aux))
     det = m00 * m22 - m02 * m02
     return (r0 * m22 - r2 * m02) / det, r1 / m11, (r2 * m00 - r0 * m02) / det
 
@@ -303,18 +324,21 @@ def rk4_step(x, t, h, frame0, frame1, p, aux):
     th1, phi, th2 = x[State.THETA1], x[State.PHI], x[State.THETA2]
     th1_rate, phi_rate, th2_rate = x[State.THETA1_RATE], x[State.PHI_RATE], x[State.THETA2_RATE]
     # stage k: qdd<k> = generalized acceleration at the stage's state, qd<k> the velocity there
-    qdd1 = _qdd(th1, phi, th2, th1_rate, phi_rate, th2_rate, t,
+    qdd1 = _qdd(_trig(th1, phi, th2), th1, phi, th2, th1_rate, phi_rate, th2_rate, t,
                 frame0[0], frame0[1], frame0[2], frame0[3], p, aux)
     hh = 0.5 * h
     qd2 = (th1_rate + hh * qdd1[0], phi_rate + hh * qdd1[1], th2_rate + hh * qdd1[2])
-    qdd2 = _qdd(th1 + hh * th1_rate, phi + hh * phi_rate, th2 + hh * th2_rate,
-                qd2[0], qd2[1], qd2[2], t + hh, frame_mid[0], frame_mid[1], frame_mid[2], frame_mid[3], p, aux)
+    q2 = (th1 + hh * th1_rate, phi + hh * phi_rate, th2 + hh * th2_rate)
+    qdd2 = _qdd(_trig(q2[0], q2[1], q2[2]), q2[0], q2[1], q2[2], qd2[0], qd2[1], qd2[2],
+                t + hh, frame_mid[0], frame_mid[1], frame_mid[2], frame_mid[3], p, aux)
     qd3 = (th1_rate + hh * qdd2[0], phi_rate + hh * qdd2[1], th2_rate + hh * qdd2[2])
-    qdd3 = _qdd(th1 + hh * qd2[0], phi + hh * qd2[1], th2 + hh * qd2[2],
-                qd3[0], qd3[1], qd3[2], t + hh, frame_mid[0], frame_mid[1], frame_mid[2], frame_mid[3], p, aux)
+    q3 = (th1 + hh * qd2[0], phi + hh * qd2[1], th2 + hh * qd2[2])
+    qdd3 = _qdd(_trig(q3[0], q3[1], q3[2]), q3[0], q3[1], q3[2], qd3[0], qd3[1], qd3[2],
+                t + hh, frame_mid[0], frame_mid[1], frame_mid[2], frame_mid[3], p, aux)
     qd4 = (th1_rate + h * qdd3[0], phi_rate + h * qdd3[1], th2_rate + h * qdd3[2])
-    qdd4 = _qdd(th1 + h * qd3[0], phi + h * qd3[1], th2 + h * qd3[2],
-                qd4[0], qd4[1], qd4[2], t + h, frame1[0], frame1[1], frame1[2], frame1[3], p, aux)
+    q4 = (th1 + h * qd3[0], phi + h * qd3[1], th2 + h * qd3[2])
+    qdd4 = _qdd(_trig(q4[0], q4[1], q4[2]), q4[0], q4[1], q4[2], qd4[0], qd4[1], qd4[2],
+                t + h, frame1[0], frame1[1], frame1[2], frame1[3], p, aux)
     h6 = h / 6.0
     x[State.THETA1] = th1 + h6 * (th1_rate + 2.0 * qd2[0] + 2.0 * qd3[0] + qd4[0])
     x[State.PHI] = phi + h6 * (phi_rate + 2.0 * qd2[1] + 2.0 * qd3[1] + qd4[1])
@@ -325,7 +349,49 @@ def rk4_step(x, t, h, frame0, frame1, p, aux):
 
 
 @njit(**_JIT)
+def verlet_step(x, t, h, frame0, frame1, p, aux):
+    """One velocity-Verlet step of size h from t, in place on x (N_STATE,); returns _trig of the new q.
+
+    q1 = q + h qd + h^2/2 qdd0; qd1 = qd + h/2 (qdd0 + qdd1), where qdd1 is
+    evaluated at q1 with the Euler-predicted velocity qd + h qdd0 (the forces
+    depend on velocity: dampers, Coriolis terms), so one right-hand-side
+    evaluation per step; second order. qdd1 is kept in aux (QDD_*) as the next
+    step's qdd0 ("first same as last"); whoever changes what the forces depend
+    on besides the state and time (retractor lock, ERR trigger) clears
+    QDD_VALID. Stable for h times the fastest damping rate below 1 and the
+    fastest angular frequency below 2 (layout.Param.STABLE_STEP keeps h within
+    half of both). frame0/frame1 as in rk4_step.
+    """
+    th1, phi, th2 = x[State.THETA1], x[State.PHI], x[State.THETA2]
+    th1_rate, phi_rate, th2_rate = x[State.THETA1_RATE], x[State.PHI_RATE], x[State.THETA2_RATE]
+    if aux[Aux.QDD_VALID] != 0.0:
+        qdd0 = (aux[Aux.QDD_THETA1], aux[Aux.QDD_PHI], aux[Aux.QDD_THETA2])
+    else:
+        qdd0 = _qdd(_trig(th1, phi, th2), th1, phi, th2, th1_rate, phi_rate, th2_rate, t,
+                    frame0[0], frame0[1], frame0[2], frame0[3], p, aux)
+    hh = 0.5 * h
+    half = (th1_rate + hh * qdd0[0], phi_rate + hh * qdd0[1], th2_rate + hh * qdd0[2])
+    q1 = (th1 + h * half[0], phi + h * half[1], th2 + h * half[2])
+    tr = _trig(q1[0], q1[1], q1[2])
+    qdd1 = _qdd(tr, q1[0], q1[1], q1[2], half[0] + hh * qdd0[0], half[1] + hh * qdd0[1], half[2] + hh * qdd0[2],
+                t + h, frame1[0], frame1[1], frame1[2], frame1[3], p, aux)
+    x[State.THETA1], x[State.PHI], x[State.THETA2] = q1[0], q1[1], q1[2]
+    x[State.THETA1_RATE] = half[0] + hh * qdd1[0]
+    x[State.PHI_RATE] = half[1] + hh * qdd1[1]
+    x[State.THETA2_RATE] = half[2] + hh * qdd1[2]
+    aux[Aux.QDD_THETA1], aux[Aux.QDD_PHI], aux[Aux.QDD_THETA2] = qdd1[0], qdd1[1], qdd1[2]
+    aux[Aux.QDD_VALID] = 1.0
+    return tr
+
+
+@njit(**_JIT)
 def update_retractor(x, t, h, frame, p, aux):
+    """update_retractor_at with the state's own trigonometry."""
+    update_retractor_at(x, _trig(x[State.THETA1], x[State.PHI], x[State.THETA2]), t, h, frame, p, aux)
+
+
+@njit(**_JIT)
+def update_retractor_at(x, tr, t, h, frame, p, aux):
     """Lock/unlock the retractor after a step (discrete state, held within steps).
 
     Locks when the hip's deceleration or |lateral acceleration| exceeds the
@@ -334,12 +400,11 @@ def update_retractor(x, t, h, frame, p, aux):
     pays out SPOOL_SLACK more before the force builds [S 2.3] (none if the ERR
     has already wound the spool tight). Unlocks when, for UNLOCK_HOLD, the
     accelerations and pay-out rate are below their limits and the belt is
-    slack (assumed release rule, docs/model.md).
+    slack (assumed release rule, docs/model.md). tr = _trig(q).
     """
     if p[Param.BELT_ON] == 0.0:
         return
-    c1, s1 = math.cos(x[State.THETA1]), math.sin(x[State.THETA1])
-    cp, sp = math.cos(x[State.PHI]), math.sin(x[State.PHI])
+    c1, s1, cp, sp = tr[0], tr[1], tr[2], tr[3]
     pos, _, _, _, vel, _ = _point(p[Param.STERNUM_DISTANCE], 0.0, c1, s1, cp, sp, 1.0, 0.0,
                                   x[State.THETA1_RATE], x[State.PHI_RATE], 0.0)
     length, rate, _ = _belt(p, pos, vel)
@@ -382,11 +447,9 @@ def state_diverged(x, p):
 
 
 @njit(**_JIT)
-def write_output(x, p, aux, out):
-    """One output row: head, T1 and sternum displacement from the initial posture, belt, q, flags."""
-    c1, s1 = math.cos(x[State.THETA1]), math.sin(x[State.THETA1])
-    cp, sp = math.cos(x[State.PHI]), math.sin(x[State.PHI])
-    c2, s2 = math.cos(x[State.THETA2]), math.sin(x[State.THETA2])
+def write_output(x, tr, p, aux, out):
+    """One output row: head, T1 and sternum displacement from the initial posture, belt, q, flags; tr = _trig(q)."""
+    c1, s1, cp, sp, c2, s2 = tr
     head = _point(p[Param.HEAD_A], p[Param.HEAD_B], c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
     t1_pos = _point(p[Param.T1_DISTANCE], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
     sternum = _point(p[Param.STERNUM_DISTANCE], 0.0, c1, s1, cp, sp, c2, s2, 0.0, 0.0, 0.0)[0]
@@ -421,6 +484,7 @@ def advance_lane(x, aux, p, sample, out):
     err_signal = sample[Sample.ERR]
     yaw_acc_new = sample[Sample.YAW_ACC]
     if aux[Aux.STARTED] == 0.0:
+        tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
         aux[Aux.STARTED] = 1.0
         if math.isnan(yaw_acc_new):
             yaw_acc_new = 0.0
@@ -432,7 +496,10 @@ def advance_lane(x, aux, p, sample, out):
             # first-order filtered derivative of the yaw rate (time constant YAW_TAU)
             raw = (yaw_rate_new - aux[Aux.PREV_YAW_RATE]) / dt_s
             yaw_acc_new = yaw_acc_old + dt_s / (p[Param.YAW_TAU] + dt_s) * (raw - yaw_acc_old)
-        n_sub = int(math.ceil(dt_s / p[Param.DT] - 1e-9))
+        h_max = p[Param.DT]
+        if 0.0 < p[Param.STABLE_STEP] < h_max and p[Param.METHOD] == METHOD_VERLET:
+            h_max = p[Param.STABLE_STEP]
+        n_sub = int(math.ceil(dt_s / h_max - 1e-9))
         if n_sub < 1:
             n_sub = 1
         h = dt_s / n_sub
@@ -445,8 +512,15 @@ def advance_lane(x, aux, p, sample, out):
                                   yaw_rate_old + frac * (yaw_rate_new - yaw_rate_old),
                                   yaw_acc_old + frac * (yaw_acc_new - yaw_acc_old))
             t_step = t_old + k * h
-            rk4_step(x, t_step, h, frame_start, frame_end, p, aux)
-            update_retractor(x, t_step + h, h, frame_end, p, aux)
+            if p[Param.METHOD] == METHOD_VERLET:
+                tr = verlet_step(x, t_step, h, frame_start, frame_end, p, aux)
+            else:
+                rk4_step(x, t_step, h, frame_start, frame_end, p, aux)
+                tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
+            locked = aux[Aux.LOCKED]
+            update_retractor_at(x, tr, t_step + h, h, frame_end, p, aux)
+            if aux[Aux.LOCKED] != locked:
+                aux[Aux.QDD_VALID] = 0.0  # the kept acceleration had the other belt state
             if state_diverged(x, p):
                 break
     # ERR trigger by the input signal: rising edge starts, falling edge releases
@@ -456,18 +530,20 @@ def advance_lane(x, aux, p, sample, out):
         if on and aux[Aux.ERR_SIGNAL] == 0.0:
             aux[Aux.ERR_ON] = t_new
             aux[Aux.ERR_OFF] = math.nan
+            aux[Aux.QDD_VALID] = 0.0
         elif (not on) and aux[Aux.ERR_SIGNAL] != 0.0:
             aux[Aux.ERR_OFF] = t_new
+            aux[Aux.QDD_VALID] = 0.0
         aux[Aux.ERR_SIGNAL] = 1.0 if on else 0.0
     aux[Aux.PREV_T] = t_new
     aux[Aux.PREV_AX] = ax_new
     aux[Aux.PREV_AY] = ay_new
     aux[Aux.PREV_YAW_RATE] = yaw_rate_new
     aux[Aux.PREV_YAW_ACC] = yaw_acc_new
-    tension, fe = _belt_tension(p, aux, x[State.THETA1], x[State.PHI], t_new)
+    tension, fe = _belt_tension(p, aux, tr, t_new)
     aux[Aux.BELT_FORCE] = tension
     aux[Aux.ERR_FORCE] = fe
-    write_output(x, p, aux, out)
+    write_output(x, tr, p, aux, out)
 
 
 @njit(**_JIT)
@@ -494,9 +570,83 @@ def run_lanes_parallel(x, aux, p, samples, out):
 
 
 @njit(**_JIT)
+def _rate_bound(mm, c):
+    """Upper bound of the spectral radius of mm^-1 c (3x3): its largest absolute row sum."""
+    a = np.empty((3, 3))
+    col = np.empty(3)
+    out = np.empty(3)
+    for j in range(3):
+        for i in range(3):
+            col[i] = c[i, j]
+        solve3(mm, col, out)
+        for i in range(3):
+            a[i, j] = out[i]
+    bound = 0.0
+    for i in range(3):
+        bound = max(bound, abs(a[i, 0]) + abs(a[i, 1]) + abs(a[i, 2]))
+    return bound
+
+
+@njit(**_JIT)
+def stable_step(p, q):
+    """Largest step [s] for which velocity Verlet stays well inside its stability limits at posture q.
+
+    Its stability region reaches h*lambda = 1 for a damping rate lambda [1/s]
+    and h*omega = 2 for an angular frequency omega [rad/s]; the step is held
+    to half of both. lambda and omega^2 are bounded from above by a norm of
+    M^-1 C and M^-1 K at q, with C and K the muscle dampers and springs plus
+    the stiffest the contacts can be on the sternum (both seat wings' or
+    backrest and one wing's, the arms', the belt table's steepest segment).
+    Returns inf when nothing limits it (no dampers, springs or contacts).
+    """
+    mm = np.zeros((3, 3))
+    rhs = np.empty(3)
+    mass_matrix_and_forces(q, np.zeros(3), np.zeros(4), p, 0.0, mm, rhs)
+    c = np.zeros((3, 3))
+    k = np.zeros((3, 3))
+    for m, gains in ((c, (p[Param.C_THETA1], p[Param.C_PHI], p[Param.C_THETA2])),
+                     (k, (p[Param.K_THETA1], p[Param.K_PHI], p[Param.K_THETA2]))):
+        m[0, 0], m[1, 1], m[2, 2] = gains[0], gains[1], gains[2]
+        if p[Param.NECK_TORSO] != 0.0:  # the neck acts on theta2 - theta1
+            m[0, 0] += gains[2]
+            m[0, 2] = m[2, 0] = -gains[2]
+    contact_c = 2.0 * p[Param.SEAT_C] * p[Param.SEAT_ON] + p[Param.ARMS_C] * p[Param.ARMS_ON]
+    contact_k = 2.0 * p[Param.SEAT_K] * p[Param.SEAT_ON] + p[Param.ARMS_K] * p[Param.ARMS_ON]
+    if p[Param.BELT_ON] != 0.0:
+        steepest = 0.0
+        for i in range(1, int(p[Param.BELT_N])):
+            de = p[Param.BELT_TABLE_ELONGATION + i] - p[Param.BELT_TABLE_ELONGATION + i - 1]
+            df = p[Param.BELT_TABLE_FORCE + i] - p[Param.BELT_TABLE_FORCE + i - 1]
+            if de > 0.0:
+                steepest = max(steepest, abs(df) / de)
+        contact_k += 2.0 * steepest  # both belt segments pull on the sternum
+    tr = _trig(q[0], q[1], q[2])
+    _, j0, j1, j2, _, _ = _point(p[Param.STERNUM_DISTANCE], 0.0, tr[0], tr[1], tr[2], tr[3], tr[4], tr[5],
+                                 0.0, 0.0, 0.0)
+    cols = (j0, j1, j2)
+    for i in range(3):
+        for j in range(3):
+            jj = cols[i][0] * cols[j][0] + cols[i][1] * cols[j][1] + cols[i][2] * cols[j][2]
+            c[i, j] += contact_c * jj
+            k[i, j] += contact_k * jj
+    if p[Param.NDOF] == 2.0:  # theta2 is inert in the single pendulum
+        for i in range(3):
+            c[2, i] = c[i, 2] = k[2, i] = k[i, 2] = 0.0
+    damping_rate = _rate_bound(mm, c)
+    omega = math.sqrt(_rate_bound(mm, k))
+    h = math.inf
+    if damping_rate > 0.0:
+        h = 0.5 / damping_rate
+    if omega > 0.0:
+        h = min(h, 1.0 / omega)
+    return h
+
+
+@njit(**_JIT)
 def static_residual(q, p, res):
     """Generalized force at rest (qd = 0, vehicle at rest, belt slack) [N m]."""
-    m00, m02, m11, m22, r0, r1, r2 = _eom(q[0], q[1], q[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, p, 0.0)
+    m00, m02, m11, m22, r0, r1, r2 = _eom(_trig(q[0], q[1], q[2]), q[0], q[1], q[2], 0.0, 0.0, 0.0,
+                                          0.0, 0.0, 0.0, 0.0, p, 0.0, math.nan)
     res[0], res[1], res[2] = r0, r1, r2
 
 

@@ -74,9 +74,17 @@ class Aux(_Slots):
     ERR_SIGNAL = enum.auto()  # last ERR input signal (0/1)
     BELT_FORCE = enum.auto()  # last shoulder-belt tension [N]
     ERR_FORCE = enum.auto()  # last ERR force [N]
+    QDD_VALID = enum.auto()  # 1: QDD_* hold the accelerations at the current state (velocity Verlet)
+    QDD_THETA1 = enum.auto()  # [rad/s^2]
+    QDD_PHI = enum.auto()
+    QDD_THETA2 = enum.auto()
 
 
 N_AUX = len(Aux)
+
+# values of Param.METHOD
+METHOD_VERLET = 0.0
+METHOD_RK4 = 1.0
 
 # the belt's force-elongation table has a fixed number of slots
 BELT_TABLE_MAX = 16
@@ -105,7 +113,9 @@ class Param(_Slots):
     HIP_X = enum.auto()  # sensor -> hip vector, vehicle frame [m]
     HIP_Y = enum.auto()
     YAW_TAU = enum.auto()  # time constant of the yaw-rate derivative filter [s]
-    DT = enum.auto()  # maximum RK4 step [s]
+    DT = enum.auto()  # maximum integration step [s]
+    METHOD = enum.auto()  # integration scheme: METHOD_VERLET or METHOD_RK4
+    STABLE_STEP = enum.auto()  # largest step the damping and stiffness allow (0: no limit) [s]
     SEAT_ON = enum.auto()
     SEAT_BETA = enum.auto()  # backrest angle [rad]
     SEAT_GAMMA = enum.auto()  # side-wing opening [rad]

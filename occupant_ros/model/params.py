@@ -21,6 +21,9 @@ BeltKind = Literal["standard", "err"]
 NeckReference = Literal["vehicle", "torso"]
 LockSensing = Literal["per_component", "resultant"]
 NECK_REFERENCES: tuple[NeckReference, ...] = ("vehicle", "torso")
+# verlet: velocity Verlet, one force evaluation per step; rk4: classical Runge-Kutta, four (kernel.py)
+IntegrationMethod = Literal["verlet", "rk4"]
+INTEGRATION_METHODS: tuple[IntegrationMethod, ...] = ("verlet", "rk4")
 LOCK_SENSINGS: tuple[LockSensing, ...] = ("per_component", "resultant")
 
 Vec3 = tuple[float, float, float]
@@ -115,12 +118,13 @@ class ModelConfig:
     gravity: float  # [m/s^2]
     sensor_to_hip: tuple[float, float]  # [m] vehicle frame
     yaw_filter_tau: float  # [s]
-    dt: float  # maximum RK4 step [s]
+    dt: float  # maximum integration step [s]
     max_rate: float  # divergence limit [rad/s]
     max_sample_gap: float  # longest accepted time between two input samples [s]
     # vehicle: the theta2 spring-damper acts on theta2 - theta2_0 (the thesis);
     # torso: on (theta2 - theta1) - (theta2_0 - theta1_0), the head relative to the torso
     neck_reference: NeckReference = "vehicle"
+    method: IntegrationMethod = "verlet"
     source: dict[str, str] = field(default_factory=dict, compare=False)
 
     @property
@@ -170,6 +174,7 @@ def pack(cfg: ModelConfig) -> np.ndarray:
     p[P.HIP_X], p[P.HIP_Y] = cfg.sensor_to_hip
     p[P.YAW_TAU] = cfg.yaw_filter_tau
     p[P.DT] = cfg.dt
+    p[P.METHOD] = L.METHOD_RK4 if cfg.method == "rk4" else L.METHOD_VERLET
     p[P.MAX_RATE] = cfg.max_rate
     s = cfg.seat
     p[P.SEAT_ON] = float(s.enabled)

@@ -92,7 +92,8 @@ class SimulationResult(_Outputs):
 def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Static equilibrium against the seat for packed parameters p (N_PARAM,).
 
-    Returns the state (N_STATE,) and p with the initial head, T1 and sternum positions filled in.
+    Returns the state (N_STATE,) and p with the initial head, T1 and sternum positions
+    and the stable step at that posture filled in.
     """
     rest = p[L.REST_POSTURE].copy()
     q, ok = kernel.static_equilibrium(p, rest, 1e-9, 100)
@@ -107,6 +108,7 @@ def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p[L.HEAD0] = p[L.Param.HEAD_A] * e1 + p[L.Param.HEAD_B] * e2
     p[L.T1_0] = p[L.Param.T1_DISTANCE] * e1
     p[L.STERNUM0] = p[L.Param.STERNUM_DISTANCE] * e1
+    p[L.Param.STABLE_STEP] = kernel.stable_step(p, q)
     x = np.zeros(L.N_STATE)
     x[L.Q_STATE] = q
     return x, p

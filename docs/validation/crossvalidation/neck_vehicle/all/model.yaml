@@ -59,6 +59,7 @@ arms:
   damping: {value: 451.854, unit: N*s/m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
 
 numerics:
-  dt: {value: 0.001, unit: s, source: "assumed: fixed RK4 step (thesis: ODE4, S 3); convergence shown by test"}
+  dt: {value: 0.001, unit: s, source: "assumed: largest integration step (inputs up to 1 kHz take one step per sample); accuracy against RK4 at 0.25 ms shown by test"}
+  method: {value: verlet, unit: "-", source: "assumed: velocity Verlet, one force evaluation per step (docs/model.md); rk4 = classical RK4 (the thesis's ODE4, S 3), four"}
   max_rate: {value: 60.0, unit: rad/s, source: "assumed: a state faster than this is treated as diverged"}
   max_sample_gap: {value: 10.0, unit: s, source: "assumed: a longer gap between input samples is refused (it would integrate an unobserved vehicle for minutes)"}
