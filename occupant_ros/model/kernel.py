@@ -570,21 +570,15 @@ def run_lanes_parallel(x, aux, p, samples, out):
 
 
 @njit(**_JIT)
-def _rate_bound(mm, c):
-    """Upper bound of the spectral radius of mm^-1 c (3x3): its largest absolute row sum."""
-    a = np.empty((3, 3))
-    col = np.empty(3)
-    out = np.empty(3)
-    for j in range(3):
-        for i in range(3):
-            col[i] = c[i, j]
-        solve3(mm, col, out)
-        for i in range(3):
-            a[i, j] = out[i]
-    bound = 0.0
-    for i in range(3):
-        bound = max(bound, abs(a[i, 0]) + abs(a[i, 1]) + abs(a[i, 2]))
-    return bound
+def _largest_rate(mm, c):
+    """Largest eigenvalue of mm^-1 c for symmetric mm (positive definite) and c (positive semi-definite)
+    with the equations' pattern: entries (0, 1) and (1, 2) zero, so phi is a 1x1 block and
+    (theta1, theta2) a 2x2 one, det(c - lambda mm) = 0 a quadratic there."""
+    m00, m02, m22, c00, c02, c22 = mm[0, 0], mm[0, 2], mm[2, 2], c[0, 0], c[0, 2], c[2, 2]
+    qa = m00 * m22 - m02 * m02
+    qb = -(c00 * m22 + c22 * m00 - 2.0 * c02 * m02)
+    qc = c00 * c22 - c02 * c02
+    return max(c[1, 1] / mm[1, 1], (-qb + math.sqrt(max(0.0, qb * qb - 4.0 * qa * qc))) / (2.0 * qa))
 
 
 @njit(**_JIT)
@@ -632,8 +626,8 @@ def stable_step(p, q):
     if p[Param.NDOF] == 2.0:  # theta2 is inert in the single pendulum
         for i in range(3):
             c[2, i] = c[i, 2] = k[2, i] = k[i, 2] = 0.0
-    damping_rate = _rate_bound(mm, c)
-    omega = math.sqrt(_rate_bound(mm, k))
+    damping_rate = _largest_rate(mm, c)
+    omega = math.sqrt(_largest_rate(mm, k))
     h = math.inf
     if damping_rate > 0.0:
         h = 0.5 / damping_rate
