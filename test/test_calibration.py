@@ -82,7 +82,8 @@ def test_small_calibration_writes_loadable_files_with_provenance_and_is_determin
     assert set(prov["restraint"]) == set(calibration.RESTRAINT_KEYS)
     values = parse_model_yaml(yaml.safe_load((a / "model.yaml").read_text()))
     assert values["neck.reference"] == "torso"
-    assert values["belt.film_spool_slack"] == pytest.approx(prov["restraint"]["film_spool_slack"], rel=1e-5)
+    # model.yaml keeps 6 significant digits, the provenance 6 decimals (abs 5e-7 for a slack of ~0.03 m)
+    assert values["belt.film_spool_slack"] == pytest.approx(prov["restraint"]["film_spool_slack"], rel=1e-5, abs=1e-6)
     assert values["arms.stiffness"] == pytest.approx(prov["restraint"]["arms_stiffness"], rel=1e-5)
     assert _small(b, "--neck-reference", "torso") == 0
     strip = lambda t: [ln for ln in t.splitlines() if "date_utc" not in ln and "wall_time_s" not in ln]
