@@ -1,13 +1,15 @@
 """Model speed: one 4 s double-pendulum manoeuvre and a batch of 10,000.
 
-Targets (on a 2-core machine): single <= 20 ms, batch <= 30 s.
+Targets (on a 2-core machine): single <= 2 ms on one core (the compiled sample step, which
+the live node and the offline tools share), batch <= 30 s.
 Reference: the thesis needed 0.7 s for a 4 s manoeuvre (Simulink ODE4, i7 2.7 GHz) [S 4.1].
-Usage: python bench/bench_model.py [--lanes N]
+Usage: python bench/bench_model.py [--lanes N] [--method verlet|rk4]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -18,16 +20,23 @@ from occupant_ros.model import Stepper
 from occupant_ros.model.manoeuvres import combined
 
 THESIS_S = 0.7
+SINGLE_TARGET_S = 0.002
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--lanes", type=int, default=10_000)
     ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--method", choices=("verlet", "rk4"), default=None,
+                    help="integration scheme (default: the configured numerics.method)")
     args = ap.parse_args()
     # all restraints on: seat, belt with locking, ERR pulse from 0.8 s
-    cfg = load_model_config(belt="err", overrides={"err.activation_time": 0.8})
-    s = combined(length=4.0, rate=1000.0)  # 4 s at 1 kHz, RK4 at 1 ms
+    overrides = {"err.activation_time": 0.8}
+    if args.method:
+        overrides["numerics.method"] = args.method
+    cfg = load_model_config(belt="err", overrides=overrides)
+    s = combined(length=4.0, rate=1000.0)  # 4 s at 1 kHz: one step of numerics.dt = 1 ms per sample
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     st = Stepper(cfg)
     st.run(s)  # compile / load cache
     times = []
@@ -37,8 +46,9 @@ def main() -> None:
         st.run(s)
         times.append(time.perf_counter() - t0)
     single = statistics.median(times)
-    print(f"single 4 s double pendulum, 1 ms RK4, all restraints: median {single * 1e3:.2f} ms "
-          f"(min {min(times) * 1e3:.2f} ms) | target 20 ms: {single / 0.020:.2f} of target "
+    print(f"single 4 s double pendulum, {cfg.method} at {cfg.dt * 1e3:g} ms, all restraints: "
+          f"median {single * 1e3:.2f} ms (min {min(times) * 1e3:.2f} ms) "
+          f"| target {SINGLE_TARGET_S * 1e3:g} ms: {single / SINGLE_TARGET_S:.2f} of target "
           f"| thesis 0.7 s: {THESIS_S / single:.0f}x faster")
 
     # 10,000 manoeuvres of varying severity, in chunks of 1,000 lanes so memory
@@ -61,6 +71,7 @@ def main() -> None:
           f"{args.lanes / batch * 60:.0f} manoeuvres/min) | target 30 s: {batch / 30.0:.2f} of target "
           f"| thesis: {args.lanes * THESIS_S / batch:.0f}x faster")
     print(f"diverged lanes: {diverged}")
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":
