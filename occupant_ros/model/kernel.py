@@ -1,4 +1,4 @@
-"""Compiled core: equations of motion, restraints, RK4 and the sample loop.
+"""Compiled core: equations of motion, restraints, the integrators (velocity Verlet, RK4) and the sample loop.
 
 Everything here works on flat float64 arrays laid out by :mod:`.layout`; the
 typed Python objects live in :mod:`.params` and :mod:`.stepper`.
@@ -38,6 +38,10 @@ from numba import njit, prange
 from .layout import METHOD_VERLET, N_STATE, Aux, Out, Param, Sample, State
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+# functions called per step or per sample are inlined into the sample loop at numba-IR
+# level: a call that passes arrays marshals each array's fields and reference-counts it,
+# about a fifth of the instructions per sample (callgrind); results stay bit for bit the same
+_HOT = dict(inline="always", **_JIT)
 
 
 # --- kinematics ---------------------------------------------------------------
@@ -167,7 +171,7 @@ def _arms(p, ps, vs):
     return fm * ux, fm * uy, fm * uz
 
 
-@njit(**_JIT)
+@njit(**_HOT)
 def _eom(tr, th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p, tension, ref_length):
     """Non-zero entries of M(q) qdd = rhs: (M00, M02, M11, M22, r0, r1, r2).
 
@@ -276,7 +280,7 @@ def _locked_ref_length(p, aux):
     return math.nan
 
 
-@njit(**_JIT)
+@njit(**_HOT)
 def _belt_tension(p, aux, tr, t):
     """Shoulder-belt tension [N] (elastic when locked, plus ERR) and its ERR part; tr = _trig(q)."""
     fe = err_force(p, aux, t)
@@ -292,7 +296,7 @@ def _belt_tension(p, aux, tr, t):
     return tension, fe
 
 
-@njit(**_JIT)
+@njit(**_HOT)
 def _qdd(tr, th1, phi, th2, th1_rate, phi_rate, th2_rate, t, ax, ay, w, wd, p, aux):
     """Generalized accelerations [rad/s^2] at state (q, qd) and time t; tr = _trig(q)."""
     m00, m02, m11, m22, r0, r1, r2 = _eom(tr, th1, phi, th2, th1_rate, phi_rate, th2_rate, ax, ay, w, wd, p,
@@ -348,7 +352,7 @@ def rk4_step(x, t, h, frame0, frame1, p, aux):
     x[State.THETA2_RATE] = th2_rate + h6 * (qdd1[2] + 2.0 * qdd2[2] + 2.0 * qdd3[2] + qdd4[2])
 
 
-@njit(**_JIT)
+@njit(**_HOT)
 def verlet_step(x, t, h, frame0, frame1, p, aux):
     """One velocity-Verlet step of size h from t, in place on x (N_STATE,); returns _trig of the new q.
 
@@ -390,7 +394,7 @@ def update_retractor(x, t, h, frame, p, aux):
     update_retractor_at(x, _trig(x[State.THETA1], x[State.PHI], x[State.THETA2]), t, h, frame, p, aux)
 
 
-@njit(**_JIT)
+@njit(**_HOT)
 def update_retractor_at(x, tr, t, h, frame, p, aux):
     """Lock/unlock the retractor after a step (discrete state, held within steps).
 
@@ -446,7 +450,7 @@ def state_diverged(x, p):
     return False
 
 
-@njit(**_JIT)
+@njit(**_HOT)
 def write_output(x, tr, p, aux, out):
     """One output row: head, T1 and sternum displacement from the initial posture, belt, q, flags; tr = _trig(q)."""
     c1, s1, cp, sp, c2, s2 = tr
@@ -521,7 +525,7 @@ def advance_lane(x, aux, p, sample, out):
             update_retractor_at(x, tr, t_step + h, h, frame_end, p, aux)
             if aux[Aux.LOCKED] != locked:
                 aux[Aux.QDD_VALID] = 0.0  # the kept acceleration had the other belt state
-            if state_diverged(x, p):
+            if k + 1 < n_sub and state_diverged(x, p):  # (write_output checks the last sub-step)
                 break
     # ERR trigger by the input signal: rising edge starts, falling edge releases
     # (the time trigger is set once at reset, see Stepper)
