@@ -136,3 +136,39 @@ def test_stepping_through_lock_unlock_and_err_edges_equals_a_whole_run() -> None
     chunked = Stepper(cfg)
     parts = [chunked.run(part).chest[0] for part in np.array_split(s, 7)]
     np.testing.assert_array_equal(np.concatenate(parts), whole.chest[0])
+
+
+@pytest.mark.parametrize("sensing", ["per_component", "resultant"])
+def test_lock_fraction_is_where_the_interpolated_acceleration_crosses_the_limit(sensing: str) -> None:
+    cfg = load_model_config(overrides={"belt.lock_sensing": sensing})
+    p = pack(cfg)
+    limit = cfg.belt.lock_acceleration
+
+    def trips(ax: float, ay: float) -> bool:
+        if sensing == "resultant":
+            return math.hypot(ax, ay) > limit
+        return -ax > limit or abs(ay) > limit
+
+    rng = np.random.default_rng(5)
+    crossings = 0
+    for _ in range(500):
+        a0, a1 = rng.uniform(-1.5 * limit, 1.5 * limit, 2), rng.uniform(-1.5 * limit, 1.5 * limit, 2)
+        frac = kernel.acc_lock_fraction(p, (a0[0], a0[1], 0.0, 0.0), (a1[0], a1[1], 0.0, 0.0))
+        if trips(*a0) or not trips(*a1):
+            assert frac == 1.0
+            continue
+        crossings += 1
+        assert 0.0 <= frac < 1.0
+        for s in np.linspace(0.0, 1.0, 41):  # no trip before the fraction, a trip just after it
+            if s < frac - 1e-9:
+                assert not trips(*(a0 + s * (a1 - a0))), (a0, a1, frac, s)
+        after = min(1.0, frac + 1e-9)
+        assert trips(*(a0 + after * (a1 - a0))) or after == 1.0
+    assert crossings > 50
+
+
+def test_a_lock_inside_a_long_step_is_not_rounded_to_the_step_end() -> None:
+    # 100 Hz braking at 2.5 ms steps: rounding the lock instant up to the step end put the
+    # head peak 0.22 mm off the reference; locating it inside the step keeps the target
+    kw = dict(belt="standard", overrides={"numerics.dt": 0.0025})
+    _assert_within_target(kw, braking(rate=100.0))

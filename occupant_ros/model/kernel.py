@@ -391,11 +391,47 @@ def verlet_step(x, t, h, frame0, frame1, p, aux):
 @njit(**_JIT)
 def update_retractor(x, t, h, frame, p, aux):
     """update_retractor_at with the state's own trigonometry."""
-    update_retractor_at(x, _trig(x[State.THETA1], x[State.PHI], x[State.THETA2]), t, h, frame, p, aux)
+    update_retractor_at(x, _trig(x[State.THETA1], x[State.PHI], x[State.THETA2]), t, h, frame, p, aux, False)
+
+
+@njit(**_JIT)
+def _acc_trips(p, ax, ay):
+    limit = p[Param.LOCK_ACC]
+    if p[Param.LOCK_RESULTANT] != 0.0:
+        # a ball or pendulum sensor responds to the horizontal acceleration's magnitude
+        return ax * ax + ay * ay > limit * limit
+    return ax < -limit or abs(ay) > limit
+
+
+@njit(**_JIT)
+def acc_lock_fraction(p, frame0, frame1):
+    """Fraction s in [0, 1) of a step at which the hip acceleration, linear from frame0
+    to frame1, first trips the retractor's sensor; 1.0 if it does not trip by the end
+    or already trips at the start."""
+    ax0, ay0, ax1, ay1 = frame0[0], frame0[1], frame1[0], frame1[1]
+    if _acc_trips(p, ax0, ay0) or not _acc_trips(p, ax1, ay1):
+        return 1.0
+    limit = p[Param.LOCK_ACC]
+    dx, dy = ax1 - ax0, ay1 - ay0
+    if p[Param.LOCK_RESULTANT] != 0.0:
+        # |a0 + s d|^2 = limit^2: the root where the magnitude rises through the limit
+        qa = dx * dx + dy * dy
+        qb = 2.0 * (ax0 * dx + ay0 * dy)
+        qc = ax0 * ax0 + ay0 * ay0 - limit * limit
+        frac = (-qb + math.sqrt(max(0.0, qb * qb - 4.0 * qa * qc))) / (2.0 * qa)
+    else:
+        frac = 1.0
+        if ax1 < -limit:
+            frac = min(frac, (-limit - ax0) / dx)
+        if ay1 > limit:
+            frac = min(frac, (limit - ay0) / dy)
+        if ay1 < -limit:
+            frac = min(frac, (-limit - ay0) / dy)
+    return min(max(frac, 0.0), 1.0)
 
 
 @njit(**_HOT)
-def update_retractor_at(x, tr, t, h, frame, p, aux):
+def update_retractor_at(x, tr, t, h, frame, p, aux, trip):
     """Lock/unlock the retractor after a step (discrete state, held within steps).
 
     Locks when the hip's deceleration or |lateral acceleration| exceeds the
@@ -404,7 +440,8 @@ def update_retractor_at(x, tr, t, h, frame, p, aux):
     pays out SPOOL_SLACK more before the force builds [S 2.3] (none if the ERR
     has already wound the spool tight). Unlocks when, for UNLOCK_HOLD, the
     accelerations and pay-out rate are below their limits and the belt is
-    slack (assumed release rule, docs/model.md). tr = _trig(q).
+    slack (assumed release rule, docs/model.md). tr = _trig(q); trip: lock
+    regardless of the sensor (the step ends where its acceleration crosses the limit).
     """
     if p[Param.BELT_ON] == 0.0:
         return
@@ -412,12 +449,7 @@ def update_retractor_at(x, tr, t, h, frame, p, aux):
     pos, _, _, _, vel, _ = _point(p[Param.STERNUM_DISTANCE], 0.0, c1, s1, cp, sp, 1.0, 0.0,
                                   x[State.THETA1_RATE], x[State.PHI_RATE], 0.0)
     length, rate, _ = _belt(p, pos, vel)
-    limit = p[Param.LOCK_ACC]
-    if p[Param.LOCK_RESULTANT] != 0.0:
-        # a ball or pendulum sensor responds to the horizontal acceleration's magnitude
-        acc_trip = frame[0] * frame[0] + frame[1] * frame[1] > limit * limit
-    else:
-        acc_trip = frame[0] < -limit or abs(frame[1]) > limit
+    acc_trip = trip or _acc_trips(p, frame[0], frame[1])
     rate_trip = rate > p[Param.LOCK_RATE]
     if aux[Aux.LOCKED] == 0.0:
         if acc_trip or rate_trip:
@@ -516,13 +548,37 @@ def advance_lane(x, aux, p, sample, out):
                                   yaw_rate_old + frac * (yaw_rate_new - yaw_rate_old),
                                   yaw_acc_old + frac * (yaw_acc_new - yaw_acc_old))
             t_step = t_old + k * h
+            h_rest = h
+            if p[Param.BELT_ON] != 0.0 and aux[Aux.LOCKED] == 0.0:
+                # the sensor trips inside the step: end a step there and lock, so the lock
+                # instant is not rounded up to the step's end
+                frac = acc_lock_fraction(p, frame_start, frame_end)
+                if frac < 1.0:
+                    frame_cross = (frame_start[0] + frac * (frame_end[0] - frame_start[0]),
+                                   frame_start[1] + frac * (frame_end[1] - frame_start[1]),
+                                   frame_start[2] + frac * (frame_end[2] - frame_start[2]),
+                                   frame_start[3] + frac * (frame_end[3] - frame_start[3]))
+                    h_part = frac * h
+                    if h_part > 0.0:
+                        if p[Param.METHOD] == METHOD_VERLET:
+                            tr = verlet_step(x, t_step, h_part, frame_start, frame_cross, p, aux)
+                        else:
+                            rk4_step(x, t_step, h_part, frame_start, frame_cross, p, aux)
+                            tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
+                    else:
+                        tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
+                    update_retractor_at(x, tr, t_step + h_part, h_part, frame_cross, p, aux, True)
+                    aux[Aux.QDD_VALID] = 0.0
+                    t_step += h_part
+                    h_rest = h - h_part
+                    frame_start = frame_cross
             if p[Param.METHOD] == METHOD_VERLET:
-                tr = verlet_step(x, t_step, h, frame_start, frame_end, p, aux)
+                tr = verlet_step(x, t_step, h_rest, frame_start, frame_end, p, aux)
             else:
-                rk4_step(x, t_step, h, frame_start, frame_end, p, aux)
+                rk4_step(x, t_step, h_rest, frame_start, frame_end, p, aux)
                 tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
             locked = aux[Aux.LOCKED]
-            update_retractor_at(x, tr, t_step + h, h, frame_end, p, aux)
+            update_retractor_at(x, tr, t_step + h_rest, h_rest, frame_end, p, aux, False)
             if aux[Aux.LOCKED] != locked:
                 aux[Aux.QDD_VALID] = 0.0  # the kept acceleration had the other belt state
             if k + 1 < n_sub and state_diverged(x, p):  # (write_output checks the last sub-step)
