@@ -144,6 +144,24 @@ def test_compare_channel_window_and_peak_errors() -> None:
     assert (m2.peak_model, m2.time_of_peak_model_s, m2.corridor_share) == (0.5, 2.2, None)
 
 
+def test_a_reference_that_is_zero_over_the_window_has_no_time_of_peak() -> None:
+    # zero from the window start on (a pulse before the window does not count): no peak, so
+    # the time of peak and its error are undefined, not measured from the window start
+    ref = np.where(T < 1.0, pulse(T, centre=0.5), 0.0)
+    pred = pulse(T, centre=2.2, height=0.01)
+    m = compare_channel(T, ref, pred, ref - 0.02, ref + 0.02, start=1.0, end=4.0)
+    assert m.time_of_peak_reference_s is None and m.time_of_peak_error_s is None
+    assert m.peak_reference == 0.0
+    assert m.peak_model == pytest.approx(0.01, rel=1e-3) and m.time_of_peak_model_s == pytest.approx(2.2)
+    assert m.peak_error == pytest.approx(m.peak_model)
+    assert m.as_dict()["time_of_peak_error_s"] is None
+    # any reference value in the window gives it a peak again
+    ref[250] = -1e-6
+    m = compare_channel(T, ref, pred, start=1.0, end=4.0)
+    assert m.time_of_peak_reference_s == pytest.approx(T[250])
+    assert m.time_of_peak_error_s == pytest.approx(2.2 - T[250])
+
+
 def test_compare_channel_refuses_an_empty_window() -> None:
     with pytest.raises(MetricsError):
         compare_channel(T, pulse(T), pulse(T), start=5.0)

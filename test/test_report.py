@@ -100,3 +100,26 @@ def test_first_page_ranks_every_set_by_mean_iso_and_grades_it(report: Path) -> N
     for bag in BAGS:
         assert f"]({bag.stem}_overview.png)" in first and (report / f"{bag.stem}_overview.png").is_file()
     assert "## How this report was made" in md and doc["provenance"]["command"] in md
+
+
+def test_a_zero_reference_has_no_timing_error_in_metrics_or_report(tmp_path: Path) -> None:
+    # The lane change's longitudinal references are zero over the window: no peak, so no time of
+    # peak. null in metrics.json, "–" in report.md, and left out of the ranking's mean timing.
+    bag = REPO / "bags" / "safer_lateral_lane_change_standard.mcap"
+    code, err = run_cli(["replay", str(bag), "--report", str(tmp_path / "r"), "--parameter-set", "DD"])
+    assert code == 0, err
+    doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    by_channel = {e["channel"]: e["metrics"] for e in doc["results"]}
+    assert by_channel["head_x"]["peak_reference"] == 0.0
+    assert by_channel["head_x"]["time_of_peak_reference_s"] is None
+    assert by_channel["head_x"]["time_of_peak_error_s"] is None
+    assert isinstance(by_channel["head_x"]["time_of_peak_model_s"], float)
+    defined = [abs(m["time_of_peak_error_s"]) * 1000.0 for m in by_channel.values()
+               if m["time_of_peak_error_s"] is not None]
+    assert defined and len(defined) < len(by_channel)
+    md = (tmp_path / "r" / "report.md").read_text()
+    rank = re.search(r"^\| 1 \| DD \|(.*)\|$", md, flags=re.M)
+    assert rank is not None
+    assert rank.group(1).split("|")[5].strip() == f"{np.mean(defined):.0f}"
+    best = re.search(r"^\| safer\\_lateral\\_lane\\_change\\_standard \| head_x \|(.*)\|$", md, flags=re.M)
+    assert best is not None and best.group(1).split("|")[5].strip() == "–"

@@ -434,7 +434,8 @@ def standings(results: list[RecordingReplay]) -> list[SetStanding]:
                     st.ratings.append((rec.name, ch.name, m.iso.overall))
                 if ch.unit == "m":
                     st.peak_errors_mm.append(abs(m.peak_error) * 1000.0)
-                st.timing_errors_ms.append(abs(m.time_of_peak_error_s) * 1000.0)
+                if m.time_of_peak_error_s is not None:  # undefined where the reference has no peak
+                    st.timing_errors_ms.append(abs(m.time_of_peak_error_s) * 1000.0)
                 if m.corridor_share is not None:
                     st.shares.append(m.corridor_share)
 

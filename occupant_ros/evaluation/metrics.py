@@ -25,7 +25,8 @@ class ChannelMetrics:
     """All metrics of one channel over the evaluation window.
 
     Units are those of the inputs (m or N); times in s. `None` = undefined
-    (no corridor given, or a reference with no variation for ISO/TS 18571).
+    (no corridor given; a reference with no variation for ISO/TS 18571; a reference
+    that is zero over the whole window has no peak, so no time of peak).
     """
 
     samples: int
@@ -35,9 +36,9 @@ class ChannelMetrics:
     peak_reference: float
     peak_model: float
     peak_error: float  # model - reference (signed peak values)
-    time_of_peak_reference_s: float
+    time_of_peak_reference_s: float | None
     time_of_peak_model_s: float
-    time_of_peak_error_s: float  # model - reference
+    time_of_peak_error_s: float | None  # model - reference
     corridor_share: float | None
     iso: IsoRating | None
     iso_note: str = ""
@@ -148,6 +149,9 @@ def compare_channel(
         raise MetricsError(f"fewer than 2 comparable samples in [{start:g}, {end:g}] s")
     tw, rw, pw = t[keep], r[keep], p[keep]
     ref_peak = peak(tw, rw)
+    # A reference that is zero throughout has no peak: its argmax would be the window start,
+    # and a time-of-peak error measured from there says nothing about the model.
+    ref_peak_time = ref_peak[1] if ref_peak[0] != 0.0 else None
     mod_peak = model_peak if model_peak is not None else peak(tw, pw)
     share = None
     if lower is not None and upper is not None:
@@ -162,7 +166,7 @@ def compare_channel(
         samples=int(tw.size), window_start_s=start, window_end_s=end,
         rmse=rmse(pw, rw),
         peak_reference=ref_peak[0], peak_model=mod_peak[0], peak_error=mod_peak[0] - ref_peak[0],
-        time_of_peak_reference_s=ref_peak[1], time_of_peak_model_s=mod_peak[1],
-        time_of_peak_error_s=mod_peak[1] - ref_peak[1],
+        time_of_peak_reference_s=ref_peak_time, time_of_peak_model_s=mod_peak[1],
+        time_of_peak_error_s=None if ref_peak_time is None else mod_peak[1] - ref_peak_time,
         corridor_share=share, iso=iso, iso_note=note,
     )
