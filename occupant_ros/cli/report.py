@@ -6,6 +6,7 @@ import hashlib
 import json
 import math
 import re
+import threading
 from dataclasses import asdict, dataclass, field
 from importlib import metadata as importlib_metadata
 from pathlib import Path
@@ -204,6 +205,17 @@ def _json_safe(value: Any) -> Any:
 
 
 # --------------------------------------------------------------------------- plots
+# Sizes, resolutions and fixed margins of the figures [in, dpi]: a layout from these costs nothing,
+# where matplotlib's tight_layout measured every tick label of every figure (a quarter of the
+# plots' CPU). The right margin is what the widest legend needs, measured once per figure.
+_BODY_WIDTH_IN, _BODY_ROW_IN, _BODY_DPI = 8.2, 2.8, 110
+_OVERVIEW_SIZE_IN, _OVERVIEW_DPI = (9.0, 11.5), 100
+_LEFT_IN, _BOTTOM_IN, _TOP_IN, _RIGHT_MIN_IN = 1.0, 0.55, 0.6, 0.3
+_LEGEND_PAD_IN = 0.1  # between the widest legend and the figure's right edge
+
+_figures = threading.local()  # per thread: layout -> the figure kept for the next recording
+
+
 def _reference_note(rec: RecordingReplay) -> str:
     m = rec.metadata
     made = "reconstructed from published figures" if m.reconstruction else "measured"
@@ -214,58 +226,112 @@ def _centre_label(rec: RecordingReplay) -> str:
     return "reference median" if rec.metadata.corridor_definition.startswith("median") else "reference mean"
 
 
+def _figure(rows: int, size_in: tuple[float, float], twin_first: bool = False) -> tuple[Any, list[Any]]:
+    """This thread's figure of this layout with its axes (a twin y axis on the first one last),
+    emptied of the previous recording's artists. Axes and their ticks are made once per thread
+    and layout: making them cost more than drawing them. No pyplot: no global figure registry."""
+    cache = getattr(_figures, "by_layout", None)
+    if cache is None:
+        cache = _figures.by_layout = {}
+    key = (rows, size_in, twin_first)
+    fig = cache.get(key)
+    if fig is None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=size_in)
+        FigureCanvasAgg(fig)
+        axes = list(fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0])
+        if twin_first:
+            axes[0].twinx()
+        cache[key] = fig
+        return fig, list(fig.axes)
+    for ax in fig.axes:
+        for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts]:
+            artist.remove()
+        if ax.legend_ is not None:
+            ax.legend_.remove()
+        ax.set_title("")
+        ax.set_ylabel("")
+        ax.relim()  # the data limits of the next recording alone
+        ax.autoscale(True)
+    return fig, list(fig.axes)
+
+
+def _legend(ax: Any, anchor_x: float, fontsize: float, *handles: Any) -> None:
+    """A legend outside the axes, its upper left corner at (anchor_x, 1) in axes fractions."""
+    legend = ax.legend(*handles, fontsize=fontsize, loc="upper left", bbox_to_anchor=(anchor_x, 1.0))
+    legend._occupant_anchor_x = anchor_x  # read by _place
+
+
+def _place(fig: Any, rows: int, gap_in: float) -> None:
+    """Fixed margins, and on the right the room the widest legend needs: a legend anchored at
+    a·(axes width) right of the axes' left edge, w wide, ends inside the figure when the right
+    margin R = ((a − 1)(W − left) + w + pad) / a."""
+    width, height = fig.get_size_inches()
+    renderer = fig.canvas.get_renderer()
+    right = _RIGHT_MIN_IN
+    for ax in fig.axes:
+        legend = ax.legend_
+        if legend is not None:
+            a = legend._occupant_anchor_x
+            w = legend.get_window_extent(renderer).width / fig.dpi
+            right = max(right, ((a - 1.0) * (width - _LEFT_IN) + w + _LEGEND_PAD_IN) / a)
+    axes_height = (height - _BOTTOM_IN - _TOP_IN - (rows - 1) * gap_in) / rows
+    fig.subplots_adjust(left=_LEFT_IN / width, right=1.0 - right / width, bottom=_BOTTOM_IN / height,
+                        top=1.0 - _TOP_IN / height, hspace=gap_in / axes_height)
+
+
 def plot_recording(rec: RecordingReplay, directory: Path) -> list[Path]:
     """PNGs of one recording: an overview (input pulse, head, T1, chest, belt force), then one per body
     with a reference (x/y/z subplots, in the style of thesis Figs 4.1-4.10). Every figure says
     which corridor definition it shows and whether the reference is reconstructed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    written = [_plot_overview(rec, directory, plt)]
+    written = [_plot_overview(rec, directory)]
     note = _reference_note(rec)
     for body, (label, unit, scale) in _BODIES.items():
         chans = [c for c in rec.channels if _body_of(c.name) == body]
         if not chans:
             continue
-        fig, axes = plt.subplots(len(chans), 1, figsize=(8.2, 2.8 * len(chans) + 0.4), sharex=True, squeeze=False)
-        for ax, ch in zip(axes[:, 0], chans):
+        rows = len(chans)
+        fig, axes = _figure(rows, (_BODY_WIDTH_IN, _BODY_ROW_IN * rows + 0.4))
+        for ax, ch in zip(axes, chans):
             if ch.lower is not None and ch.upper is not None:
                 ax.fill_between(ch.t, ch.lower * scale, ch.upper * scale, color="0.85", label="corridor", lw=0)
             ax.plot(ch.t, ch.mean * scale, "k--", lw=1.5, label=_centre_label(rec))
             for lane, name in enumerate(rec.parameter_sets):
                 ax.plot(rec.plot_t, rec.plot_values[lane, :, OUTPUT_COLUMNS.index(ch.name)] * scale, lw=1.0,
-                        label=name)
+                        color=f"C{lane % 10}", label=name)
             ax.axvline(rec.metadata.onset_s, color="0.4", lw=0.8, ls=":", label="onset")
             axis = "" if ch.name == "belt_force" else f" {ch.name[-1]}"
             ax.set_ylabel(f"{label}{axis} [{unit}]")
             ax.grid(True, lw=0.3)
-        axes[-1, 0].set_xlabel("time since first IMU stamp [s]")
-        axes[0, 0].set_title(f"{rec.name}: {label} ({rec.model} pendulum)\n{note}", fontsize=9)
-        axes[0, 0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-        fig.tight_layout()
+        axes[-1].set_xlabel("time since first IMU stamp [s]")
+        axes[0].set_title(f"{rec.name}: {label} ({rec.model} pendulum)\n{note}", fontsize=9)
+        _legend(axes[0], 1.01, 7)
+        _place(fig, rows, gap_in=0.3)
         path = directory / f"{rec.name}_{body}.png"
-        _save_png(fig, path, dpi=110)
+        _save_png(fig, path, dpi=_BODY_DPI)
         written.append(path)
     return written
 
 
-def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
+def _plot_overview(rec: RecordingReplay, directory: Path) -> Path:
     """Input pulse, head, T1 and chest x/y against the reference where there is one, and the model's belt
     force, on one page."""
-    fig, axes = plt.subplots(5, 1, figsize=(9.0, 11.5), sharex=True)
+    fig, all_axes = _figure(5, _OVERVIEW_SIZE_IN, twin_first=True)
+    axes, yaw = all_axes[:5], all_axes[5]
     onset = rec.metadata.onset_s
     ax = axes[0]
+    yaw.set_ylabel("")
+    yaw.set_visible(rec.plot_inputs is not None)
     if rec.plot_inputs is not None:
         ax.plot(rec.plot_t, rec.plot_inputs[:, 0], color="C0", lw=1.2, label="a_x")
         ax.plot(rec.plot_t, rec.plot_inputs[:, 1], color="C1", lw=2.0, label="a_y")
         ax.set_ylabel("vehicle accel. [m/s²]")
-        yaw = ax.twinx()
         yaw.plot(rec.plot_t, rec.plot_inputs[:, 2], color="darkgreen", lw=1.6, ls=(0, (1, 1.5)), label="yaw rate")
         yaw.set_ylabel("yaw rate [rad/s]", color="darkgreen")
         lines = ax.get_lines() + yaw.get_lines()
-        ax.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper left", bbox_to_anchor=(1.09, 1.0))
+        _legend(ax, 1.14, 7, lines, [ln.get_label() for ln in lines])
     ax.set_title(f"{rec.name}: input pulse and response ({rec.model} pendulum)\n{_reference_note(rec)}",
                  fontsize=9)
     by_name = {c.name: c for c in rec.channels}
@@ -285,7 +351,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
         ax.set_ylabel(f"{label} displacement [mm]\n(x solid, y dash-dot)")
         if not any(_body_of(c.name) == body for c in rec.channels):
             ax.set_title(f"{label} (model; no reference in this recording)", fontsize=8)
-        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        _legend(ax, 1.01, 6)
     ax = axes[4]
     ch = by_name.get("belt_force")
     if ch is not None:
@@ -299,27 +365,21 @@ def _plot_overview(rec: RecordingReplay, directory: Path, plt) -> Path:
     ax.set_ylabel("shoulder-belt force [N]")
     ax.set_title(f"belt force (model{'' if ch is not None else '; no reference in this recording'}), "
                  f"belt: {belt}{err_txt}", fontsize=8)
-    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    _legend(ax, 1.01, 6)
     for ax in axes:
         ax.axvline(onset, color="0.4", lw=0.8, ls=":")
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("time since first IMU stamp [s] (dotted: manoeuvre onset)")
-    fig.tight_layout()
+    _place(fig, 5, gap_in=0.45)
     path = directory / f"{rec.name}_overview.png"
-    _save_png(fig, path, dpi=100)
+    _save_png(fig, path, dpi=_OVERVIEW_DPI)
     return path
 
 
 def _save_png(fig: Any, path: Path, dpi: int) -> None:
-    """Write the figure atomically (occupant_ros.outputs) and close it, written or not."""
-    import matplotlib.pyplot as plt
-
-    try:
-        with atomic_output(path, binary=True) as fh:
-            fig.savefig(fh, format="png", dpi=dpi)
-    finally:
-        plt.close(fig)
-
+    """Write the figure atomically (occupant_ros.outputs)."""
+    with atomic_output(path, binary=True) as fh:
+        fig.savefig(fh, format="png", dpi=dpi)
 
 # --------------------------------------------------------------------------- markdown
 def _recording_markdown(rec: RecordingReplay, plots: list[Path]) -> list[str]:
