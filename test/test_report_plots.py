@@ -42,7 +42,7 @@ def test_every_text_is_inside_the_figure_and_legends_clear_the_axes(replays: dic
     seen: list[str] = []
     save = report._save_png
 
-    def checked_save(fig, path: Path, dpi: int) -> None:
+    def checked_save(fig, path: Path) -> None:
         fig.canvas.draw()
         renderer = fig.canvas.get_renderer()
         frame = fig.bbox
@@ -59,7 +59,7 @@ def test_every_text_is_inside_the_figure_and_legends_clear_the_axes(replays: dic
         titles = " ".join(ax.get_title() for ax in fig.axes)
         seen.append(path.name)
         assert "corridor" in titles and "reconstructed from published figures" in titles, path.name
-        save(fig, path, dpi)
+        save(fig, path)
 
     monkeypatch.setattr(report, "_save_png", checked_save)
     # long labels, as sets from several files get (STEM:NAME), need a wider legend margin
