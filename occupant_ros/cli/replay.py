@@ -65,22 +65,34 @@ def run(args: argparse.Namespace) -> int:
     failures: list[tuple[Path, str]] = []
     # Two recordings are in flight at a time: while one is read and stepped (Python, holding the
     # GIL), the other's ratings run on the shared rating pool (numba kernels that release the
-    # GIL), so both CPUs stay busy. Plots of a recording are drawn on a thread of their own while
-    # later ones are rated, not all at the end. Results are taken in the order of the command line.
+    # GIL), so both CPUs stay busy. A recording's plots are drawn on a thread of their own as soon
+    # as the model has run, while its own ratings and later recordings run, so the last recording's
+    # plots do not wait for its ratings. Results are taken in the order of the command line.
     cpus = os.cpu_count() or 1
     rating_pool = ThreadPoolExecutor(max_workers=cpus)
     replays = ThreadPoolExecutor(max_workers=min(2, len(args.bags)))
     plotter = ThreadPoolExecutor(max_workers=1)
     plots: dict[str, Future] = {}
+    drawing: dict[int, Future] = {}  # command-line position -> its plots, drawn meanwhile
 
-    def replay_one(path: Path, out_bag: Path | None) -> tuple[RecordingReplay, float]:
+    def replay_one(i: int, path: Path, out_bag: Path | None) -> tuple[RecordingReplay, float]:
         started = time.monotonic()
+
+        def draw(stepped: RecordingReplay) -> None:
+            try:
+                report.prepare_directory(args.report)
+            except OccupantError:
+                return  # write_report refuses the directory with this error, in the main thread
+            drawing[i] = plotter.submit(report.plot_recording, stepped, Path(args.report))
+
         result = replay_recording(path, args.model, sets, drive=args.drive, overrides=overrides,
-                                  output_bag=out_bag, progress=_progress_printer(path), executor=rating_pool)
+                                  output_bag=out_bag, progress=_progress_printer(path), executor=rating_pool,
+                                  on_stepped=draw)
         return result, time.monotonic() - started
 
     try:
-        pending = [replays.submit(replay_one, path, out_bag) for path, out_bag in zip(args.bags, out_bags)]
+        pending = [replays.submit(replay_one, i, path, out_bag)
+                   for i, (path, out_bag) in enumerate(zip(args.bags, out_bags))]
         for i, (path, job) in enumerate(zip(args.bags, pending), 1):
             try:
                 result, seconds = job.result()
@@ -90,9 +102,8 @@ def run(args: argparse.Namespace) -> int:
                 failures.append((path, text))
                 continue
             results.append(result)
-            if not plots:
-                report.prepare_directory(args.report)
-            plots[result.name] = plotter.submit(report.plot_recording, result, Path(args.report))
+            if i - 1 in drawing:
+                plots[result.name] = drawing[i - 1]
             print(f"occupant replay: [{i}/{len(args.bags)}] {path.name}: {result.samples} samples, "
                   f"{len(sets)} set(s), {len(result.channels)} channel(s), {seconds:.1f} s",
                   file=sys.stderr)

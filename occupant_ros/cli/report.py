@@ -379,7 +379,7 @@ def _plot_overview(rec: RecordingReplay, directory: Path) -> Path:
 def _save_png(fig: Any, path: Path) -> None:
     """Write the figure atomically (occupant_ros.outputs) as an RGB PNG at zlib level 3: the
     figure is opaque, so the alpha channel matplotlib writes only costs; the same pixels in 60 %
-    of the encoder's CPU time and a tenth fewer bytes than RGBA at level 6."""
+    of the encoder's CPU time and 8 % fewer bytes than RGBA at level 6."""
     from PIL import Image
 
     fig.canvas.draw()

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, ThreadPoolExecutor
 from contextlib import ExitStack
 from dataclasses import dataclass, field
@@ -140,12 +140,14 @@ def replay_recording(
     chunk_samples: int = CHUNK_SAMPLES,
     workers: int | None = None,
     executor: Executor | None = None,
+    on_stepped: Callable[[RecordingReplay], None] | None = None,
 ) -> RecordingReplay:
     """Replay one recording through all `sets` in one batched Stepper and compute every channel's metrics.
 
     The channel ratings run on `executor` if one is given (a pool shared by recordings
     replayed side by side), else on `workers` threads of their own (default: one per CPU);
-    the ISO/TS 18571 kernels release the GIL.
+    the ISO/TS 18571 kernels release the GIL. `on_stepped(result)` is called once the model
+    has run, before the ratings fill `result.metrics` (so its plots can be drawn meanwhile).
     """
     path = Path(path)
     choices = as_choices(list(sets))
@@ -218,6 +220,8 @@ def replay_recording(
         diverged={name: bool(d) for name, d in zip(sets, diverged)},
         output_bag=output_bag, set_choices=choices, configs=list(configs), plot_inputs=input_resampler.values[0],
     )
+    if on_stepped is not None:
+        on_stepped(result)
     start = float(meta.onset_s)
     jobs = []
     for ch in channels:
