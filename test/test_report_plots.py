@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
+from matplotlib.image import imread
 
 from occupant_ros.cli import report
 from occupant_ros.evaluation import replay_recording
@@ -78,7 +78,7 @@ def test_a_reused_figure_draws_the_next_recording_as_a_fresh_one(replays: dict, 
                                        report.plot_recording(first, tmp_path / "reused"))[1])
     assert [p.name for p in fresh] == [p.name for p in reused]
     for a, b in zip(fresh, reused):
-        assert np.array_equal(np.asarray(Image.open(a)), np.asarray(Image.open(b))), a.name
+        assert np.array_equal(imread(a), imread(b)), a.name
 
 
 @pytest.fixture(autouse=True)

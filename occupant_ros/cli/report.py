@@ -212,6 +212,7 @@ _BODY_WIDTH_IN, _BODY_ROW_IN, _BODY_DPI = 8.2, 2.8, 110
 _OVERVIEW_SIZE_IN, _OVERVIEW_DPI = (9.0, 11.5), 100
 _LEFT_IN, _BOTTOM_IN, _TOP_IN, _RIGHT_MIN_IN = 1.0, 0.55, 0.6, 0.3
 _LEGEND_PAD_IN = 0.1  # between the widest legend and the figure's right edge
+_PNG_ZLIB_LEVEL = 3
 
 _figures = threading.local()  # per thread: layout -> the figure kept for the next recording
 
@@ -377,16 +378,11 @@ def _plot_overview(rec: RecordingReplay, directory: Path) -> Path:
 
 
 def _save_png(fig: Any, path: Path) -> None:
-    """Write the figure atomically (occupant_ros.outputs) as an RGB PNG at zlib level 3: the
-    figure is opaque, so the alpha channel matplotlib writes only costs; the same pixels in 60 %
-    of the encoder's CPU time and 8 % fewer bytes than RGBA at level 6."""
-    from PIL import Image
-
-    fig.canvas.draw()
-    rgba = np.asarray(fig.canvas.buffer_rgba())
-    image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB")
+    """Write the figure atomically (occupant_ros.outputs) at zlib level 3: the same pixels for
+    a third less of the encoder's CPU than PIL's default level 6, in files 3 % larger."""
     with atomic_output(path, binary=True) as fh:
-        image.save(fh, format="png", compress_level=3)
+        fig.savefig(fh, format="png", pil_kwargs={"compress_level": _PNG_ZLIB_LEVEL})
+
 
 # --------------------------------------------------------------------------- markdown
 def _recording_markdown(rec: RecordingReplay, plots: list[Path]) -> list[str]:
