@@ -77,6 +77,16 @@ def test_ratings_agree_with_the_reference_implementation(pair, reference_rating)
         assert abs(w - g) <= TOLERANCE, f"{name}: reference {w}, project {g} (n = {ref.size})"
 
 
+@pytest.mark.parametrize("stretch", [0.7, 1.0])
+def test_a_pulse_shifted_out_of_the_overlap_is_phased_as_the_reference_does(stretch, reference_rating) -> None:
+    # excursion and rebound 0.3 of the curve early: at most lags the comparison's overlapping part holds only
+    # its tail (down to 1e-300), whose correlation prefix sums cannot resolve but np.corrcoef can
+    t = np.linspace(0.0, 1.0, 20)
+    ref, comp = _shape(2, t, 0.25, 0.03), _shape(2, t, 0.25 - 0.3, 0.03 * stretch)
+    want = reference_rating(ref, comp)[1]
+    assert abs(rating.rate(ref, comp).phase - want) <= 1e-9, want
+
+
 @pytest.mark.parametrize("n, w", [(1, 0), (2, 0), (7, 1), (40, 3), (41, 40), (300, 29)])
 def test_banded_dtw_is_the_full_dynamic_programme(n: int, w: int) -> None:
     # brute force: the whole cost matrix, the same step order and tie rule

@@ -28,7 +28,9 @@ included. The kernels ask LLVM for 512-bit vectors (LLVM's own choice on AVX-512
 256 bits), which makes the DTW about a fifth faster there and changes no result: the
 arithmetic is the same, lane by lane.
 The phase search uses FFT cross-correlation and prefix sums instead of one correlation
-coefficient per lag.
+coefficient per lag; a lag whose overlapping segments keep almost none of their curves'
+variation (below 1e-8 of it, where the prefix sums have lost the digits) is correlated
+directly with np.corrcoef, as the reference does every lag.
 """
 
 from __future__ import annotations
@@ -110,9 +112,27 @@ def corridor_score(reference: np.ndarray, comparison: np.ndarray) -> float:
 
 
 # --------------------------------------------------------------------------- phase
+# Below this share of its curve's whole variation, a segment's variance from prefix sums has
+# lost too many digits to cancellation: such lags are correlated directly, as the reference does.
+_CONDITION = 1e-8
+
+
+def _corrcoef(x: np.ndarray, y: np.ndarray) -> float:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return float(np.corrcoef(x, y)[0, 1])
+
+
 def _lag_correlations(r: np.ndarray, p: np.ndarray, lags: int) -> tuple[np.ndarray, np.ndarray]:
-    """Correlation coefficients for lags 1..lags-1: left = corr(r[:-k], p[k:]), right = corr(r[k:], p[:-k])."""
+    """Correlation coefficients for lags 1..lags-1: left = corr(r[:-k], p[k:]), right = corr(r[k:], p[:-k]).
+
+    From FFT cross-correlation and prefix sums; a lag whose segments hold almost none of
+    their curves' variation (a pulse shifted out, leaving tails of 1e-300) is computed
+    directly with np.corrcoef on the original curves instead, the reference's own way.
+    """
+    r0, p0 = r, p
     n = r.size
+    if np.ptp(r) == 0.0 or np.ptp(p) == 0.0:  # a constant curve correlates with nothing
+        return np.full(lags - 1, np.nan), np.full(lags - 1, np.nan)
     # centring first keeps the sums well conditioned; a correlation coefficient ignores it
     r = r - r.mean()
     p = p - p.mean()
@@ -124,19 +144,21 @@ def _lag_correlations(r: np.ndarray, p: np.ndarray, lags: int) -> tuple[np.ndarr
     cr, cp = np.concatenate(([0.0], np.cumsum(r))), np.concatenate(([0.0], np.cumsum(p)))
     cr2, cp2 = np.concatenate(([0.0], np.cumsum(r * r))), np.concatenate(([0.0], np.cumsum(p * p)))
 
-    def corr(sxy, sx, sy, sxx, syy):
+    def corr(sxy, sx, sy, sxx, syy, direct):
         vx = sxx - sx * sx / m
         vy = syy - sy * sy / m
         with np.errstate(invalid="ignore", divide="ignore"):
             out = (sxy - sx * sy / m) / np.sqrt(vx * vy)
-        # a segment without variation has no correlation (np.corrcoef gives NaN, never taken)
-        out[(vx <= 1e-13 * sxx.max(initial=0.0)) | (vy <= 1e-13 * syy.max(initial=0.0))] = np.nan
+        for i in np.flatnonzero((vx <= _CONDITION * cr2[n]) | (vy <= _CONDITION * cp2[n])):
+            out[i] = direct(int(k[i]))  # NaN for a segment without variation: never taken
         return out
 
     # left: r[0:n-k] with p[k:n]
-    left = corr(cc[k], cr[n - k], cp[n] - cp[k], cr2[n - k], cp2[n] - cp2[k])
+    left = corr(cc[k], cr[n - k], cp[n] - cp[k], cr2[n - k], cp2[n] - cp2[k],
+                lambda lag: _corrcoef(r0[:-lag], p0[lag:]))
     # right: r[k:n] with p[0:n-k]
-    right = corr(cc[size - k], cr[n] - cr[k], cp[n - k], cr2[n] - cr2[k], cp2[n - k])
+    right = corr(cc[size - k], cr[n] - cr[k], cp[n - k], cr2[n] - cr2[k], cp2[n - k],
+                 lambda lag: _corrcoef(r0[lag:], p0[:-lag]))
     return left, right
 
 
@@ -144,8 +166,7 @@ def best_shift(reference: np.ndarray, comparison: np.ndarray) -> int:
     """Signed lag: > 0 when the comparison is shifted left (leads), < 0 when shifted right."""
     n = reference.size
     lags = int(math.floor(n * EPS_P) + 1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        best = float(np.corrcoef(reference, comparison)[0, 1])
+    best = _corrcoef(reference, comparison)
     left, right = _lag_correlations(reference, comparison, lags)
     lag = 0
     for i in range(lags - 1):  # in the reference's order: smaller lag first, left before right
