@@ -123,7 +123,15 @@ def stop_probes(procs: list[subprocess.Popen[str]]) -> list[list[Interval]]:
     for p in procs:
         p.send_signal(signal.SIGINT)
     for p in procs:
-        text, _ = p.communicate(timeout=10)
+        try:
+            text, _ = p.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            # a probe that does not answer its SIGINT gives no gaps: no freeze can be proven for the
+            # round, so its "outside freezes" figures equal the all-samples ones (the stricter reading)
+            p.kill()
+            p.communicate()
+            print("bench: a freeze probe did not stop on SIGINT; this round counts no freezes", file=sys.stderr)
+            text = ""
         out.append([(float(a), float(b)) for a, b in (line.split() for line in text.splitlines() if line.strip())])
     return out
 
