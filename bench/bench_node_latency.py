@@ -91,6 +91,8 @@ Interval = tuple[float, float]  # wall-clock seconds (time.time), start < end
 def probe_only(cpu: int) -> None:
     """Probe process: on `cpu`, sleep PROBE_SLEEP_S at a time until SIGINT, then print each gap > FREEZE_S."""
     os.sched_setaffinity(0, {cpu})
+    # a bench started in the background of a non-interactive shell inherits SIGINT ignored: stop on it anyway
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     gaps: list[Interval] = []
     last = time.time()
     try:
