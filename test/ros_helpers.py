@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from rclpy.executors import Executor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu
 
 # Deep reliable history: a test's 1 kHz stream is never thinned by the queue.
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000, reliability=ReliabilityPolicy.RELIABLE)
@@ -92,6 +93,28 @@ def publish_braking(pub: Any, msg: Any, base_ns: int, n: int) -> tuple[Any, Any]
             t_next += 0.01
             time.sleep(max(0.0, t_next - time.monotonic()))
     return t, ax
+
+
+def braking_through_node(pub: Any, heads: list[Any], n: int) -> tuple[list[Any], Any, Any, Any]:
+    """warm_up, then publish_braking n samples through the node and wait for their n head outputs.
+
+    heads: the list the test's head_displacement subscription appends to. Returns (the run's
+    outputs sorted by stamp, t [s], ax [m/s²], the offline head trajectory (n, 3) [m] of the
+    same samples from a fresh Stepper of the shipped configuration).
+    """
+    from occupant_ros.config import load_model_config
+    from occupant_ros.model import Stepper
+
+    base = 1_700_000_000 * NS
+    msg = Imu()
+    warm_up(pub, msg, base, lambda: bool(heads))
+    t, ax = publish_braking(pub, msg, base, n)
+
+    def run() -> list[Any]:
+        return [h for h in heads if stamp_ns(h) >= base]
+    assert wait_for(lambda: len(run()) >= n), f"received {len(run())} of {n}"
+    samples = np.column_stack([t, ax, np.zeros(n), np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)])
+    return sorted(run(), key=stamp_ns), t, ax, Stepper([load_model_config()]).run(samples).head[0]
 
 
 def stop_process(proc: subprocess.Popen) -> str:

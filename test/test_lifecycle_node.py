@@ -5,7 +5,6 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
@@ -14,12 +13,9 @@ from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from ros_helpers import RELIABLE, ExecutorThread, publish_braking, stamp_ns, stop_process, wait_for, warm_up
+from ros_helpers import RELIABLE, ExecutorThread, braking_through_node, stop_process, wait_for
 from sensor_msgs.msg import Imu
 from test_node_process import node_env
-
-from occupant_ros.config import load_model_config
-from occupant_ros.model import Stepper
 
 pytestmark = pytest.mark.ros
 
@@ -111,17 +107,7 @@ def test_configure_activate_deactivate_cleanup_through_the_services(lifecycle):
     assert orch.state() == State.PRIMARY_STATE_ACTIVE
     assert wait_for(lambda: imu_pub.get_subscription_count() == 1)
     n = 300
-    base = 1_700_000_000 * NS
-    m = Imu()
-    warm_up(imu_pub, m, base, lambda: bool(heads))
-    t, ax = publish_braking(imu_pub, m, base, n)
-
-    def run_heads() -> list[Vector3Stamped]:
-        return [h for h in heads if stamp_ns(h) >= base]
-    assert wait_for(lambda: len(run_heads()) >= n), len(run_heads())
-    samples = np.column_stack([t, ax, np.zeros(n), np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)])
-    ref = Stepper([load_model_config()]).run(samples).head[0]
-    got = sorted(run_heads(), key=stamp_ns)
+    got, _, _, ref = braking_through_node(imu_pub, heads, n)
     assert max(abs(h.vector.x - ref[k, 0]) for k, h in enumerate(got)) <= 1e-9 and abs(ref[-1, 0]) > 0.005
 
     assert orch.transition(Transition.TRANSITION_DEACTIVATE)

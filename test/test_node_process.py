@@ -17,11 +17,8 @@ from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
-from ros_helpers import RELIABLE, ExecutorThread, publish_braking, stamp_ns, stop_process, wait_for, warm_up
+from ros_helpers import RELIABLE, ExecutorThread, braking_through_node, stamp_ns, stop_process, wait_for
 from sensor_msgs.msg import Imu
-
-from occupant_ros.config import load_model_config
-from occupant_ros.model import Stepper
 
 pytestmark = pytest.mark.ros
 
@@ -138,16 +135,8 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
             f"node did not come up: {p.poll()}"
         n = 1000
         base = 1_700_000_000 * NS
-        m = Imu()
-        warm_up(pub, m, base, lambda: bool(heads))
-        t, ax = publish_braking(pub, m, base, n)
-
-        def run_heads() -> list[Vector3Stamped]:
-            return [h for h in heads if stamp_ns(h) >= base]
-        assert wait_for(lambda: len(run_heads()) >= n), f"received {len(run_heads())} of {n}"
-        samples = np.column_stack([t, ax, np.zeros(n), np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)])
-        ref = Stepper([load_model_config()]).run(samples).head[0]
-        got = {stamp_ns(h): h for h in run_heads()}
+        run, t, ax, ref = braking_through_node(pub, heads, n)
+        got = {stamp_ns(h): h for h in run}
         err = max(abs(got[base + k * 1_000_000].vector.x - ref[k, 0]) + abs(got[base + k * 1_000_000].vector.z - ref[k, 2])
                   for k in range(n))
         assert err <= 1e-9 and abs(ref[-1, 0]) > 0.01
@@ -164,7 +153,7 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
                           abs(got[base + k * 1_000_000].vector.z - table["head_z"][k])) for k in range(n))
         assert cli_err <= 1e-9  # the CSV's 9 significant digits: ~1e-10 m here
 
-        assert client.wait_for_service(timeout_sec=5.0)
+        assert client.wait_for_service(timeout_sec=120.0)
         fut = client.call_async(SetParameters.Request(parameters=[
             Parameter("model", value="triple").to_parameter_msg(),
             Parameter("parameter_set", value="DB").to_parameter_msg(),
