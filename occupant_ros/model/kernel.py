@@ -403,6 +403,15 @@ def _acc_trips(p, ax, ay):
     return ax < -limit or abs(ay) > limit
 
 
+@njit(**_HOT)
+def scheme_step(x, t, h, frame0, frame1, p, aux):
+    """One step of the configured scheme (numerics.method) from t, in place on x; returns _trig of the new q."""
+    if p[Param.METHOD] == METHOD_VERLET:
+        return verlet_step(x, t, h, frame0, frame1, p, aux)
+    rk4_step(x, t, h, frame0, frame1, p, aux)
+    return _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
+
+
 @njit(**_JIT)
 def acc_lock_fraction(p, frame0, frame1):
     """Fraction s in [0, 1) of a step at which the hip acceleration, linear from frame0
@@ -560,11 +569,7 @@ def advance_lane(x, aux, p, sample, out):
                                    frame_start[3] + frac * (frame_end[3] - frame_start[3]))
                     h_part = frac * h
                     if h_part > 0.0:
-                        if p[Param.METHOD] == METHOD_VERLET:
-                            tr = verlet_step(x, t_step, h_part, frame_start, frame_cross, p, aux)
-                        else:
-                            rk4_step(x, t_step, h_part, frame_start, frame_cross, p, aux)
-                            tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
+                        tr = scheme_step(x, t_step, h_part, frame_start, frame_cross, p, aux)
                     else:
                         tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
                     update_retractor_at(x, tr, t_step + h_part, h_part, frame_cross, p, aux, True)
@@ -572,11 +577,7 @@ def advance_lane(x, aux, p, sample, out):
                     t_step += h_part
                     h_rest = h - h_part
                     frame_start = frame_cross
-            if p[Param.METHOD] == METHOD_VERLET:
-                tr = verlet_step(x, t_step, h_rest, frame_start, frame_end, p, aux)
-            else:
-                rk4_step(x, t_step, h_rest, frame_start, frame_end, p, aux)
-                tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
+            tr = scheme_step(x, t_step, h_rest, frame_start, frame_end, p, aux)
             locked = aux[Aux.LOCKED]
             update_retractor_at(x, tr, t_step + h_rest, h_rest, frame_end, p, aux, False)
             if aux[Aux.LOCKED] != locked:
