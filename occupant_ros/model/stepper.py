@@ -363,7 +363,7 @@ def _initial_aux(p: np.ndarray) -> np.ndarray:
 _FIELD = L.SAMPLE_FIELDS
 # the sample columns that must be finite (yaw acceleration and ERR signal may be NaN)
 _REQUIRED = L.span(L.Sample.T, L.Sample.YAW_RATE)
-_N_REQUIRED = int(L.Sample.YAW_ACC)  # the leading columns that must be finite (_runs_pass)
+_N_REQUIRED = _REQUIRED.stop  # the leading columns that must be finite (_runs_pass)
 _T = int(L.Sample.T)
 # step_rows' positions: plain ints, and the sample columns in the order of its arguments
 _STARTED, _PREV_T = int(L.Aux.STARTED), int(L.Aux.PREV_T)
