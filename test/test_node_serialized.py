@@ -145,8 +145,8 @@ STAMPED_XYZ = [
 @given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, values=st.lists(ANY_FLOAT, min_size=6, max_size=6))
 def test_filled_outputs_deserialize_to_the_message(make, msg_type, xyz_of, frame_id, sec, nanosec, values):
     out = make(frame_id)
-    out.fill(0, 0, 1.0, 2.0, 3.0)  # a previous sample leaves nothing behind
-    got = deserialize_message(out.fill(sec, nanosec, *values[:3]), msg_type)
+    out.write(0, 0, 1.0, 2.0, 3.0)  # a previous sample leaves nothing behind
+    got = deserialize_message(bytes(out.write(sec, nanosec, *values[:3])), msg_type)
     assert got.header.frame_id == frame_id
     assert (got.header.stamp.sec, got.header.stamp.nanosec) == (sec, nanosec)
     v = xyz_of(got)
@@ -162,7 +162,7 @@ def test_filled_outputs_deserialize_to_the_message(make, msg_type, xyz_of, frame
 @given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, q=st.lists(ANY_FLOAT, min_size=3, max_size=3))
 def test_filled_joint_states_deserialize_to_the_message(frame_id, sec, nanosec, q):
     out = messages.JointOutput(frame_id)
-    got = deserialize_message(out.fill(sec, nanosec, q), JointState)
+    got = deserialize_message(bytes(out.write(sec, nanosec, *q)), JointState)
     assert got.header.frame_id == frame_id and (got.header.stamp.sec, got.header.stamp.nanosec) == (sec, nanosec)
     assert list(got.name) == list(messages.JOINT_NAMES)
     assert len(got.position) == 3 and all(same(a, b) for a, b in zip(got.position, q))

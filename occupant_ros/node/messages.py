@@ -71,11 +71,8 @@ class JointOutput:
 
         self.template = serialized.Template(msg, [(serialized.STAMP, set_stamp), (serialized.XYZ, set_position)])
 
-    def fill(self, sec: int, nanosec: int, q: Sequence[float]) -> bytes:
-        return bytes(self.write(sec, nanosec, q[0], q[1], q[2]))
-
     def write(self, sec: int, nanosec: int, theta1: float, phi: float, theta2: float) -> bytearray:
-        """`fill` without the copy: the template's own buffer, which the next call overwrites."""
+        """The message with this stamp and posture [rad]: the template's own buffer, which the next call overwrites."""
         t = self.template
         t.set_stamps(sec, nanosec)
         t.set_xyz(0, theta1, phi, theta2)

@@ -175,11 +175,8 @@ class StampedXYZ:
         self._buf, self._so, self._vo = t.buffer, t.stamp_offsets[0], t.xyz_offsets[0]
         self._pack_stamp, self._pack_xyz = t._stamp.pack_into, t._xyz.pack_into
 
-    def fill(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
-        return bytes(self.write(sec, nanosec, x, y, z))
-
     def write(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytearray:
-        """`fill` without the copy: the template's own buffer, which the next call overwrites."""
+        """The message with this stamp and vector: the template's own buffer, which the next call overwrites."""
         buf = self._buf
         self._pack_stamp(buf, self._so, sec, nanosec)
         self._pack_xyz(buf, self._vo, x, y, z)
