@@ -56,11 +56,16 @@ def md_text(value: object) -> str:
     return _MARKUP.sub(r"\\\1", " ".join(str(value).split()))
 
 
+def _fence(text: str, at_least: int = 1) -> str:
+    """Backticks that can fence `text`: more than its longest run of them, and at least `at_least`."""
+    return "`" * max(at_least, max((len(run) for run in re.findall(r"`+", text)), default=0) + 1)
+
+
 def md_code(value: object) -> str:
     """`value` as a Markdown code span on one line, fenced by more backticks than it holds;
     a pipe is escaped, since GFM ends a table cell at a pipe even inside a code span."""
     text = " ".join(str(value).split()).replace("|", "\\|")
-    fence = "`" * (max((len(run) for run in re.findall(r"`+", text)), default=0) + 1)
+    fence = _fence(text)
     pad = " " if text.startswith("`") or text.endswith("`") else ""
     return f"{fence}{pad}{text}{pad}{fence}"
 
@@ -598,8 +603,9 @@ def _provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -
           "Everything needed to reproduce it; metrics.json holds the same under `provenance` and per recording "
           "under `restraints`.", ""]
     if prov.get("command"):
-        fence = "`" * max(3, max((len(run) + 1 for run in re.findall(r"`+", prov["command"])), default=0))
-        md += [f"{fence}sh", " ".join(prov["command"].split()), fence, ""]
+        command = " ".join(prov["command"].split())
+        fence = _fence(command, at_least=3)
+        md += [f"{fence}sh", command, fence, ""]
     pk = prov["packages"]
     md += ["| | |", "|---|---|",
            "| packages | " + ", ".join(f"{k} {v}" for k, v in pk.items() if v) + " |",
