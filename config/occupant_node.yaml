@@ -21,7 +21,7 @@
     validity_acceleration: 15.0  # m/s^2 : ~1.5 g, beyond the volunteer manoeuvres (assumed)
     frame_id: base_link        # - : REP 105 vehicle frame of the outputs
     marker_rate: 30.0          # Hz : markers on the input time axis, 0 = off (assumed: RViz frame rate)
-    joint_state_rate: 0.0      # Hz : ~/joint_states on the input time axis, 0 = with every sample
+    joint_state_rate: 0.0      # Hz : ~/joint_states on the input time axis, 0 = with every sample (assumed: every output at the input rate unless decimated)
     family: []                 # - : parameter set names for family mode, e.g. [DA, DB, DC, DD, DE, DF, DG]; [] = single set
     max_input_loss: 0.001      # - : share of input lost before the node (sequence numbers or stamp gaps) -> diagnostics WARN (assumed)
     max_latency_p99: 0.01      # s : stamp-to-publish p99 above this -> diagnostics WARN (assumed: ten 1 kHz samples)
