@@ -30,6 +30,7 @@ def node_env() -> dict[str, str]:
     env = dict(os.environ)  # conftest set the loopback discovery range and a private domain id
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
     env["PYTHONUNBUFFERED"] = "1"
+    env["PYTHONFAULTHANDLER"] = "1"  # a crash of the node prints its Python stacks into the stderr tests show
     return env
 
 
