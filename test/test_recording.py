@@ -240,6 +240,45 @@ def test_invalid_dataset_record_is_refused(tmp_path: Path) -> None:
         _read_everything(path)
 
 
+def test_a_bad_message_schema_is_one_error_and_prints_nothing(tmp_path: Path) -> None:
+    # the vendored msg parser prints a line before it raises; the user sees only the RecordingError
+    from mcap.writer import Writer as McapWriter
+
+    path = tmp_path / "badschema.mcap"
+    with path.open("wb") as f:
+        w = McapWriter(f)
+        w.start(profile="ros2")
+        w.add_metadata(cv.METADATA_NAME, _metadata().to_record())
+        schema = w.register_schema(cv.BOOL_TYPE, "ros2msg", b"bool\n")  # a field without a name
+        w.add_message(w.register_channel(cv.ERR_TOPIC, "cdr", schema), log_time=1, data=b"\0\1\0\0\1",
+                      publish_time=1)
+        w.finish()
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), pytest.raises(RecordingError) as info:
+        _read_everything(path)
+    assert err.getvalue() == "" and "badschema.mcap" in str(info.value) and "\n" not in str(info.value)
+
+
+def test_opening_a_recording_leaves_the_process_stderr_alone(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # recordings are opened on threads side by side: a sys.stderr swapped during the open would
+    # swallow what other threads print, and two overlapping swaps can leave one behind
+    from mcap_ros2.decoder import DecoderFactory
+
+    path = tmp_path / "sample.mcap"
+    _write_sample_file(path)
+    seen: list[object] = []
+    original = DecoderFactory.decoder_for
+
+    def recording_stderr(self: DecoderFactory, *args: object) -> object:
+        seen.append(sys.stderr)
+        return original(self, *args)
+
+    monkeypatch.setattr(DecoderFactory, "decoder_for", recording_stderr)
+    before = sys.stderr
+    _read_everything(path)
+    assert seen and all(s is before for s in seen) and sys.stderr is before
+
+
 def test_missing_required_topic_lists_present_topics(tmp_path: Path) -> None:
     path = tmp_path / "noimu.mcap"
     with RecordingWriter(path, _metadata()) as writer:

@@ -324,9 +324,9 @@ def test_recordings_replayed_side_by_side_report_in_command_line_order(bag: Path
     bad = tmp_path / "garbage.mcap"
     bad.write_bytes(b"not an mcap file at all")
     code, stderr = run_cli(["replay", str(second), str(bad), str(bag), "--report", str(tmp_path / "r")])
-    assert code == 2
+    assert code == 2, stderr
     done = [line for line in stderr.splitlines() if "] " in line and " samples, " in line]
-    assert [line.split("] ")[1].split(":")[0] for line in done] == ["second.mcap", "braking.mcap"]
+    assert [line.split("] ")[1].split(":")[0] for line in done] == ["second.mcap", "braking.mcap"], stderr
     assert [line.split("[")[1].split("]")[0] for line in done] == ["1/3", "3/3"]
     doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
     assert [r["recording"] for r in doc["recordings"]] == ["second", "braking"]

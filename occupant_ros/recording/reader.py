@@ -15,9 +15,10 @@ import io
 import math
 import os
 import struct
+import sys
 import zlib
 from collections.abc import Iterable, Iterator, Mapping
-from contextlib import contextmanager, redirect_stderr
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -31,6 +32,38 @@ from mcap_ros2.decoder import DecoderFactory
 
 from occupant_ros.errors import QUOTE_LIMIT, RecordingError, one_line
 from occupant_ros.recording import convention as cv
+
+try:
+    from mcap_ros2._vendor.rosidl_adapter import parser as _msg_parser
+except ImportError:  # a future mcap_ros2 without the vendored parser
+    _msg_parser = None
+
+
+class _Discard:
+    def write(self, text: str) -> int:
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+class _SysWithoutStderr:
+    """`sys` for the vendored msg parser, which prints a line to stderr before it raises.
+
+    Its exception becomes the one RecordingError the user sees. Swapping the
+    parser's own `sys` keeps the process's stderr alone: redirecting sys.stderr
+    around the parse would swallow what other threads print meanwhile (and,
+    with recordings opened side by side, could leave the redirection behind).
+    """
+
+    stderr = _Discard()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(sys, name)
+
+
+if _msg_parser is not None and getattr(_msg_parser, "sys", None) is sys:
+    _msg_parser.sys = _SysWithoutStderr()
 
 _MAGIC = b"\x89MCAP0\r\n"
 _FOOTER_SIZE = 1 + 8 + 8 + 8 + 4  # opcode, length, summary_start, summary_offset_start, summary_crc
@@ -228,15 +261,13 @@ class Recording(McapFile):
             )
 
     def _prepare_decoders(self) -> None:
-        # Parse every schema now (the factory caches the decoders): a bad schema fails at open,
-        # and the vendored msg parser's stderr chatter about it is not shown to the user.
+        # Parse every schema now (the factory caches the decoders): a bad schema fails at open.
         if self.summary is None:
             return
-        with redirect_stderr(io.StringIO()):
-            for channel in self.summary.channels.values():
-                schema = self.summary.schemas.get(channel.schema_id)
-                if schema is not None:
-                    self._decoders.decoder_for(channel.message_encoding, schema)
+        for channel in self.summary.channels.values():
+            schema = self.summary.schemas.get(channel.schema_id)
+            if schema is not None:
+                self._decoders.decoder_for(channel.message_encoding, schema)
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple[str, int, Any]]:
         """(topic, log_time_ns, decoded message) in log-time order, decoded one chunk at a time."""
