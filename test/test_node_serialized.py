@@ -204,6 +204,26 @@ def test_a_template_refuses_a_slot_it_cannot_find():
         serialized.Template(msg, [(serialized.XYZ, lambda v: None)])  # the setter writes nothing
 
 
+def test_one_stamp_one_triplet_setters_only_for_such_a_template():
+    msg = Vector3Stamped()
+
+    def set_stamp(v):
+        msg.header.stamp.sec, msg.header.stamp.nanosec = v
+
+    def set_vector(v):
+        msg.vector.x, msg.vector.y, msg.vector.z = v
+
+    buffer, stamp_into, xyz_into = serialized.Template(msg, [(serialized.STAMP, set_stamp),
+                                                             (serialized.XYZ, set_vector)]).setters()
+    stamp_into(7, 8)
+    xyz_into(1.5, -2.0, 3.25)
+    got = deserialize_message(bytes(buffer), Vector3Stamped)
+    assert (got.header.stamp.sec, got.header.stamp.nanosec, got.vector.x, got.vector.y, got.vector.z) == \
+        (7, 8, 1.5, -2.0, 3.25)
+    with pytest.raises(ValueError, match="one stamp and one xyz slot"):
+        serialized.Template(msg, [(serialized.XYZ, set_vector)]).setters()
+
+
 def test_belt_force_points_from_the_sternum_to_the_d_ring_with_the_tension():
     fx, fy, fz = messages.belt_force(300.0, (0.1, 0.0, 0.4), (-0.1, 0.2, 0.6))
     assert math.sqrt(fx * fx + fy * fy + fz * fz) == pytest.approx(300.0)

@@ -70,13 +70,14 @@ class JointOutput:
             msg.position = [float(x) for x in v]
 
         self.template = serialized.Template(msg, [(serialized.STAMP, set_stamp), (serialized.XYZ, set_position)])
+        # set_xyz(theta1, phi, theta2): the positions [rad] (see StampedXYZ)
+        self.buffer, self.set_stamp, self.set_xyz = self.template.setters()
 
     def write(self, sec: int, nanosec: int, theta1: float, phi: float, theta2: float) -> bytearray:
         """The message with this stamp and posture [rad]: the template's own buffer, which the next call overwrites."""
-        t = self.template
-        t.set_stamps(sec, nanosec)
-        t.set_xyz(0, theta1, phi, theta2)
-        return t.buffer
+        self.set_stamp(sec, nanosec)
+        self.set_xyz(theta1, phi, theta2)
+        return self.buffer
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,14 @@ JOINT_STATES_TOPIC = "~/joint_states"
 _THETA1, _PHI, _THETA2 = int(Out.THETA1), int(Out.PHI), int(Out.THETA2)
 
 
+Sink = tuple[Callable[[int, int], None], Callable[[float, float, float], None], bytearray,
+             Callable[[bytearray], None]]  # set_stamp, set_xyz, buffer, publish: one output message
+
+
+def _sink(message: serialized.StampedXYZ | messages.JointOutput, publish: Callable[[bytearray], None]) -> Sink:
+    return message.set_stamp, message.set_xyz, message.buffer, publish
+
+
 class _LaneOutputs:
     """Publishers and serialized messages of one named output group (a parameter set or the top level).
 
@@ -78,35 +86,33 @@ class _LaneOutputs:
             self.chest_pub = node.create_publisher(Vector3Stamped, prefix + "chest_displacement", OUTPUT_QOS)
             self.head_pos_pub = node.create_publisher(PointStamped, prefix + "head_position", OUTPUT_QOS)
             self.t1_pos_pub = node.create_publisher(PointStamped, prefix + "t1_position", OUTPUT_QOS)
-        raw = serialized.raw_publisher
-        self._head, self._t1, self._belt = raw(self.head_pub), raw(self.t1_pub), raw(self.belt_pub)
-        if full:
-            self._chest, self._head_pos, self._t1_pos = raw(self.chest_pub), raw(self.head_pos_pub), raw(self.t1_pos_pub)
         self.set_frame(frame_id)
 
     def set_frame(self, frame_id: str) -> None:
-        self.head = messages.vector_output(frame_id)
-        self.t1 = messages.vector_output(frame_id)
-        self.belt = messages.belt_output(frame_id)
+        raw = serialized.raw_publisher
+        # in publishing order; publish() gives each its three values in this order
+        self._sinks: list[Sink] = [_sink(messages.vector_output(frame_id), raw(self.head_pub)),
+                                   _sink(messages.vector_output(frame_id), raw(self.t1_pub)),
+                                   _sink(messages.belt_output(frame_id), raw(self.belt_pub))]
         if self.full:
-            self.chest = messages.vector_output(frame_id)
-            self.head_pos = messages.point_output(frame_id)
-            self.t1_pos = messages.point_output(frame_id)
+            self._sinks += [_sink(messages.vector_output(frame_id), raw(self.chest_pub)),
+                            _sink(messages.point_output(frame_id), raw(self.head_pos_pub)),
+                            _sink(messages.point_output(frame_id), raw(self.t1_pos_pub))]
 
     def publish(self, sec: int, nanosec: int, r: list[float]) -> None:
         """r: the lane's output row (layout.Out columns, Python floats)."""
         g = self.geometry
         hx, hy, hz, tx, ty, tz, cx, cy, cz, belt = r[:10]  # Out.HEAD_X .. Out.BELT_FORCE
-        self._head(self.head.write(sec, nanosec, hx, hy, hz))
-        self._t1(self.t1.write(sec, nanosec, tx, ty, tz))
         s0 = g.sternum0
-        sternum = (s0[0] + cx, s0[1] + cy, s0[2] + cz)
-        self._belt(self.belt.write(sec, nanosec, *messages.belt_force(belt, sternum, g.d_ring_xyz)))
+        values = [(hx, hy, hz), (tx, ty, tz),
+                  messages.belt_force(belt, (s0[0] + cx, s0[1] + cy, s0[2] + cz), g.d_ring_xyz)]
         if self.full:
-            self._chest(self.chest.write(sec, nanosec, cx, cy, cz))
             h0, t0 = g.head0, g.t1_0
-            self._head_pos(self.head_pos.write(sec, nanosec, h0[0] + hx, h0[1] + hy, h0[2] + hz))
-            self._t1_pos(self.t1_pos.write(sec, nanosec, t0[0] + tx, t0[1] + ty, t0[2] + tz))
+            values += [(cx, cy, cz), (h0[0] + hx, h0[1] + hy, h0[2] + hz), (t0[0] + tx, t0[1] + ty, t0[2] + tz)]
+        for (set_stamp, set_xyz, buffer, publish), (x, y, z) in zip(self._sinks, values):
+            set_stamp(sec, nanosec)
+            set_xyz(x, y, z)
+            publish(buffer)
 
     def destroy(self, node: Node) -> None:
         pubs = [self.head_pub, self.t1_pub, self.belt_pub]
@@ -142,7 +148,7 @@ class OccupantCore:
         self._input: InputThread | None = None
         self._lanes: list[_LaneOutputs] = []
         self._env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]] = {}
-        self._env_slots: list[tuple[Callable[[bytearray], None], serialized.StampedXYZ, Callable[..., float], int]] = []
+        self._env_slots: list[tuple[Sink, Callable[..., float], int]] = []
         self._static: list[Any] = []  # publishers of a configured node besides the lanes
         self._publishers = 0
         self.settings: P.NodeSettings | None = None
@@ -201,7 +207,9 @@ class OccupantCore:
         self.joint_msg = messages.JointOutput(s.frame_id)
         self._last_marker_ns: int | None = None
         self._last_joint_ns: int | None = None
-        self._clock = node.get_clock()
+        # the node's clock lives as long as the node (destroy_node leaves it): no in-use guard per reading
+        self._get_now = node.get_clock().handle.get_now
+        self._drain_now_ns: int | None = None  # the last sample's clock reading, for _between_samples
         self.joint_pub = node.create_publisher(JointState, JOINT_STATES_TOPIC, OUTPUT_QOS)
         self._joint = serialized.raw_publisher(self.joint_pub)
         self.marker_pub = node.create_publisher(MarkerArray, "markers", MARKER_QOS)
@@ -276,7 +284,7 @@ class OccupantCore:
         the first Out column of the body, so a sample looks nothing up."""
         self._env = env
         first = {"head": int(Out.HEAD_X), "t1": int(Out.T1_X)}
-        self._env_slots = [(serialized.raw_publisher(pub), m, min if bound == "min" else max, first[body])
+        self._env_slots = [(_sink(m, serialized.raw_publisher(pub)), min if bound == "min" else max, first[body])
                            for (body, bound), (pub, m) in env.items()]
 
     # -- inputs (input thread, holding self._lock) ------------------------------
@@ -328,8 +336,10 @@ class OccupantCore:
             lane.publish(sec, nanosec, r)
         if self._env:
             columns = list(zip(*rows))  # per Out column, the lanes' values
-            for publish, m, bound, c in self._env_slots:
-                publish(m.write(sec, nanosec, bound(columns[c]), bound(columns[c + 1]), bound(columns[c + 2])))
+            for (set_stamp, set_xyz, buffer, publish), bound, c in self._env_slots:
+                set_stamp(sec, nanosec)
+                set_xyz(bound(columns[c]), bound(columns[c + 1]), bound(columns[c + 2]))
+                publish(buffer)
         else:
             rate = self.settings.joint_state_rate
             if rate == P.EVERY_SAMPLE or _due(rate, self._last_joint_ns, t_ns):
@@ -339,7 +349,8 @@ class OccupantCore:
         # stamp-to-publish of the displacements on the node clock (sim time when use_sim_time);
         # processing (CPU clock) also covers the markers
         w = lm.window
-        w.latency_s.append((self._now_ns() - t_ns) / conversion.NS_PER_S)
+        now = self._drain_now_ns = self._now_ns()
+        w.latency_s.append((now - t_ns) / conversion.NS_PER_S)
         rate = self.settings.marker_rate
         if rate > 0.0 and _due(rate, self._last_marker_ns, t_ns):
             self._last_marker_ns = t_ns
@@ -349,9 +360,7 @@ class OccupantCore:
 
     def _now_ns(self) -> int:
         """The node clock's time [ns] (ROS time: /clock with use_sim_time), without a Time object."""
-        handle = self._clock.handle
-        with handle:
-            return int(handle.get_now().nanoseconds)
+        return int(self._get_now().nanoseconds)
 
     # -- service and diagnostics ----------------------------------------------
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -371,7 +380,10 @@ class OccupantCore:
         Here rather than on an executor timer: building the report is ~0.3-1 ms of
         Python, which in another thread would share the GIL with the next sample.
         """
-        n = self._now_ns()  # after every drain of the input queue, so no Time object
+        # after every drain of the input queue: the last sample's reading, µs old, else the clock's
+        n, self._drain_now_ns = self._drain_now_ns, None
+        if n is None:
+            n = self._now_ns()
         due = self._next_report_ns
         if n < due - DIAGNOSTICS_PERIOD_NS or n >= due + DIAGNOSTICS_PERIOD_NS:
             # the clock jumped (sim time starting, a looping recording): re-phase as an rcl timer

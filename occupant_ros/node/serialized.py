@@ -22,6 +22,7 @@ from __future__ import annotations
 import random
 import struct
 from collections.abc import Callable, Sequence
+from functools import partial
 from typing import Any
 
 from rclpy.serialization import deserialize_message, serialize_message
@@ -154,11 +155,24 @@ class Template:
         """The serialized message as it stands (a copy: rclpy's raw publish takes bytes)."""
         return bytes(self.buffer)
 
+    def setters(self) -> tuple[bytearray, Callable[[int, int], None], Callable[[float, float, float], None]]:
+        """(buffer, set_stamp(sec, nanosec), set_xyz(x, y, z)) for a template of one STAMP and one XYZ slot.
+
+        The setters are `pack_into` bound to the buffer and the slot's offset
+        (functools.partial): C calls, no Python frame per sample.
+        """
+        if len(self.stamp_offsets) != 1 or len(self.xyz_offsets) != 1:
+            raise ValueError(f"{self.msg_type.__name__}: setters() needs one stamp and one xyz slot")
+        return (self.buffer, partial(self._stamp.pack_into, self.buffer, self.stamp_offsets[0]),
+                partial(self._xyz.pack_into, self.buffer, self.xyz_offsets[0]))
+
 
 class StampedXYZ:
     """A one-stamp, one-triplet message (Vector3Stamped, PointStamped, WrenchStamped's force), as bytes.
 
-    `fill(sec, nanosec, x, y, z)` is the per-sample call: two `pack_into` and a copy.
+    `set_stamp(sec, nanosec)` and `set_xyz(x, y, z)` write into `buffer` (C-level
+    `pack_into` calls bound to it: no Python frame on the sample path); `write`
+    does both and returns the buffer.
     """
 
     def __init__(self, msg: Any, xyz_of: Callable[[Any], Any]) -> None:
@@ -171,31 +185,25 @@ class StampedXYZ:
             msg.header.stamp.sec, msg.header.stamp.nanosec = v
 
         self.template = Template(msg, [(STAMP, set_stamp), (XYZ, set_xyz)])
-        t = self.template
-        self._buf, self._so, self._vo = t.buffer, t.stamp_offsets[0], t.xyz_offsets[0]
-        self._pack_stamp, self._pack_xyz = t._stamp.pack_into, t._xyz.pack_into
+        self.buffer, self.set_stamp, self.set_xyz = self.template.setters()
 
     def write(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytearray:
         """The message with this stamp and vector: the template's own buffer, which the next call overwrites."""
-        buf = self._buf
-        self._pack_stamp(buf, self._so, sec, nanosec)
-        self._pack_xyz(buf, self._vo, x, y, z)
-        return buf
+        self.set_stamp(sec, nanosec)
+        self.set_xyz(x, y, z)
+        return self.buffer
 
 
 def raw_publisher(publisher: Any) -> Callable[[bytes | bytearray], None]:
-    """`publisher.publish(data)` for serialized data, without its per-call type checks.
+    """The publisher handle's `publish_raw`: publish serialized data, without rclpy's per-call checks.
 
-    rclpy's `Publisher.publish` takes the publisher handle and hands `bytes` to
-    the handle's `publish_raw`, which copies them into the middleware's
-    serialized message before it returns. This calls `publish_raw` the same way
-    and also takes a `bytearray` (a template's buffer, with no copy of it first).
+    rclpy's `Publisher.publish` checks the type, enters the handle (so a
+    concurrent destroy waits until the call returns) and hands `bytes` to
+    `publish_raw`, which copies them into the middleware's serialized message
+    before it returns. This is that last call alone; it also takes a `bytearray`
+    (a template's buffer, with no copy of it first). The caller owns the
+    lifetime: the publisher must not be destroyed while a call runs (the node
+    publishes the sample path holding the lock under which it destroys those
+    publishers, or with the input thread joined).
     """
-    handle = publisher.handle
-    publish_raw = handle.publish_raw
-
-    def publish(data: bytes | bytearray) -> None:
-        with handle:  # as Publisher.publish: the handle is not destroyed while in use
-            publish_raw(data)
-
-    return publish
+    return publisher.handle.publish_raw
