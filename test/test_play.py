@@ -37,6 +37,17 @@ def _metadata() -> DatasetMetadata:
     )
 
 
+@pytest.fixture
+def context():
+    """A ROS context of the test's own (rclpy imported only by the tests that start ROS)."""
+    import rclpy
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    ctx.try_shutdown()
+
+
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("play") / "play.mcap"
@@ -114,24 +125,19 @@ def test_play_refuses_unknown_encodings_and_changed_type_hash(tmp_path: Path) ->
 
 
 @pytest.mark.ros
-def test_play_does_not_republish_a_payload_that_does_not_decode(tmp_path: Path) -> None:
+def test_play_does_not_republish_a_payload_that_does_not_decode(tmp_path: Path, context) -> None:
     import rclpy
 
     from occupant_ros.cli.play import RecordingPlayer
 
     path = _hostile_bag(tmp_path / "garbled.mcap", cv.BOOL_TYPE, [BOOL_TRUE, b"\x00\x01", BOOL_TRUE])
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        node = rclpy.create_node("play_test_garbled", context=context)
-        player = RecordingPlayer(node, path)
-        with pytest.raises(PlayError, match=r"garbled\.mcap: /vehicle/err_command message at log time 1000000 ns "
-                                            r"does not decode as std_msgs/msg/Bool") as info:
-            player.play()
-        assert "\n" not in str(info.value)
-        assert player.published == 1  # the good one before it; nothing after
-    finally:
-        rclpy.shutdown(context=context)
+    node = rclpy.create_node("play_test_garbled", context=context)
+    player = RecordingPlayer(node, path)
+    with pytest.raises(PlayError, match=r"garbled\.mcap: /vehicle/err_command message at log time 1000000 ns "
+                                        r"does not decode as std_msgs/msg/Bool") as info:
+        player.play()
+    assert "\n" not in str(info.value)
+    assert player.published == 1  # the good one before it; nothing after
     code, stderr = run_cli(["play", str(path)])
     assert code == 2 and len(stderr.strip().splitlines()) == 2  # the start line, then one error line
     assert "does not decode" in stderr.strip().splitlines()[-1]
@@ -171,7 +177,7 @@ def test_play_refuses_garbage_and_unknown_topics(bag: Path, tmp_path: Path) -> N
 
 # --------------------------------------------------------------------------- QoS
 @pytest.mark.ros
-def test_publishers_use_the_recorded_offer_or_the_overrides(bag: Path, tmp_path: Path) -> None:
+def test_publishers_use_the_recorded_offer_or_the_overrides(bag: Path, tmp_path: Path, context) -> None:
     import rclpy
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
@@ -183,23 +189,18 @@ def test_publishers_use_the_recorded_offer_or_the_overrides(bag: Path, tmp_path:
     overrides_file = tmp_path / "overrides.yaml"
     overrides_file.write_text("/vehicle/imu:\n  reliability: best_effort\n  depth: 7\n"
                               "  deadline: {sec: 1, nsec: 5}\n")
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        node = rclpy.create_node("play_test_qos", context=context)
-        recorded = RecordingPlayer(node, bag)
-        assert recorded.qos["/vehicle/imu"].reliability == ReliabilityPolicy.RELIABLE  # the bundled offer
-        assert recorded.qos["/vehicle/imu"].durability == DurabilityPolicy.VOLATILE
-        assert recorded.qos["/vehicle/imu"].depth == DEFAULT_QOS_DEPTH
-        offered = RecordingPlayer(node, other).qos["/vehicle/err_command"]
-        assert (offered.reliability, offered.durability) == (ReliabilityPolicy.BEST_EFFORT,
-                                                             DurabilityPolicy.TRANSIENT_LOCAL)
-        overridden = RecordingPlayer(node, bag, qos_overrides=load_qos_overrides(overrides_file)).qos
-        assert overridden["/vehicle/imu"].reliability == ReliabilityPolicy.BEST_EFFORT
-        assert overridden["/vehicle/imu"].depth == 7
-        assert overridden["/vehicle/err_command"].reliability == ReliabilityPolicy.RELIABLE
-    finally:
-        rclpy.shutdown(context=context)
+    node = rclpy.create_node("play_test_qos", context=context)
+    recorded = RecordingPlayer(node, bag)
+    assert recorded.qos["/vehicle/imu"].reliability == ReliabilityPolicy.RELIABLE  # the bundled offer
+    assert recorded.qos["/vehicle/imu"].durability == DurabilityPolicy.VOLATILE
+    assert recorded.qos["/vehicle/imu"].depth == DEFAULT_QOS_DEPTH
+    offered = RecordingPlayer(node, other).qos["/vehicle/err_command"]
+    assert (offered.reliability, offered.durability) == (ReliabilityPolicy.BEST_EFFORT,
+                                                         DurabilityPolicy.TRANSIENT_LOCAL)
+    overridden = RecordingPlayer(node, bag, qos_overrides=load_qos_overrides(overrides_file)).qos
+    assert overridden["/vehicle/imu"].reliability == ReliabilityPolicy.BEST_EFFORT
+    assert overridden["/vehicle/imu"].depth == 7
+    assert overridden["/vehicle/err_command"].reliability == ReliabilityPolicy.RELIABLE
     for text, fragment in [("/vehicle/imu: {reliability: sometimes}", "reliability"),
                            ("/vehicle/imu: {depth: -1}", "depth"), ("/vehicle/imu: {colour: red}", "unexpected key"),
                            ("/vehicle/imu: {deadline: 3}", "deadline"), ("[1, 2]", "mapping"), ("a: [", "not YAML")]:
@@ -230,7 +231,7 @@ def test_remaps_are_not_global_ros_arguments(bag: Path, monkeypatch: pytest.Monk
 
 
 @pytest.mark.ros
-def test_clock_only_when_asked(bag: Path) -> None:
+def test_clock_only_when_asked(bag: Path, context) -> None:
     import rclpy
 
     from occupant_ros.cli.play import RecordingPlayer
@@ -238,21 +239,16 @@ def test_clock_only_when_asked(bag: Path) -> None:
     def publishers(node: object) -> set[str]:
         return {name for name, _ in node.get_publisher_names_and_types_by_node(node.get_name(), "/")}
 
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        plain = rclpy.create_node("play_test_noclock", context=context)
-        RecordingPlayer(plain, bag)
-        assert "/clock" not in publishers(plain) and "/vehicle/imu" in publishers(plain)
-        clocked = rclpy.create_node("play_test_clock", context=context)
-        RecordingPlayer(clocked, bag, clock_hz=40.0)
-        assert "/clock" in publishers(clocked)
-    finally:
-        rclpy.shutdown(context=context)
+    plain = rclpy.create_node("play_test_noclock", context=context)
+    RecordingPlayer(plain, bag)
+    assert "/clock" not in publishers(plain) and "/vehicle/imu" in publishers(plain)
+    clocked = rclpy.create_node("play_test_clock", context=context)
+    RecordingPlayer(clocked, bag, clock_hz=40.0)
+    assert "/clock" in publishers(clocked)
 
 
 @pytest.mark.ros
-def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
+def test_play_delivers_every_message_in_order_with_clock(bag: Path, context) -> None:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -262,36 +258,31 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
 
     from occupant_ros.cli.play import RecordingPlayer
 
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        sub_node = rclpy.create_node("play_test_subscriber", context=context)
-        player_node = rclpy.create_node("play_test_player", context=context)
-        qos = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE)
-        got_imu: list[tuple[float, float]] = []
-        got_err: list[bool] = []
-        got_clock: list[float] = []
-        sub_node.create_subscription(
-            Imu, "/imu", lambda m: got_imu.append((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9,
-                                                   m.linear_acceleration.x)), qos)
-        sub_node.create_subscription(Bool, "/vehicle/err_command", lambda m: got_err.append(m.data), qos)
-        sub_node.create_subscription(Clock, "/clock", lambda m: got_clock.append(m.clock.sec + m.clock.nanosec * 1e-9),
-                                     qos)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(sub_node)
-        spinner = ExecutorThread(executor)
+    sub_node = rclpy.create_node("play_test_subscriber", context=context)
+    player_node = rclpy.create_node("play_test_player", context=context)
+    qos = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE)
+    got_imu: list[tuple[float, float]] = []
+    got_err: list[bool] = []
+    got_clock: list[float] = []
+    sub_node.create_subscription(
+        Imu, "/imu", lambda m: got_imu.append((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9,
+                                               m.linear_acceleration.x)), qos)
+    sub_node.create_subscription(Bool, "/vehicle/err_command", lambda m: got_err.append(m.data), qos)
+    sub_node.create_subscription(Clock, "/clock", lambda m: got_clock.append(m.clock.sec + m.clock.nanosec * 1e-9),
+                                 qos)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(sub_node)
+    spinner = ExecutorThread(executor)
 
-        player = RecordingPlayer(player_node, bag, rate=4.0, remaps={"/vehicle/imu": "/imu"}, clock_hz=200.0,
-                                 delay_s=0.2, wait_for_subscribers=["/imu", "/vehicle/err_command"])
-        started = time.monotonic()
-        count = player.play()
-        elapsed = time.monotonic() - started
-        deadline = time.monotonic() + 30.0
-        while (len(got_imu) < N_IMU or len(got_err) < 3) and time.monotonic() < deadline:
-            time.sleep(0.05)
-        spinner.stop()
-    finally:
-        rclpy.shutdown(context=context)
+    player = RecordingPlayer(player_node, bag, rate=4.0, remaps={"/vehicle/imu": "/imu"}, clock_hz=200.0,
+                             delay_s=0.2, wait_for_subscribers=["/imu", "/vehicle/err_command"])
+    started = time.monotonic()
+    count = player.play()
+    elapsed = time.monotonic() - started
+    deadline = time.monotonic() + 30.0
+    while (len(got_imu) < N_IMU or len(got_err) < 3) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    spinner.stop()
 
     expected = [(T_START + i / RATE_HZ, -0.01 * i) for i in range(N_IMU)]
     assert count == N_IMU + 3 and len(got_err) == 3
@@ -306,7 +297,7 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path) -> None:
 
 
 @pytest.mark.ros
-def test_start_offset_skips_the_beginning(bag: Path) -> None:
+def test_start_offset_skips_the_beginning(bag: Path, context) -> None:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -314,26 +305,21 @@ def test_start_offset_skips_the_beginning(bag: Path) -> None:
 
     from occupant_ros.cli.play import RecordingPlayer
 
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        sub_node = rclpy.create_node("play_test_offset_sub", context=context)
-        got: list[float] = []
-        sub_node.create_subscription(Imu, "/vehicle/imu", lambda m: got.append(
-            m.header.stamp.sec + m.header.stamp.nanosec * 1e-9), QoSProfile(depth=2000,
-                                                                           reliability=ReliabilityPolicy.RELIABLE))
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(sub_node)
-        spinner = ExecutorThread(executor)
-        player = RecordingPlayer(rclpy.create_node("play_test_offset", context=context), bag, rate=10.0,
-                                 topics=["/vehicle/imu"], start_offset_s=1.0, wait_for_subscribers=["/vehicle/imu"])
-        count = player.play()
-        deadline = time.monotonic() + 30.0
-        while len(got) < count and time.monotonic() < deadline:
-            time.sleep(0.05)
-        spinner.stop()
-    finally:
-        rclpy.shutdown(context=context)
+    sub_node = rclpy.create_node("play_test_offset_sub", context=context)
+    got: list[float] = []
+    sub_node.create_subscription(Imu, "/vehicle/imu", lambda m: got.append(
+        m.header.stamp.sec + m.header.stamp.nanosec * 1e-9), QoSProfile(depth=2000,
+                                                                       reliability=ReliabilityPolicy.RELIABLE))
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(sub_node)
+    spinner = ExecutorThread(executor)
+    player = RecordingPlayer(rclpy.create_node("play_test_offset", context=context), bag, rate=10.0,
+                             topics=["/vehicle/imu"], start_offset_s=1.0, wait_for_subscribers=["/vehicle/imu"])
+    count = player.play()
+    deadline = time.monotonic() + 30.0
+    while len(got) < count and time.monotonic() < deadline:
+        time.sleep(0.05)
+    spinner.stop()
     expected = [round(T_START + i / RATE_HZ, 6) for i in range(N_IMU) if i / RATE_HZ >= 1.0 - 1e-9]
     assert count == len(expected) == 100
     assert [round(t, 6) for t in got] == expected
@@ -401,7 +387,7 @@ def test_generated_qos_override_files_give_profiles_or_one_line(text: str) -> No
 
 
 @pytest.mark.ros
-def test_loop_replays_until_stopped_with_the_delay_before_each_pass(tmp_path: Path) -> None:
+def test_loop_replays_until_stopped_with_the_delay_before_each_pass(tmp_path: Path, context) -> None:
     import threading
 
     import rclpy
@@ -415,30 +401,25 @@ def test_loop_replays_until_stopped_with_the_delay_before_each_pass(tmp_path: Pa
     with RecordingWriter(path, replace(_metadata(), onset_s=0.0)) as w:
         for i in range(20):
             w.write_imu(T_START + i / RATE_HZ, float(i), 0.0, 0.0)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        sub_node = rclpy.create_node("play_test_loop_sub", context=context)
-        got: list[float] = []
-        sub_node.create_subscription(Imu, "/vehicle/imu", lambda m: got.append(m.linear_acceleration.x),
-                                     QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE))
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(sub_node)
-        spinner = ExecutorThread(executor)
-        player = RecordingPlayer(rclpy.create_node("play_test_loop", context=context), path, rate=20.0, loop=True,
-                                 delay_s=0.05, wait_for_subscribers=["/vehicle/imu"])
-        started = time.monotonic()
-        thread = threading.Thread(target=player.play)
-        thread.start()
-        deadline = time.monotonic() + 60.0
-        while len(got) < 60 and time.monotonic() < deadline:
-            time.sleep(0.01)
-        elapsed = time.monotonic() - started
-        player.stop.set()
-        thread.join(timeout=30.0)
-        spinner.stop()
-    finally:
-        rclpy.shutdown(context=context)
+    sub_node = rclpy.create_node("play_test_loop_sub", context=context)
+    got: list[float] = []
+    sub_node.create_subscription(Imu, "/vehicle/imu", lambda m: got.append(m.linear_acceleration.x),
+                                 QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE))
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(sub_node)
+    spinner = ExecutorThread(executor)
+    player = RecordingPlayer(rclpy.create_node("play_test_loop", context=context), path, rate=20.0, loop=True,
+                             delay_s=0.05, wait_for_subscribers=["/vehicle/imu"])
+    started = time.monotonic()
+    thread = threading.Thread(target=player.play)
+    thread.start()
+    deadline = time.monotonic() + 60.0
+    while len(got) < 60 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    elapsed = time.monotonic() - started
+    player.stop.set()
+    thread.join(timeout=30.0)
+    spinner.stop()
     assert not thread.is_alive() and player.published >= 60
     assert got[:60] == [float(i) for i in range(20)] * 3  # three whole passes, each in order
     assert elapsed >= 3 * 0.05  # the delay came before each pass
