@@ -27,6 +27,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.signals import uninstall_signal_handlers
 from rclpy.utilities import remove_ros_args
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool
@@ -564,6 +565,11 @@ def run(prog: str, usage: str, make_node: Callable[[], Any], args: list[str] | N
         print(f"{prog}: error: {_one_line_error(exc)}", flush=True, file=sys.stderr)
         raise SystemExit(2) from None
     finally:
+        # On SIGINT/SIGTERM rclpy's signal thread triggers the executors' SIGINT guard conditions,
+        # then shuts the contexts down, without the GIL; the trigger wakes this thread, which can get
+        # here first. Uninstalling the handlers joins that thread, so the teardown below (the global
+        # executor frees those guard conditions and rclpy's list of them) never runs under it.
+        uninstall_signal_handlers()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
