@@ -6,8 +6,8 @@ node's main thread, which can reach its teardown first; the global executor's sh
 that guard condition and the list, and the signal thread reads freed memory (a SIGSEGV at exit,
 seen rarely, on a loaded machine). The probe (test/probes/signal_thread_probe.c, preloaded) holds
 the signal thread just after its trigger until the main thread either finalizes a guard condition
-(the teardown ran under it) or joins the thread (rclpy's uninstall of its signal handlers), so
-the ordering is decided by the code, not by the scheduler.
+(the teardown ran under it) or joins it (rclpy's uninstall of its signal handlers), so the order
+is decided by the code, not by the scheduler.
 """
 
 from __future__ import annotations
@@ -31,6 +31,10 @@ pytestmark = pytest.mark.ros
 PROBE = Path(__file__).resolve().parent / "probes" / "signal_thread_probe.c"
 HELD = "signal_thread_probe: holding the signal thread after its trigger"
 JOINED = "signal_thread_probe: the signal thread was joined before any teardown"
+# SIGINT's KeyboardInterrupt reached the main thread first, and it uninstalled the handlers before
+# the signal thread looked: that thread then triggers nothing and shuts nothing down
+JOINED_FIRST = "signal_thread_probe: the main thread joined a thread before any trigger"
+UNDER = "signal_thread_probe: a guard condition was finalized under the signal thread"
 
 
 @pytest.fixture(scope="module")
@@ -51,8 +55,8 @@ def _start(code: str, probe: Path, *ros_args: str) -> subprocess.Popen:
 
 
 def _assert_joined_first(err: str) -> None:
-    assert HELD in err, "the probe never held the signal thread:\n" + err
-    assert JOINED in err, err  # not "a guard condition was finalized under the signal thread"
+    assert UNDER not in err, err
+    assert (HELD in err and JOINED in err) or (HELD not in err and JOINED_FIRST in err), err
 
 
 def test_the_node_joins_the_signal_thread_before_its_teardown(probe_library):
