@@ -473,6 +473,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import rclpy
+    from rclpy.signals import uninstall_signal_handlers
 
     remaps = dict(parse_remap(text) for text in args.remap)
     overrides = load_qos_overrides(args.qos_profile_overrides_path) if args.qos_profile_overrides_path else None
@@ -505,4 +506,7 @@ def run(args: argparse.Namespace) -> int:
         node.destroy_node()
         return 0
     finally:
+        # joins rclpy's signal thread first, so its shutdown of the context on SIGINT/SIGTERM
+        # cannot race this one (as the node executables do; docs/node.md)
+        uninstall_signal_handlers()
         rclpy.try_shutdown()
