@@ -154,6 +154,9 @@ class InputThread:
         except Exception:
             pass
         if self._thread is not threading.current_thread():
-            self._thread.join(timeout=2 * WAKE_TIMEOUT_NS / 1e9 + 1.0)
+            # No timeout: the thread publishes through publishers its owner destroys next, without
+            # rclpy's in-use guard. It sees _stop within one wake (WAKE_TIMEOUT_NS) and one handle().
+            # Never call this holding the lock handle() takes.
+            self._thread.join()
         self._wake.destroy()
         self._node.destroy_subscription(self._subscription)
