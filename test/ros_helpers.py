@@ -6,11 +6,14 @@ import signal
 import subprocess
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
-from rclpy.executors import Executor
+import rclpy
+from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
@@ -156,3 +159,25 @@ class ExecutorThread:
         if self._thread is not threading.current_thread():
             self._thread.join(timeout=5.0)
         self.executor.shutdown()
+
+
+@contextmanager
+def spinning_node(name: str, namespace: str | None = None) -> Iterator[Node]:
+    """A node in a context of its own, spun by an ExecutorThread while the block runs.
+
+    Torn down in the order that is safe: the spin thread first, then the node, then the context.
+    """
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        node = rclpy.create_node(name, context=ctx, namespace=namespace)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(node)
+        spinner = ExecutorThread(executor)
+        try:
+            yield node
+        finally:
+            spinner.stop()  # before the node it spins is destroyed
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=ctx)

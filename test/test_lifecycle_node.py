@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import pytest
-import rclpy
 from geometry_msgs.msg import Vector3Stamped
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.srv import SetParameters
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.parameter import Parameter
-from ros_helpers import RELIABLE, ExecutorThread, braking_through_node, stop_process, wait_for
+from ros_helpers import RELIABLE, braking_through_node, spinning_node, stop_process, wait_for
 from sensor_msgs.msg import Imu
 from test_node_process import node_env
 
@@ -24,8 +25,8 @@ NODE = "/lc/occupant_node"
 
 
 class Orchestrator:
-    def __init__(self, ctx: rclpy.Context) -> None:
-        self.node = rclpy.create_node("orchestrator", context=ctx, namespace="lc")
+    def __init__(self, node: Node) -> None:
+        self.node = node
         self.change = self.node.create_client(ChangeState, f"{NODE}/change_state")
         self.get = self.node.create_client(GetState, f"{NODE}/get_state")
         self.params = self.node.create_client(SetParameters, f"{NODE}/set_parameters")
@@ -59,24 +60,24 @@ class Orchestrator:
         return self._call(self.params, req).results
 
 
+@contextmanager
+def orchestrating() -> Iterator[Orchestrator]:
+    """An orchestrator of the managed node in /lc, spun, once that node answers get_state."""
+    with spinning_node("orchestrator", "lc") as node:
+        orch = Orchestrator(node)
+        assert orch.answering(), "the managed node's get_state never answered"
+        yield orch
+
+
 @pytest.fixture()
 def lifecycle():
     p = subprocess.Popen([sys.executable, "-c", "from occupant_ros.node import lifecycle_main; lifecycle_main()",
                           "--ros-args", "-r", "__ns:=/lc", "-p", "model:=triple"],
                          env=node_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    orch = Orchestrator(ctx)
-    ex.add_node(orch.node)
-    spinner = ExecutorThread(ex)
     try:
-        assert orch.answering(), "the managed node's get_state never answered"
-        yield p, orch
+        with orchestrating() as orch:
+            yield p, orch
     finally:
-        spinner.stop()
-        orch.node.destroy_node()
-        rclpy.shutdown(context=ctx)
         if p.poll() is None:
             p.kill()
         p.wait(timeout=10)

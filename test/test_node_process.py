@@ -10,14 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.srv import GetParameters, SetParameters
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
-from ros_helpers import RELIABLE, ExecutorThread, braking_through_node, stamp_ns, stop_process, wait_for
+from ros_helpers import RELIABLE, braking_through_node, spinning_node, stamp_ns, stop_process, wait_for
 from sensor_msgs.msg import Imu
 
 pytestmark = pytest.mark.ros
@@ -94,13 +92,7 @@ def test_namespaced_start_reads_the_params_file_and_integers_for_doubles(node_pr
     params = tmp_path / "params.yaml"
     params.write_text(text)
     p = node_process("-r", "__ns:=/car", "--params-file", str(params), "-p", "sensor_to_hip:=[0, 0]")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    tester = rclpy.create_node("ns_tester", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(tester)
-    spinner = ExecutorThread(ex)
-    try:
+    with spinning_node("ns_tester") as tester:
         client = tester.create_client(GetParameters, "/car/occupant_node/get_parameters")
         assert client.wait_for_service(timeout_sec=120.0), f"node did not come up: {p.poll()}"
         fut = client.call_async(GetParameters.Request(names=["parameter_set", "marker_rate", "err_peak_force",
@@ -110,28 +102,18 @@ def test_namespaced_start_reads_the_params_file_and_integers_for_doubles(node_pr
         assert got[0] == "DB"  # from the file, though the node runs in /car
         assert got[1] == 10.0 and isinstance(got[1], float) and got[2] == 200.0 and isinstance(got[2], float)
         assert list(got[3]) == [0.0, 0.0]
-    finally:
-        spinner.stop()
-        tester.destroy_node()
-        rclpy.shutdown(context=ctx)
     stop_process(p)
 
 
 def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_path):
     p = node_process("-r", "__ns:=/proc", "--params-file", str(REPO / "config" / "occupant_node.yaml"))
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    tester = rclpy.create_node("proc_tester", context=ctx, namespace="proc")
-    ex.add_node(tester)
-    heads: list[Vector3Stamped] = []
-    diags: list[DiagnosticArray] = []
-    tester.create_subscription(Vector3Stamped, "head_displacement", heads.append, RELIABLE)
-    tester.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
-    pub = tester.create_publisher(Imu, "imu", RELIABLE)
-    client = tester.create_client(SetParameters, "/proc/occupant_node/set_parameters")
-    spinner = ExecutorThread(ex)
-    try:
+    with spinning_node("proc_tester", "proc") as tester:
+        heads: list[Vector3Stamped] = []
+        diags: list[DiagnosticArray] = []
+        tester.create_subscription(Vector3Stamped, "head_displacement", heads.append, RELIABLE)
+        tester.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
+        pub = tester.create_publisher(Imu, "imu", RELIABLE)
+        client = tester.create_client(SetParameters, "/proc/occupant_node/set_parameters")
         assert wait_for(lambda: pub.get_subscription_count() >= 1 and tester.count_publishers("/proc/head_displacement") >= 1), \
             f"node did not come up: {p.poll()}"
         n = 1000
@@ -166,10 +148,6 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
         assert wait_for(lambda: any(kv.key == "parameter_sets" and kv.value == "DB"
                                     for d in diags for st in d.status if st.hardware_id == "/proc/occupant_node"
                                     for kv in st.values))
-    finally:
-        spinner.stop()  # before the node it spins is destroyed
-        tester.destroy_node()
-        rclpy.shutdown(context=ctx)
     err = stop_process(p)
     assert "parameter change (parameter_set): new model sets DB" in err
 
@@ -179,21 +157,15 @@ def test_a_reset_storm_logs_a_bounded_number_of_lines_and_counts_every_reset(nod
     from occupant_ros.node.occupant_node import LOG_THROTTLE_S
 
     p = node_process("-r", "__ns:=/storm", "-p", "marker_rate:=0")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    tester = rclpy.create_node("storm_tester", context=ctx, namespace="storm")
-    ex.add_node(tester)
-    diags: list[dict[str, str]] = []
-
-    def on_diag(arr: DiagnosticArray) -> None:
-        diags.extend({kv.key: kv.value for kv in st.values} for st in arr.status
-                     if st.hardware_id == "/storm/occupant_node")
-    tester.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
-    pub = tester.create_publisher(Imu, "imu", RELIABLE)
-    spinner = ExecutorThread(ex)
     n = 2000
-    try:
+    with spinning_node("storm_tester", "storm") as tester:
+        diags: list[dict[str, str]] = []
+
+        def on_diag(arr: DiagnosticArray) -> None:
+            diags.extend({kv.key: kv.value for kv in st.values} for st in arr.status
+                         if st.hardware_id == "/storm/occupant_node")
+        tester.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 100)
+        pub = tester.create_publisher(Imu, "imu", RELIABLE)
         assert wait_for(lambda: pub.get_subscription_count() >= 1, timeout=60.0), f"node did not come up: {p.poll()}"
         base = 1_700_000_000 * NS
         m = Imu()
@@ -226,10 +198,6 @@ def test_a_reset_storm_logs_a_bounded_number_of_lines_and_counts_every_reset(nod
         assert wait_for(lambda: events() >= n, timeout=60.0), events()
         assert events() <= n + len(warm)
         elapsed = time.monotonic() - t0
-    finally:
-        spinner.stop()
-        tester.destroy_node()
-        rclpy.shutdown(context=ctx)
     err = stop_process(p)
     lines = [line for line in err.splitlines() if "model reset to the initial posture" in line]
     # one line per throttle period per call site (the first at once), whatever the machine's speed

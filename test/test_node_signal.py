@@ -18,12 +18,10 @@ import sys
 from pathlib import Path
 
 import pytest
-import rclpy
 from lifecycle_msgs.msg import State, Transition
 from rcl_interfaces.srv import GetParameters
-from rclpy.executors import SingleThreadedExecutor
-from ros_helpers import ExecutorThread, stop_process, wait_for
-from test_lifecycle_node import Orchestrator
+from ros_helpers import spinning_node, stop_process, wait_for
+from test_lifecycle_node import orchestrating
 from test_node_process import node_env
 
 pytestmark = pytest.mark.ros
@@ -61,22 +59,12 @@ def _assert_joined_first(err: str) -> None:
 
 def test_the_node_joins_the_signal_thread_before_its_teardown(probe_library):
     p = _start("from occupant_ros.node import main; main()", probe_library, "-r", "__ns:=/sig")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    tester = rclpy.create_node("sig_tester", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(tester)
-    spinner = ExecutorThread(ex)
-    try:
+    with spinning_node("sig_tester") as tester:
         # an answered request: the node's executor spins, so its SIGINT guard condition exists
         client = tester.create_client(GetParameters, "/sig/occupant_node/get_parameters")
         assert client.wait_for_service(timeout_sec=120.0), f"node did not come up: {p.poll()}"
         fut = client.call_async(GetParameters.Request(names=["model"]))
         assert wait_for(fut.done)
-    finally:
-        spinner.stop()
-        tester.destroy_node()
-        rclpy.shutdown(context=ctx)
     _assert_joined_first(stop_process(p))
 
 
@@ -84,19 +72,8 @@ def test_the_finalized_managed_node_joins_the_signal_thread_before_its_teardown(
     """The state the SIGSEGV was seen in: configured, shut down to finalized, then SIGINT."""
     p = _start("from occupant_ros.node import lifecycle_main; lifecycle_main()", probe_library,
                "-r", "__ns:=/lc")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    orch = Orchestrator(ctx)
-    ex.add_node(orch.node)
-    spinner = ExecutorThread(ex)
-    try:
-        assert orch.answering(), "the managed node's get_state never answered"
+    with orchestrating() as orch:
         assert orch.transition(Transition.TRANSITION_CONFIGURE)
         assert orch.transition(Transition.TRANSITION_INACTIVE_SHUTDOWN)
         assert orch.state() == State.PRIMARY_STATE_FINALIZED
-    finally:
-        spinner.stop()
-        orch.node.destroy_node()
-        rclpy.shutdown(context=ctx)
     _assert_joined_first(stop_process(p))
