@@ -161,7 +161,7 @@ def test_filled_outputs_deserialize_to_the_message(make, msg_type, xyz_of, frame
 @settings(max_examples=150, deadline=None)
 @given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, q=st.lists(ANY_FLOAT, min_size=3, max_size=3))
 def test_filled_joint_states_deserialize_to_the_message(frame_id, sec, nanosec, q):
-    out = messages.JointOutput(frame_id)
+    out = messages.joint_output(frame_id)
     got = deserialize_message(bytes(out.write(sec, nanosec, *q)), JointState)
     assert got.header.frame_id == frame_id and (got.header.stamp.sec, got.header.stamp.nanosec) == (sec, nanosec)
     assert list(got.name) == list(messages.JOINT_NAMES)

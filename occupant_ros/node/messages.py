@@ -6,6 +6,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import Point, PointStamped, Vector3Stamped, WrenchStamped
@@ -20,25 +21,32 @@ from . import serialized
 JOINT_NAMES = ("occupant_theta1", "occupant_phi", "occupant_theta2")
 
 
+def _xyz_setter(target: Any) -> Callable[[Sequence[float]], None]:
+    def set_xyz(v: Sequence[float]) -> None:
+        target.x, target.y, target.z = v
+
+    return set_xyz
+
+
 def vector_output(frame_id: str) -> serialized.StampedXYZ:
     """Vector3Stamped as bytes: a displacement is a free vector (tf2 rotates it, never offsets it)."""
     msg = Vector3Stamped()
     msg.header.frame_id = frame_id
-    return serialized.StampedXYZ(msg, lambda m: m.vector)
+    return serialized.StampedXYZ(msg, _xyz_setter(msg.vector))
 
 
 def point_output(frame_id: str) -> serialized.StampedXYZ:
     """PointStamped as bytes: a position relative to the sensor point, axes of the vehicle frame."""
     msg = PointStamped()
     msg.header.frame_id = frame_id
-    return serialized.StampedXYZ(msg, lambda m: m.point)
+    return serialized.StampedXYZ(msg, _xyz_setter(msg.point))
 
 
 def belt_output(frame_id: str) -> serialized.StampedXYZ:
     """WrenchStamped as bytes, filled with `belt_force`: the force; torque = 0 (a point force at the sternum)."""
     msg = WrenchStamped()
     msg.header.frame_id = frame_id
-    return serialized.StampedXYZ(msg, lambda m: m.wrench.force)
+    return serialized.StampedXYZ(msg, _xyz_setter(msg.wrench.force))
 
 
 def belt_force(tension: float, sternum: Sequence[float], d_ring: Sequence[float]) -> tuple[float, float, float]:
@@ -55,29 +63,17 @@ def belt_force(tension: float, sternum: Sequence[float], d_ring: Sequence[float]
     return k * dx, k * dy, k * dz
 
 
-class JointOutput:
-    """JointState as bytes: the three joints (names fixed) and their positions [rad]; no velocity, no effort."""
+def joint_output(frame_id: str) -> serialized.StampedXYZ:
+    """JointState as bytes: the three joints (names fixed), their positions [rad] (theta1, phi, theta2) as
+    the three values; no velocity, no effort."""
+    msg = JointState()
+    msg.header.frame_id = frame_id
+    msg.name = list(JOINT_NAMES)
 
-    def __init__(self, frame_id: str) -> None:
-        msg = JointState()
-        msg.header.frame_id = frame_id
-        msg.name = list(JOINT_NAMES)
+    def set_position(v: Sequence[float]) -> None:
+        msg.position = [float(x) for x in v]
 
-        def set_stamp(v: Sequence[int]) -> None:
-            msg.header.stamp.sec, msg.header.stamp.nanosec = v
-
-        def set_position(v: Sequence[float]) -> None:
-            msg.position = [float(x) for x in v]
-
-        self.template = serialized.Template(msg, [(serialized.STAMP, set_stamp), (serialized.XYZ, set_position)])
-        # set_xyz(theta1, phi, theta2): the positions [rad] (see StampedXYZ)
-        self.buffer, self.set_stamp, self.set_xyz = self.template.setters()
-
-    def write(self, sec: int, nanosec: int, theta1: float, phi: float, theta2: float) -> bytearray:
-        """The message with this stamp and posture [rad]: the template's own buffer, which the next call overwrites."""
-        self.set_stamp(sec, nanosec)
-        self.set_xyz(theta1, phi, theta2)
-        return self.buffer
+    return serialized.StampedXYZ(msg, set_position)
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,7 @@ Sink = tuple[Callable[[int, int], None], Callable[[float, float, float], None], 
              Callable[[bytearray], None]]  # set_stamp, set_xyz, buffer, publish: one output message
 
 
-def _sink(message: serialized.StampedXYZ | messages.JointOutput, publish: Callable[[bytearray], None]) -> Sink:
+def _sink(message: serialized.StampedXYZ, publish: Callable[[bytearray], None]) -> Sink:
     return message.set_stamp, message.set_xyz, message.buffer, publish
 
 
@@ -205,7 +205,7 @@ class OccupantCore:
         self._geometry = messages.LaneGeometry.of_stepper(s.set_names, stepper)
         self._markers = messages.MarkerMessage(s.frame_id, self._geometry)
         self._outputs_for(s)
-        self.joint_msg = messages.JointOutput(s.frame_id)
+        self.joint_msg = messages.joint_output(s.frame_id)
         self._last_marker_ns: int | None = None
         self._last_joint_ns: int | None = None
         # the node's clock lives as long as the node (destroy_node leaves it): no in-use guard per reading
@@ -481,7 +481,7 @@ class OccupantCore:
                 lane.set_frame(new.frame_id)
             self._set_env({key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()})
         if new.frame_id != old.frame_id:
-            self.joint_msg = messages.JointOutput(new.frame_id)
+            self.joint_msg = messages.joint_output(new.frame_id)
             self._markers.set_frame(new.frame_id)
         log = self.node.get_logger()
         if stepper is not None:

@@ -168,23 +168,21 @@ class Template:
 
 
 class StampedXYZ:
-    """A one-stamp, one-triplet message (Vector3Stamped, PointStamped, WrenchStamped's force), as bytes.
+    """A message of one header stamp and three float64 slots, as bytes.
 
-    `set_stamp(sec, nanosec)` and `set_xyz(x, y, z)` write into `buffer` (C-level
-    `pack_into` calls bound to it: no Python frame on the sample path); `write`
-    does both and returns the buffer.
+    The slots are a Vector3's, a Point's or a force's x, y, z, or a JointState's
+    three positions: `set_values(v)` writes three values into the message object
+    (used once, to find their offsets). `set_stamp(sec, nanosec)` and
+    `set_xyz(x, y, z)` write into `buffer` (C-level `pack_into` calls bound to
+    it: no Python frame on the sample path); `write` does both and returns the
+    buffer.
     """
 
-    def __init__(self, msg: Any, xyz_of: Callable[[Any], Any]) -> None:
-        target = xyz_of(msg)
-
-        def set_xyz(v: Sequence[float]) -> None:
-            target.x, target.y, target.z = v
-
+    def __init__(self, msg: Any, set_values: Callable[[Sequence[float]], None]) -> None:
         def set_stamp(v: Sequence[int]) -> None:
             msg.header.stamp.sec, msg.header.stamp.nanosec = v
 
-        self.template = Template(msg, [(STAMP, set_stamp), (XYZ, set_xyz)])
+        self.template = Template(msg, [(STAMP, set_stamp), (XYZ, set_values)])
         self.buffer, self.set_stamp, self.set_xyz = self.template.setters()
 
     def write(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytearray:
