@@ -20,7 +20,7 @@ from visualization_msgs.msg import MarkerArray
 
 from occupant_ros import config as C
 from occupant_ros.errors import ConfigError, one_line
-from occupant_ros.model import Out, Stepper
+from occupant_ros.model import Out, Sample, Stepper
 from occupant_ros.node import conversion, diagnostics, gate, live, messages
 from occupant_ros.node import parameters as P
 from occupant_ros.paths import config_dir
@@ -148,20 +148,26 @@ def test_live_model_equals_offline_run(default_cfg):
     assert abs(ref.head[0, -1, 0]) > 0.01  # the manoeuvre actually moved the head
 
 
+def last_sample(lm: live.LiveModel) -> np.ndarray:
+    """The sample the stepper was last given (layout.Sample order)."""
+    return lm.stepper.sample_loop_arrays()[3][0, 0]
+
+
 def test_accel_input_integrates_the_yaw_rate(default_cfg):
     lm = live_model(default_cfg, "accel")
     for k in range(11):
         lm.process(k * 10_000_000, 0.0, 0.0, 2.0)  # 2 rad/s^2 for 0.1 s
-    assert lm._sample[3] == pytest.approx(0.2) and lm._sample[4] == 2.0
+    sample = last_sample(lm)
+    assert sample[Sample.YAW_RATE] == pytest.approx(0.2) and sample[Sample.YAW_ACC] == 2.0
 
 
 def test_err_signal_is_latched_into_the_samples(default_cfg):
     lm = live_model(default_cfg)
     lm.process(0, 0.0, 0.0, 0.0)
-    assert math.isnan(lm._sample[5])
+    assert math.isnan(last_sample(lm)[Sample.ERR])
     lm.set_err(True)
     lm.process(1_000_000, 0.0, 0.0, 0.0)
-    assert lm._sample[5] == 1.0
+    assert last_sample(lm)[Sample.ERR] == 1.0
 
 
 def test_divergence_resets_and_publishes_nothing(default_cfg):
@@ -422,7 +428,7 @@ def test_loss_from_stamps_when_sequence_numbers_are_ambiguous():
 
 
 def test_diagnostics_warn_on_loss_and_latency_above_their_limits():
-    w = live.Window(accepted=990, lost=10, latency_s=[0.001] * 98 + [0.05, 0.05])
+    w = live.Window.counted(accepted=990, lost=10, latency_s=[0.001] * 98 + [0.05, 0.05])
     base = dict(name="n", hardware_id="/n", period_s=1.0, set_names=["DD"], belt="standard", diverged=False,
                 locked=None, err_force=None, err_signal=math.nan,
                 total_rejected=dict.fromkeys(conversion.REJECT_REASONS, 0),

@@ -176,6 +176,21 @@ class Stepper:
         """Static-equilibrium coordinates (N, 3) [rad]."""
         return self._x0[:, L.Q_STATE].copy()
 
+    @property
+    def output_rows(self) -> np.ndarray:
+        """The buffer `step_rows` returns (N, N_OUT): the last step's output rows, overwritten by the next."""
+        return self._one_rows
+
+    def sample_loop_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(x, aux, p, sample (1, 1, N_SAMPLE), out (N, 1, N_OUT)): what `step_rows` runs
+        kernel.run_lanes_serial on, for a compiled caller that steps one shared sample itself.
+
+        Such a caller makes step_rows' checks first (a finite sample after the
+        previous one, within max_sample_gap) and gets the same numbers: the
+        serial and the parallel loop run the same advance_lane per lane.
+        """
+        return self._x, self._aux, self._p, self._one_sample, self._one_out
+
     # -- stepping ---------------------------------------------------------
     def step(self, sample: np.ndarray) -> StepOutput:
         """Advance to one sample: (6,) shared by all lanes, or (N, 6)."""

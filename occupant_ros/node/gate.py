@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numpy as np
+
 from .conversion import NS_PER_S, REJECT_NOT_INCREASING, MessageRejected
+from .sample_path import Gate
 
 # reasons the model restarts from the initial posture (diagnostics keys "resets.<reason>")
 RESTART_GAP = "input_gap"
@@ -27,37 +30,58 @@ class InputGate:
 
     The model's time axis is seconds since the first sample after a (re)start
     (exact integer-ns differences: epoch stamps in float64 would lose ~0.2 µs).
+    `state`: the int64 slots (sample_path.Gate) to keep the gate in, shared with
+    the compiled sample path; by default an array of its own.
     """
 
-    def __init__(self, max_gap_s: float, max_jump_back_s: float) -> None:
+    def __init__(self, max_gap_s: float, max_jump_back_s: float, state: np.ndarray | None = None) -> None:
+        self.state = np.zeros(len(Gate), dtype=np.int64) if state is None else state
         self.set_limits(max_gap_s, max_jump_back_s)
-        self.origin_ns: int | None = None
-        self.last_ns: int | None = None
+        self.restart()
 
     def set_limits(self, max_gap_s: float, max_jump_back_s: float) -> None:
-        self.max_gap_ns = int(round(max_gap_s * NS_PER_S))
-        self.max_jump_back_ns = int(round(max_jump_back_s * NS_PER_S))
+        self.state[Gate.MAX_GAP_NS] = int(round(max_gap_s * NS_PER_S))
+        self.state[Gate.MAX_JUMP_BACK_NS] = int(round(max_jump_back_s * NS_PER_S))
+
+    @property
+    def max_gap_ns(self) -> int:
+        return int(self.state[Gate.MAX_GAP_NS])
+
+    @property
+    def max_jump_back_ns(self) -> int:
+        return int(self.state[Gate.MAX_JUMP_BACK_NS])
+
+    @property
+    def origin_ns(self) -> int | None:
+        return int(self.state[Gate.ORIGIN_NS]) if self.state[Gate.STARTED] else None
+
+    @property
+    def last_ns(self) -> int | None:
+        return int(self.state[Gate.LAST_NS]) if self.state[Gate.STARTED] else None
 
     def restart(self) -> None:
         """The next stamp starts a new time axis."""
-        self.origin_ns = None
-        self.last_ns = None
+        self.state[Gate.STARTED] = 0
 
     def decide(self, t_ns: int) -> Admission:
         """Admission for t_ns, or MessageRejected; does not change the gate."""
-        if self.last_ns is None:
+        last = self.last_ns
+        if last is None:
             return Admission(0.0, t_ns, None)
-        d = t_ns - self.last_ns
+        d = t_ns - last
         if d > self.max_gap_ns:
             return Admission(0.0, t_ns, RESTART_GAP)
         if d > 0:
-            assert self.origin_ns is not None
-            return Admission((t_ns - self.origin_ns) / NS_PER_S, t_ns, None)
+            origin = self.origin_ns
+            assert origin is not None
+            return Admission((t_ns - origin) / NS_PER_S, t_ns, None)
         if -d > self.max_jump_back_ns:
             return Admission(0.0, t_ns, RESTART_JUMP_BACK)
-        raise MessageRejected(REJECT_NOT_INCREASING, f"stamp {t_ns} ns is not after the previous ({self.last_ns} ns)")
+        raise MessageRejected(REJECT_NOT_INCREASING, f"stamp {t_ns} ns is not after the previous ({last} ns)")
 
     def commit(self, adm: Admission) -> None:
-        if self.last_ns is None or adm.restart is not None:
-            self.origin_ns = adm.stamp_ns
-        self.last_ns = adm.stamp_ns
+        st = self.state
+        if not st[Gate.STARTED] or adm.restart is not None:
+            st[Gate.ORIGIN_NS] = adm.stamp_ns
+        st[Gate.LAST_NS] = adm.stamp_ns
+        st[Gate.STARTED] = 1

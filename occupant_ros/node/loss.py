@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import numpy as np
+
+from .sample_path import Loss
 
 # a stamp gap above this many nominal periods counts the missing samples (stamp mode)
 GAP_PERIODS = 1.5
 
 
-@dataclass
 class LossCounter:
     """Counts samples that never reached the node.
 
@@ -21,44 +22,68 @@ class LossCounter:
     periods counts round(gap / period) - 1; the period is the last regular
     spacing. Gaps beyond `max_gap_ns` restart the model and are reported as such,
     not as loss.
+
+    `state`: the int64 slots (sample_path.Loss) to count in, shared with the
+    compiled sample path; by default an array of its own.
     """
 
-    max_gap_ns: int
-    lost: int = 0
-    _last_seq: int | None = None
-    _last_ns: int | None = None
-    _period_ns: int | None = None
+    def __init__(self, max_gap_ns: int, state: np.ndarray | None = None) -> None:
+        self.state = np.zeros(len(Loss), dtype=np.int64) if state is None else state
+        self.state[:] = 0
+        self.max_gap_ns = max_gap_ns
+
+    def _get(self, has: Loss, value: Loss) -> int | None:
+        return int(self.state[value]) if self.state[has] else None
+
+    def _set(self, has: Loss, value: Loss, v: int | None) -> None:
+        self.state[has] = v is not None
+        if v is not None:
+            self.state[value] = v
+
+    @property
+    def max_gap_ns(self) -> int:
+        return int(self.state[Loss.MAX_GAP_NS])
+
+    @max_gap_ns.setter
+    def max_gap_ns(self, v: int) -> None:
+        self.state[Loss.MAX_GAP_NS] = v
+
+    @property
+    def lost(self) -> int:
+        return int(self.state[Loss.LOST])
 
     def restart(self) -> None:
         """Forget the stamp history (a time jump); sequence numbers go on."""
-        self._last_ns = None
-        self._period_ns = None
+        self._set(Loss.HAS_NS, Loss.NS, None)
+        self._set(Loss.HAS_PERIOD, Loss.PERIOD_NS, None)
 
     def observe(self, seq: int | None, t_ns: int | None, publishers: int = 1) -> int:
         """One received sample (t_ns None: its stamp is unreadable); returns how many were lost before it."""
         if seq is not None and publishers <= 1:
-            last = self._last_seq
+            last = self._get(Loss.HAS_SEQ, Loss.SEQ)
             missing = seq - last - 1 if last is not None and seq > last else 0
-            self._last_seq = seq
+            self._set(Loss.HAS_SEQ, Loss.SEQ, seq)
             self._track_period(t_ns)
         else:
-            self._last_seq = None  # a baseline again once a single publisher numbers the samples
+            self._set(Loss.HAS_SEQ, Loss.SEQ, None)  # a baseline again once a single publisher numbers the samples
             missing = self._from_stamps(t_ns)
-        self.lost += missing
+        self.state[Loss.LOST] += missing
         return missing
 
     def _track_period(self, t_ns: int | None) -> None:
         if t_ns is None:
             return
-        last, self._last_ns = self._last_ns, t_ns
+        last = self._get(Loss.HAS_NS, Loss.NS)
+        self._set(Loss.HAS_NS, Loss.NS, t_ns)
         if last is None or t_ns <= last:
             return
         d = t_ns - last
-        if self._period_ns is None or d < GAP_PERIODS * self._period_ns:
-            self._period_ns = d
+        period = self._get(Loss.HAS_PERIOD, Loss.PERIOD_NS)
+        if period is None or d < GAP_PERIODS * period:
+            self._set(Loss.HAS_PERIOD, Loss.PERIOD_NS, d)
 
     def _from_stamps(self, t_ns: int | None) -> int:
-        last, period = self._last_ns, self._period_ns
+        last, period = self._get(Loss.HAS_NS, Loss.NS), self._get(Loss.HAS_PERIOD, Loss.PERIOD_NS)
         self._track_period(t_ns)
         if t_ns is None or last is None or period is None or t_ns <= last:
             return 0

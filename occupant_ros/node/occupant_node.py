@@ -16,6 +16,7 @@ import threading
 import time
 import traceback
 from collections.abc import Callable
+from functools import partial
 from typing import Any, NoReturn
 
 import rclpy
@@ -36,7 +37,7 @@ from visualization_msgs.msg import MarkerArray
 
 from ..errors import ConfigError, OccupantError, one_line
 from ..model import Out, Stepper
-from . import conversion, diagnostics, gate, live, messages, serialized
+from . import conversion, diagnostics, gate, live, messages, sample_path, serialized
 from . import parameters as P
 from .input_thread import InputThread
 
@@ -57,16 +58,17 @@ DIAGNOSTICS_PERIOD_NS = 1_000_000_000  # on the node clock
 LOG_THROTTLE_S = 1.0
 # joint_states is private (~/joint_states): the relative topic is a vehicle's robot_state_publisher's
 JOINT_STATES_TOPIC = "~/joint_states"
-# output-row columns as plain ints (they index Python lists per sample)
-_THETA1, _PHI, _THETA2 = int(Out.THETA1), int(Out.PHI), int(Out.THETA2)
+# output-row columns as plain ints
+_THETA1, _THETA2 = int(Out.THETA1), int(Out.THETA2)
+# publication_sequence_numbers from here on are not used (rmw's UINT64_MAX: the middleware numbers nothing);
+# the loss count then goes by the stamps
+SEQUENCE_NUMBER_LIMIT = 1 << 63
 
 
-Sink = tuple[Callable[[int, int], None], Callable[[float, float, float], None], bytearray,
-             Callable[[bytearray], None]]  # set_stamp, set_xyz, buffer, publish: one output message
-
-
-def _sink(message: serialized.StampedXYZ, publish: Callable[[bytearray], None]) -> Sink:
-    return message.set_stamp, message.set_xyz, message.buffer, publish
+# one output message: the serialized message, its publish call, what it holds (sample_path.Fill),
+# the Out column of its values and, for a position, where the pre-manoeuvre point is in the geometry row
+Output = tuple[serialized.StampedXYZ, Callable[[bytearray], None], sample_path.Fill, int, int]
+_HEAD_X, _T1_X, _CHEST_X = int(Out.HEAD_X), int(Out.T1_X), int(Out.CHEST_X)
 
 
 class _LaneOutputs:
@@ -90,30 +92,17 @@ class _LaneOutputs:
         self.set_frame(frame_id)
 
     def set_frame(self, frame_id: str) -> None:
-        raw = serialized.raw_publisher
-        # in publishing order; publish() gives each its three values in this order
-        self._sinks: list[Sink] = [_sink(messages.vector_output(frame_id), raw(self.head_pub)),
-                                   _sink(messages.vector_output(frame_id), raw(self.t1_pub)),
-                                   _sink(messages.belt_output(frame_id), raw(self.belt_pub))]
+        raw, F = serialized.raw_publisher, sample_path.Fill
+        # in publishing order
+        self.outputs: list[Output] = [
+            (messages.vector_output(frame_id), raw(self.head_pub), F.VALUES, _HEAD_X, 0),
+            (messages.vector_output(frame_id), raw(self.t1_pub), F.VALUES, _T1_X, 0),
+            (messages.belt_output(frame_id), raw(self.belt_pub), F.BELT, 0, 0)]
         if self.full:
-            self._sinks += [_sink(messages.vector_output(frame_id), raw(self.chest_pub)),
-                            _sink(messages.point_output(frame_id), raw(self.head_pos_pub)),
-                            _sink(messages.point_output(frame_id), raw(self.t1_pos_pub))]
-
-    def publish(self, sec: int, nanosec: int, r: list[float]) -> None:
-        """r: the lane's output row (layout.Out columns, Python floats)."""
-        g = self.geometry
-        hx, hy, hz, tx, ty, tz, cx, cy, cz, belt = r[:10]  # Out.HEAD_X .. Out.BELT_FORCE
-        s0 = g.sternum0
-        values = [(hx, hy, hz), (tx, ty, tz),
-                  messages.belt_force(belt, (s0[0] + cx, s0[1] + cy, s0[2] + cz), g.d_ring_xyz)]
-        if self.full:
-            h0, t0 = g.head0, g.t1_0
-            values += [(cx, cy, cz), (h0[0] + hx, h0[1] + hy, h0[2] + hz), (t0[0] + tx, t0[1] + ty, t0[2] + tz)]
-        for (set_stamp, set_xyz, buffer, publish), (x, y, z) in zip(self._sinks, values):
-            set_stamp(sec, nanosec)
-            set_xyz(x, y, z)
-            publish(buffer)
+            self.outputs += [
+                (messages.vector_output(frame_id), raw(self.chest_pub), F.VALUES, _CHEST_X, 0),
+                (messages.point_output(frame_id), raw(self.head_pos_pub), F.POSITION, _HEAD_X, sample_path.G_HEAD0),
+                (messages.point_output(frame_id), raw(self.t1_pos_pub), F.POSITION, _T1_X, sample_path.G_T1_0)]
 
     def destroy(self, node: Node) -> None:
         pubs = [self.head_pub, self.t1_pub, self.belt_pub]
@@ -149,7 +138,10 @@ class OccupantCore:
         self._input: InputThread | None = None
         self._lanes: list[_LaneOutputs] = []
         self._env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]] = {}
-        self._env_slots: list[tuple[Sink, Callable[..., float], int]] = []
+        self._plan: sample_path.OutputPlan | None = None
+        self._every: list[Callable[[], None]] = []  # publishes every sample, in order
+        self._joint_publish: Callable[[], None] | None = None  # joint_states when rate-limited
+        self._fast: Callable[[bytes, int, int], int] | None = None
         self._static: list[Any] = []  # publishers of a configured node besides the lanes
         self._publishers = 0
         self.settings: P.NodeSettings | None = None
@@ -220,6 +212,7 @@ class OccupantCore:
         self._err_sub = node.create_subscription(Bool, "err_command", self._on_err, 10)
         self._reset_srv = node.create_service(Trigger, "~/reset", self._on_reset)
         self.live = live.LiveModel(stepper, s.input, s.max_input_gap, s.max_time_jump_back, s.validity_acceleration)
+        self._build_plan()
         node.get_logger().info(
             f"model {s.model}, sets {','.join(s.set_names)}, {s.occupant}/{s.drive}, belt {s.belt}, input {s.input}")
 
@@ -256,6 +249,7 @@ class OccupantCore:
             for pub in self._static:
                 node.destroy_publisher(pub)
             self._static = []
+            self._plan, self._fast, self._every, self._joint_publish = None, None, [], None
             if self.live is not None:
                 node.destroy_subscription(self._err_sub)
                 node.destroy_service(self._reset_srv)
@@ -281,12 +275,41 @@ class OccupantCore:
             self._lanes = [_LaneOutputs(node, "", s.frame_id, self._geometry[0])]
 
     def _set_env(self, env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]]) -> None:
-        """Family mode's envelope outputs; `_env_slots` has them in publishing order with min or max and
-        the first Out column of the body, so a sample looks nothing up."""
+        """Family mode's envelope outputs, in publishing order."""
         self._env = env
-        first = {"head": int(Out.HEAD_X), "t1": int(Out.T1_X)}
-        self._env_slots = [(_sink(m, serialized.raw_publisher(pub)), min if bound == "min" else max, first[body])
-                           for (body, bound), (pub, m) in env.items()]
+
+    def _build_plan(self) -> None:
+        """The output plan and the compiled sample path over the current outputs, stepper and converter.
+
+        Called whenever one of them changes, under the lock (or before the input thread runs): the plan
+        holds the publish calls, and the input thread must not publish through a destroyed publisher.
+        """
+        s, lm = self.settings, self.live
+        assert s is not None and lm is not None
+        F = sample_path.Fill
+        plan = sample_path.OutputPlan([sample_path.geometry_row(g.head0, g.t1_0, g.sternum0, g.d_ring_xyz)
+                                       for g in self._geometry])
+        for lane_index, lane in enumerate(self._lanes):
+            for msg, publish, kind, column, index in lane.outputs:
+                plan.add(msg.buffer, msg.stamp_offset, msg.xyz_offset, publish, kind, lane_index, column, index)
+        first = {"head": _HEAD_X, "t1": _T1_X}
+        for (body, bound), (pub, msg) in self._env.items():
+            plan.add(msg.buffer, msg.stamp_offset, msg.xyz_offset, serialized.raw_publisher(pub),
+                     F.MIN if bound == "min" else F.MAX, 0, first[body])
+        self._every = list(plan.publishers)
+        self._joint_publish = None
+        if not self._env:  # single set: joint_states, every sample or when due
+            plan.add(self.joint_msg.buffer, self.joint_msg.stamp_offset, self.joint_msg.xyz_offset, self._joint,
+                     F.VALUES, 0, _THETA1)
+            if s.joint_state_rate == P.EVERY_SAMPLE:
+                self._every.append(plan.publishers[-1])
+            else:
+                self._joint_publish = plan.publishers[-1]
+        self._plan = plan
+        lm.floats[sample_path.LiveF.IDENTITY] = 1.0 if self._imu.identity else 0.0
+        lm.floats[sample_path.ROTATION] = self._imu.rotation.ravel()
+        self._fast = partial(sample_path.sample_common, lm.ints, lm.floats, *lm.stepper.sample_loop_arrays(),
+                             plan.plan, plan.geometry)
 
     # -- inputs (input thread, holding self._lock) ------------------------------
     def _input_failed(self, exc: BaseException) -> None:
@@ -297,17 +320,31 @@ class OccupantCore:
         self.node.context.try_shutdown()
 
     def _on_input(self, msg: bytes, info: dict[str, Any]) -> None:
-        """One serialized Imu or AccelStamped message (the converter is chosen by the `input` parameter)."""
+        """One serialized Imu or AccelStamped message (the converter is chosen by the `input` parameter).
+
+        The compiled sample path takes the common case; what it leaves (FALLBACK) goes through the
+        converter, the loss counter and LiveModel.process, which share its state.
+        """
         t0 = time.perf_counter()
         lm = self.live
-        assert lm is not None
+        assert lm is not None and self._fast is not None
+        seq = info.get("publication_sequence_number")
+        if seq is not None and seq >= SEQUENCE_NUMBER_LIMIT:
+            seq = None
+        done = self._fast(msg, -1 if seq is None else seq, self._publishers)
+        if done == sample_path.OK:
+            self._publish(int(lm.ints[sample_path.Live.STAMP_NS]), t0)
+            return
+        if done == sample_path.DIVERGED:
+            self._diverged(int(lm.ints[sample_path.Live.STAMP_NS]))
+            return
         try:
             t_ns, ax, ay, third = self._convert(msg)
         except conversion.MessageRejected as exc:
-            lm.received(info.get("publication_sequence_number"), None, self._publishers)
+            lm.received(seq, None, self._publishers)
             lm.reject(exc.reason)
             return
-        lm.received(info.get("publication_sequence_number"), t_ns, self._publishers)
+        lm.received(seq, t_ns, self._publishers)
         self._integrate(t_ns, ax, ay, third, t0)
 
     def _on_err(self, msg: Bool) -> None:
@@ -317,46 +354,52 @@ class OccupantCore:
 
     def _integrate(self, t_ns: int, ax: float, ay: float, third: float, t0: float) -> None:
         lm = self.live
-        assert lm is not None and self.settings is not None
+        assert lm is not None and self._plan is not None
         try:
             done = lm.process(t_ns, ax, ay, third)
         except conversion.MessageRejected:
             return  # counted by LiveModel, reported in diagnostics
         if done is None:
-            self.node.get_logger().error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture",
-                                         throttle_duration_sec=LOG_THROTTLE_S)
+            self._log_diverged(t_ns)
             return
         if done.restart is not None:
             self.node.get_logger().warning(
                 f"{done.restart}: model reset to the initial posture at stamp {t_ns} ns "
                 f"(at most one such line per {LOG_THROTTLE_S:g} s; all counted in the diagnostics)",
                 throttle_duration_sec=LOG_THROTTLE_S)
-        rows = done.rows
         sec, nanosec = divmod(t_ns, conversion.NS_PER_S)  # the input's stamp, exactly
-        for lane, r in zip(self._lanes, rows):
-            lane.publish(sec, nanosec, r)
-        if self._env:
-            columns = list(zip(*rows))  # per Out column, the lanes' values
-            for (set_stamp, set_xyz, buffer, publish), bound, c in self._env_slots:
-                set_stamp(sec, nanosec)
-                set_xyz(bound(columns[c]), bound(columns[c + 1]), bound(columns[c + 2]))
-                publish(buffer)
-        else:
-            rate = self.settings.joint_state_rate
-            if rate == P.EVERY_SAMPLE or _due(rate, self._last_joint_ns, t_ns):
-                self._last_joint_ns = t_ns
-                r = rows[0]
-                self._joint(self.joint_msg.write(sec, nanosec, r[_THETA1], r[_PHI], r[_THETA2]))
+        self._plan.fill(lm.rows, sec, nanosec)
+        self._publish(t_ns, t0)
+
+    def _diverged(self, t_ns: int) -> None:
+        """The compiled path integrated the sample at t_ns and the state diverged: as LiveModel.process does."""
+        assert self.live is not None
+        self.live.diverged(t_ns)
+        self._log_diverged(t_ns)
+
+    def _log_diverged(self, t_ns: int) -> None:
+        self.node.get_logger().error(f"model state diverged at stamp {t_ns} ns: reset to the initial posture",
+                                     throttle_duration_sec=LOG_THROTTLE_S)
+
+    def _publish(self, t_ns: int, t0: float) -> None:
+        """Publish the filled outputs of the sample at t_ns (t0: perf_counter when its handling began)."""
+        lm, s = self.live, self.settings
+        assert lm is not None and s is not None
+        for publish in self._every:
+            publish()
+        if self._joint_publish is not None and _due(s.joint_state_rate, self._last_joint_ns, t_ns):
+            self._last_joint_ns = t_ns
+            self._joint_publish()
         # stamp-to-publish of the displacements on the node clock (sim time when use_sim_time);
         # processing (CPU clock) also covers the markers
         w = lm.window
         now = self._drain_now_ns = self._now_ns()
         w.latency_s.append((now - t_ns) / conversion.NS_PER_S)
-        rate = self.settings.marker_rate
+        rate = s.marker_rate
         if rate > 0.0 and _due(rate, self._last_marker_ns, t_ns):
             self._last_marker_ns = t_ns
-            q = [r[_THETA1:_THETA2 + 1] for r in rows]
-            self._marker(self._markers.fill(sec, nanosec, q))
+            sec, nanosec = divmod(t_ns, conversion.NS_PER_S)
+            self._marker(self._markers.fill(sec, nanosec, lm.rows[:, _THETA1:_THETA2 + 1].tolist()))
         w.processing_s.append(time.perf_counter() - t0)
 
     def _now_ns(self) -> int:
@@ -483,9 +526,11 @@ class OccupantCore:
         if new.frame_id != old.frame_id:
             self.joint_msg = messages.joint_output(new.frame_id)
             self._markers.set_frame(new.frame_id)
-        log = self.node.get_logger()
         if stepper is not None:
             lm.replace_stepper(stepper, ", ".join(structural))
+        self._build_plan()
+        log = self.node.get_logger()
+        if stepper is not None:
             log.info(f"parameter change ({', '.join(structural)}): new model sets {','.join(new.set_names)}; "
                      "state reset to the initial posture")
         else:

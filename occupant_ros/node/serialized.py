@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import random
 import struct
+import sys
 from collections.abc import Callable, Sequence
 from functools import partial
 from typing import Any
@@ -128,6 +129,7 @@ class Template:
         if len(zeroed) != len(data) or data[:2] not in (ENCAPSULATION_CDR_LE, ENCAPSULATION_CDR_BE):
             raise ValueError(f"{self.msg_type.__name__}: the layout depends on the values")
         order = "<" if data[:2] == ENCAPSULATION_CDR_LE else ">"
+        self.byte_order = "little" if order == "<" else "big"
         self.buffer = bytearray(zeroed)
         self.offsets: tuple[int, ...] = tuple(o for o in offsets if o is not None)
         self._stamp = struct.Struct(order + "iI")
@@ -184,6 +186,10 @@ class StampedXYZ:
 
         self.template = Template(msg, [(STAMP, set_stamp), (XYZ, set_values)])
         self.buffer, self.set_stamp, self.set_xyz = self.template.setters()
+        (self.stamp_offset,), (self.xyz_offset,) = self.template.stamp_offsets, self.template.xyz_offsets
+        if self.template.byte_order != sys.byteorder:
+            raise ValueError(f"{type(msg).__name__}: serialized {self.template.byte_order}-endian, "
+                             "not in this machine's byte order (the compiled sample path writes native values)")
 
     def write(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytearray:
         """The message with this stamp and vector: the template's own buffer, which the next call overwrites."""
