@@ -4,8 +4,8 @@ Inputs: what `serialized.imu_fields` / `accel_fields` and the converters read
 from `rclpy.serialization.serialize_message` bytes must be what the message
 object holds, for generated messages of every field, extreme values and frame
 ids of every length around the alignment boundaries. Outputs: what the
-templates fill must deserialize (`deserialize_message`) to the message with
-those values.
+compiled sample path fills into the templates must deserialize
+(`deserialize_message`) to the message with those values.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import struct
 
+import numpy as np
 import pytest
 from geometry_msgs.msg import AccelStamped, PointStamped, Vector3Stamped, WrenchStamped
 from hypothesis import given, settings
@@ -22,8 +23,9 @@ from sensor_msgs.msg import Imu, JointState
 from visualization_msgs.msg import MarkerArray
 
 from occupant_ros.config import load_model_config, load_parameter_sets
-from occupant_ros.model import body_points
-from occupant_ros.node import conversion, messages, serialized
+from occupant_ros.model import Out, body_points
+from occupant_ros.model.layout import N_OUT
+from occupant_ros.node import conversion, messages, sample_path, serialized
 
 INT32 = st.integers(-(2**31), 2**31 - 1)
 UINT32 = st.integers(0, 2**32 - 1)
@@ -138,19 +140,30 @@ STAMPED_XYZ = [
     (messages.point_output, PointStamped, lambda m: m.point),
     (messages.belt_output, WrenchStamped, lambda m: m.wrench.force),
 ]
+ROW = st.lists(ANY_FLOAT, min_size=N_OUT, max_size=N_OUT)
+
+
+def filled(out: serialized.StampedXYZ, rows: list[list[float]], sec: int, nanosec: int,
+           kind: sample_path.Fill = sample_path.Fill.VALUES, column: int = 0, index: int = 0,
+           geometry: list[float] | None = None) -> bytes:
+    """The message as the node's compiled sample path fills it from output rows (lanes, N_OUT)."""
+    plan = sample_path.OutputPlan([geometry or [0.0] * sample_path.N_GEOMETRY] * len(rows))
+    plan.add(out.buffer, out.stamp_offset, out.xyz_offset, print, kind, 0, column, index)
+    plan.fill(np.array(rows, dtype=np.float64).reshape(len(rows), N_OUT), sec, nanosec)
+    return bytes(out.buffer)
 
 
 @pytest.mark.parametrize("make, msg_type, xyz_of", STAMPED_XYZ, ids=["Vector3Stamped", "PointStamped", "WrenchStamped"])
 @settings(max_examples=150, deadline=None)
-@given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, values=st.lists(ANY_FLOAT, min_size=6, max_size=6))
-def test_filled_outputs_deserialize_to_the_message(make, msg_type, xyz_of, frame_id, sec, nanosec, values):
+@given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, row=ROW, column=st.integers(0, N_OUT - 3))
+def test_filled_outputs_deserialize_to_the_message(make, msg_type, xyz_of, frame_id, sec, nanosec, row, column):
     out = make(frame_id)
-    out.write(0, 0, 1.0, 2.0, 3.0)  # a previous sample leaves nothing behind
-    got = deserialize_message(bytes(out.write(sec, nanosec, *values[:3])), msg_type)
+    filled(out, [[1.0] * N_OUT], 0, 0)  # a previous sample leaves nothing behind
+    got = deserialize_message(filled(out, [row], sec, nanosec, column=column), msg_type)
     assert got.header.frame_id == frame_id
     assert (got.header.stamp.sec, got.header.stamp.nanosec) == (sec, nanosec)
     v = xyz_of(got)
-    assert all(same(a, b) for a, b in zip((v.x, v.y, v.z), values[:3]))
+    assert all(same(a, b) for a, b in zip((v.x, v.y, v.z), row[column:column + 3]))
     if msg_type is WrenchStamped:
         t = got.wrench.torque
         assert (t.x, t.y, t.z) == (0.0, 0.0, 0.0)
@@ -159,14 +172,50 @@ def test_filled_outputs_deserialize_to_the_message(make, msg_type, xyz_of, frame
 
 
 @settings(max_examples=150, deadline=None)
-@given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, q=st.lists(ANY_FLOAT, min_size=3, max_size=3))
-def test_filled_joint_states_deserialize_to_the_message(frame_id, sec, nanosec, q):
+@given(frame_id=FRAME_ID, sec=INT32, nanosec=UINT32, row=ROW)
+def test_filled_joint_states_deserialize_to_the_message(frame_id, sec, nanosec, row):
     out = messages.joint_output(frame_id)
-    got = deserialize_message(bytes(out.write(sec, nanosec, *q)), JointState)
+    got = deserialize_message(filled(out, [row], sec, nanosec, column=int(Out.THETA1)), JointState)
     assert got.header.frame_id == frame_id and (got.header.stamp.sec, got.header.stamp.nanosec) == (sec, nanosec)
     assert list(got.name) == list(messages.JOINT_NAMES)
+    q = row[int(Out.THETA1):int(Out.THETA2) + 1]
     assert len(got.position) == 3 and all(same(a, b) for a, b in zip(got.position, q))
     assert len(got.velocity) == 0 and len(got.effort) == 0
+
+
+@settings(max_examples=200, deadline=None)
+@given(rows=st.lists(ROW, min_size=1, max_size=4), geometry=st.lists(ANY_FLOAT, min_size=12, max_size=12),
+       body=st.sampled_from(["head", "t1"]))
+def test_filled_positions_belt_forces_and_envelopes_are_the_python_formulas(rows, geometry, body):
+    """Position = pre-manoeuvre point + displacement, the belt's pull (belt_force below), min and max over
+    the lanes (the first of equal ones): bit for bit what the Python formulas give."""
+    c = int(Out.HEAD_X) if body == "head" else int(Out.T1_X)
+    g0 = sample_path.G_HEAD0 if body == "head" else sample_path.G_T1_0
+    r0 = rows[0]
+
+    def values(kind, column=0, index=0, frame=messages.vector_output) -> tuple[float, float, float]:
+        got = deserialize_message(filled(frame("f"), rows, 1, 2, kind, column, index, geometry), Vector3Stamped)
+        return got.vector.x, got.vector.y, got.vector.z
+
+    F = sample_path.Fill
+    want = [geometry[g0 + k] + r0[c + k] for k in range(3)]
+    assert all(map(same, values(F.POSITION, c, g0), want))
+    cc = int(Out.CHEST_X)
+    sternum = [geometry[sample_path.G_STERNUM0 + k] + r0[cc + k] for k in range(3)]
+    want = belt_force(r0[int(Out.BELT_FORCE)], sternum, geometry[sample_path.G_DRING:sample_path.G_DRING + 3])
+    assert all(map(same, values(F.BELT), want))
+    columns = list(zip(*rows))
+    for kind, bound in ((F.MIN, min), (F.MAX, max)):
+        if any(math.isnan(v) for r in rows for v in r[c:c + 3]):
+            continue  # the node publishes no NaN (a diverged sample is not published); min/max of NaN differ
+        assert all(map(same, values(kind, c), [bound(columns[c + k]) for k in range(3)]))
+
+
+def test_a_plan_refuses_a_slot_outside_its_message():
+    plan = sample_path.OutputPlan([[0.0] * sample_path.N_GEOMETRY])
+    with pytest.raises(ValueError, match="outside"):
+        plan.add(bytearray(16), 0, 8, print, sample_path.Fill.VALUES, 0)
+    assert plan.plan.shape == (0, 6) and plan.publishers == []
 
 
 _CFG = load_model_config()
@@ -204,28 +253,28 @@ def test_a_template_refuses_a_slot_it_cannot_find():
         serialized.Template(msg, [(serialized.XYZ, lambda v: None)])  # the setter writes nothing
 
 
-def test_one_stamp_one_triplet_setters_only_for_such_a_template():
-    msg = Vector3Stamped()
-
-    def set_stamp(v):
-        msg.header.stamp.sec, msg.header.stamp.nanosec = v
-
-    def set_vector(v):
-        msg.vector.x, msg.vector.y, msg.vector.z = v
-
-    buffer, stamp_into, xyz_into = serialized.Template(msg, [(serialized.STAMP, set_stamp),
-                                                             (serialized.XYZ, set_vector)]).setters()
-    stamp_into(7, 8)
-    xyz_into(1.5, -2.0, 3.25)
-    got = deserialize_message(bytes(buffer), Vector3Stamped)
-    assert (got.header.stamp.sec, got.header.stamp.nanosec, got.vector.x, got.vector.y, got.vector.z) == \
-        (7, 8, 1.5, -2.0, 3.25)
-    with pytest.raises(ValueError, match="one stamp and one xyz slot"):
-        serialized.Template(msg, [(serialized.XYZ, set_vector)]).setters()
+def belt_force(tension: float, sternum, d_ring) -> tuple[float, float, float]:
+    """The belt's pull on the sternum as the physics says: the tension along the unit vector to the D-ring."""
+    dx, dy, dz = d_ring[0] - sternum[0], d_ring[1] - sternum[1], d_ring[2] - sternum[2]
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    k = tension / length if length > 0.0 else 0.0
+    return k * dx, k * dy, k * dz
 
 
 def test_belt_force_points_from_the_sternum_to_the_d_ring_with_the_tension():
-    fx, fy, fz = messages.belt_force(300.0, (0.1, 0.0, 0.4), (-0.1, 0.2, 0.6))
+    row = [0.0] * N_OUT
+    row[int(Out.BELT_FORCE)] = 300.0
+    geometry = [0.0] * sample_path.N_GEOMETRY
+    geometry[sample_path.G_STERNUM0:sample_path.G_STERNUM0 + 3] = (0.1, 0.0, 0.4)
+    geometry[sample_path.G_DRING:sample_path.G_DRING + 3] = (-0.1, 0.2, 0.6)
+
+    def force() -> tuple[float, float, float]:
+        got = deserialize_message(filled(messages.belt_output("f"), [row], 0, 0, sample_path.Fill.BELT,
+                                         geometry=geometry), WrenchStamped).wrench.force
+        return got.x, got.y, got.z
+
+    fx, fy, fz = force()
     assert math.sqrt(fx * fx + fy * fy + fz * fz) == pytest.approx(300.0)
     assert fx < 0 and fy > 0 and fz > 0
-    assert messages.belt_force(300.0, (0.1, 0.0, 0.4), (0.1, 0.0, 0.4)) == (0.0, 0.0, 0.0)
+    geometry[sample_path.G_DRING:sample_path.G_DRING + 3] = (0.1, 0.0, 0.4)
+    assert force() == (0.0, 0.0, 0.0)

@@ -24,7 +24,9 @@ REJECT_NO_DATA = "no_data"  # REP 145: covariance[0] == -1 means the field is no
 REJECT_BAD_STAMP = "bad_stamp"
 REJECT_NOT_INCREASING = "stamp_not_increasing"
 REJECT_MODEL = "model_refused"  # Stepper raised SampleError (should not happen after the gate)
-REJECT_REASONS = (REJECT_NON_FINITE, REJECT_NO_DATA, REJECT_BAD_STAMP, REJECT_NOT_INCREASING, REJECT_MODEL)
+REJECT_UNDECODABLE = "undecodable"  # serialized bytes that are not a message of the input type
+REJECT_REASONS = (REJECT_NON_FINITE, REJECT_NO_DATA, REJECT_BAD_STAMP, REJECT_NOT_INCREASING, REJECT_MODEL,
+                  REJECT_UNDECODABLE)
 
 class MessageRejected(InputError):
     """An input message is not integrated; the model state is unchanged."""
@@ -43,6 +45,16 @@ def _ns(sec: int, nanosec: int) -> int:
     if not 0 <= nanosec < NS_PER_S:
         raise MessageRejected(REJECT_BAD_STAMP, f"nanosec {nanosec} is not below 1e9")
     return int(sec) * NS_PER_S + int(nanosec)
+
+
+def _deserialized(data: bytes, msg_type: Any) -> Any:
+    """rclpy's deserialization of bytes the readers do not take; bytes it refuses are rejected."""
+    try:
+        return cdr.deserialize(data, msg_type)
+    except Exception as exc:  # rclpy raises RMWError (Fast CDR's exception) for malformed bytes
+        detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise MessageRejected(REJECT_UNDECODABLE,
+                              f"not a serialized {msg_type.__name__} ({len(data)} bytes): {detail}") from None
 
 
 def mounting_rotation(rpy: Sequence[float]) -> np.ndarray:
@@ -80,7 +92,7 @@ class ImuConverter:
         """A serialized Imu (as a raw subscription takes it); the same result as `convert` of the message."""
         fields = cdr.imu_fields(data)
         if fields is None:  # not little-endian CDR: rclpy deserializes it
-            return self.convert(cdr.deserialize(data, Imu))
+            return self.convert(_deserialized(data, Imu))
         sec, nanosec, v = fields
         return self._convert(sec, nanosec, v[cdr.IMU_LA_COV0], v[cdr.IMU_AV_COV0], v[cdr.IMU_LA], v[cdr.IMU_LA + 1],
                              v[cdr.IMU_LA + 2], v[cdr.IMU_AV], v[cdr.IMU_AV + 1], v[cdr.IMU_AV + 2])
@@ -114,7 +126,7 @@ def accel_fields_serialized(data: bytes) -> tuple[int, float, float, float]:
     """A serialized AccelStamped; the same result as `accel_fields` of the message."""
     fields = cdr.accel_fields(data)
     if fields is None:  # not little-endian CDR: rclpy deserializes it
-        return accel_fields(cdr.deserialize(data, AccelStamped))
+        return accel_fields(_deserialized(data, AccelStamped))
     sec, nanosec, v = fields
     return _accel(sec, nanosec, v[0], v[1], v[5])
 

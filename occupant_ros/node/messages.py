@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -43,24 +41,11 @@ def point_output(frame_id: str) -> serialized.StampedXYZ:
 
 
 def belt_output(frame_id: str) -> serialized.StampedXYZ:
-    """WrenchStamped as bytes, filled with `belt_force`: the force; torque = 0 (a point force at the sternum)."""
+    """WrenchStamped as bytes: the force is the shoulder belt's pull on the sternum (sample_path.Fill.BELT);
+    torque = 0 (a point force at the sternum)."""
     msg = WrenchStamped()
     msg.header.frame_id = frame_id
     return serialized.StampedXYZ(msg, _xyz_setter(msg.wrench.force))
-
-
-def belt_force(tension: float, sternum: Sequence[float], d_ring: Sequence[float]) -> tuple[float, float, float]:
-    """The shoulder belt's pull on the sternum [N], vehicle frame; |force| = belt tension.
-
-    The force points from the sternum to the D-ring, as a load cell on the
-    shoulder belt measures it. The lap-side segment pulls with the same tension
-    towards the buckle; the model applies both. sternum, d_ring: positions [m]
-    in one frame; tension [N] >= 0.
-    """
-    dx, dy, dz = d_ring[0] - sternum[0], d_ring[1] - sternum[1], d_ring[2] - sternum[2]
-    length = math.sqrt(dx * dx + dy * dy + dz * dz)
-    k = tension / length if length > 0.0 else 0.0
-    return k * dx, k * dy, k * dz
 
 
 def joint_output(frame_id: str) -> serialized.StampedXYZ:
@@ -94,12 +79,6 @@ class LaneGeometry:
     t1_0: tuple[float, float, float]
     sternum0: tuple[float, float, float]
 
-    @cached_property
-    def d_ring_xyz(self) -> tuple[float, float, float]:
-        """d_ring as Python floats (the per-sample belt force needs no array)."""
-        x, y, z = self.d_ring.tolist()
-        return x, y, z
-
     @classmethod
     def from_config(cls, name: str, cfg: ModelConfig, q0: np.ndarray | None = None) -> LaneGeometry:
         """q0: the pre-manoeuvre coordinates (Stepper.initial_q row); default the configured posture."""
@@ -114,11 +93,6 @@ class LaneGeometry:
     def of_stepper(cls, names: Sequence[str], stepper: Stepper) -> list[LaneGeometry]:
         """One per lane of a Stepper built from one config per lane, placed at its static equilibrium."""
         return [cls.from_config(n, c, q) for n, c, q in zip(names, stepper.configs, stepper.initial_q)]
-
-
-def position(start: tuple[float, float, float], displacement: Sequence[float]) -> tuple[float, float, float]:
-    """Position [m] = pre-manoeuvre point + displacement (Python floats, no array per sample)."""
-    return (start[0] + displacement[0], start[1] + displacement[1], start[2] + displacement[2])
 
 
 def _set(p: Point, v: np.ndarray) -> None:

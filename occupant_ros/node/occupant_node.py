@@ -287,7 +287,7 @@ class OccupantCore:
         s, lm = self.settings, self.live
         assert s is not None and lm is not None
         F = sample_path.Fill
-        plan = sample_path.OutputPlan([sample_path.geometry_row(g.head0, g.t1_0, g.sternum0, g.d_ring_xyz)
+        plan = sample_path.OutputPlan([sample_path.geometry_row(g.head0, g.t1_0, g.sternum0, g.d_ring)
                                        for g in self._geometry])
         for lane_index, lane in enumerate(self._lanes):
             for msg, publish, kind, column, index in lane.outputs:

@@ -112,7 +112,10 @@ class Fill(enum.IntEnum):
 
     VALUES = 0  # the lane's three Out columns from `column`
     POSITION = enum.auto()  # geometry[lane, index:index + 3] + the three columns
-    BELT = enum.auto()  # the belt's pull on the sternum (messages.belt_force)
+    # the shoulder belt's pull on the sternum [N]: |force| = belt tension, from the sternum towards the
+    # D-ring, as a load cell on the shoulder belt measures it (the lap side pulls with the same tension
+    # towards the buckle; the model applies both); zero if sternum and D-ring coincide
+    BELT = enum.auto()
     MIN = enum.auto()  # per column of the three, the smallest over the lanes
     MAX = enum.auto()
 
@@ -192,7 +195,7 @@ def fill_outputs(plan: np.ndarray, geometry: np.ndarray, rows: np.ndarray, sec: 
             x, y, z = r[c], r[c + 1], r[c + 2]
         elif kind == Fill.POSITION:
             x, y, z = geometry[lane, g] + r[c], geometry[lane, g + 1] + r[c + 1], geometry[lane, g + 2] + r[c + 2]
-        elif kind == Fill.BELT:  # messages.belt_force, operation for operation
+        elif kind == Fill.BELT:
             s0 = geometry[lane, G_STERNUM0:G_STERNUM0 + 3]
             d = geometry[lane, G_DRING:G_DRING + 3]
             dx = d[0] - (s0[0] + r[_CHEST_X])
@@ -229,8 +232,8 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
 
     FALLBACK: nothing changed (the Python path takes the message). OK: the
     sample is integrated and counted, every message of the plan filled with
-    its stamp, ints[Live.STAMP_NS] set. DIVERGED: the sample was integrated
-    and the state diverged; the caller resets as LiveModel.process does.
+    its stamp. DIVERGED: the sample was integrated and the state diverged;
+    the caller resets as LiveModel.process does. Both set ints[Live.STAMP_NS].
     seq: the publisher's sequence number, -1 if there is none.
     """
     n = len(data)
@@ -311,6 +314,7 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
         LiveF.ERR]
     kernel.run_lanes_serial(x, aux, p, sample, out)
     ints[Gate.LAST_NS] = t_ns
+    ints[Live.STAMP_NS] = t_ns
     if accel:
         floats[LiveF.YAW_RATE], floats[LiveF.YAW_ACC_PREV], floats[LiveF.T_PREV] = yaw_rate, third, t
     rows = out[:, 0]
@@ -331,7 +335,6 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
     if a > floats[LiveF.MAX_ACCELERATION]:
         floats[LiveF.MAX_ACCELERATION] = a
     ints[Live.HAS_ROWS] = 1
-    ints[Live.STAMP_NS] = t_ns
     fill_outputs(plan, geometry, rows, sec, nanosec)
     return OK
 

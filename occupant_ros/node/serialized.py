@@ -23,7 +23,6 @@ import random
 import struct
 import sys
 from collections.abc import Callable, Sequence
-from functools import partial
 from typing import Any
 
 from rclpy.serialization import deserialize_message, serialize_message
@@ -157,27 +156,16 @@ class Template:
         """The serialized message as it stands (a copy: rclpy's raw publish takes bytes)."""
         return bytes(self.buffer)
 
-    def setters(self) -> tuple[bytearray, Callable[[int, int], None], Callable[[float, float, float], None]]:
-        """(buffer, set_stamp(sec, nanosec), set_xyz(x, y, z)) for a template of one STAMP and one XYZ slot.
-
-        The setters are `pack_into` bound to the buffer and the slot's offset
-        (functools.partial): C calls, no Python frame per sample.
-        """
-        if len(self.stamp_offsets) != 1 or len(self.xyz_offsets) != 1:
-            raise ValueError(f"{self.msg_type.__name__}: setters() needs one stamp and one xyz slot")
-        return (self.buffer, partial(self._stamp.pack_into, self.buffer, self.stamp_offsets[0]),
-                partial(self._xyz.pack_into, self.buffer, self.xyz_offsets[0]))
-
 
 class StampedXYZ:
     """A message of one header stamp and three float64 slots, as bytes.
 
     The slots are a Vector3's, a Point's or a force's x, y, z, or a JointState's
     three positions: `set_values(v)` writes three values into the message object
-    (used once, to find their offsets). `set_stamp(sec, nanosec)` and
-    `set_xyz(x, y, z)` write into `buffer` (C-level `pack_into` calls bound to
-    it: no Python frame on the sample path); `write` does both and returns the
-    buffer.
+    (used once, to find their offsets). `buffer` is the serialized message;
+    the stamp (int32 sec, uint32 nanosec) is at `stamp_offset`, the three
+    values at `xyz_offset`, in this machine's byte order (the compiled sample
+    path writes them there).
     """
 
     def __init__(self, msg: Any, set_values: Callable[[Sequence[float]], None]) -> None:
@@ -185,17 +173,11 @@ class StampedXYZ:
             msg.header.stamp.sec, msg.header.stamp.nanosec = v
 
         self.template = Template(msg, [(STAMP, set_stamp), (XYZ, set_values)])
-        self.buffer, self.set_stamp, self.set_xyz = self.template.setters()
+        self.buffer = self.template.buffer
         (self.stamp_offset,), (self.xyz_offset,) = self.template.stamp_offsets, self.template.xyz_offsets
         if self.template.byte_order != sys.byteorder:
             raise ValueError(f"{type(msg).__name__}: serialized {self.template.byte_order}-endian, "
                              "not in this machine's byte order (the compiled sample path writes native values)")
-
-    def write(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytearray:
-        """The message with this stamp and vector: the template's own buffer, which the next call overwrites."""
-        self.set_stamp(sec, nanosec)
-        self.set_xyz(x, y, z)
-        return self.buffer
 
 
 def raw_publisher(publisher: Any) -> Callable[[bytes | bytearray], None]:
