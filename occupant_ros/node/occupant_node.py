@@ -310,6 +310,11 @@ class OccupantCore:
         lm.floats[sample_path.ROTATION] = self._imu.rotation.ravel()
         self._fast = partial(sample_path.sample_common, lm.ints, lm.floats, *lm.stepper.sample_loop_arrays(),
                              plan.plan, plan.geometry)
+        # load (or compile) both now, not on the first samples: a compile takes seconds, a burst of late
+        # messages. No bytes are no message: the compiled path leaves everything as it is; the buffers are
+        # filled again before any publish.
+        self._fast(b"", -1, 0)
+        plan.fill(lm.rows, 0, 0)
 
     # -- inputs (input thread, holding self._lock) ------------------------------
     def _input_failed(self, exc: BaseException) -> None:
