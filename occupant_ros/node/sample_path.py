@@ -139,7 +139,9 @@ _S_T, _S_AX, _S_AY, _S_YAW_RATE, _S_YAW_ACC, _S_ERR = (int(L.Sample.T), int(L.Sa
 # +200, its covariance[0] at +224 (serialized.IMU_* in bytes); AccelStamped: linear +0, angular.z +40
 _IMU_TAIL, _IMU_AV, _IMU_LA = 8 * 34, 8 * 13, 8 * 25
 _ACCEL_TAIL = 8 * 6
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+# the GIL is kept: the caller holds the node's lock anyway, and a thread that let the GIL go would
+# wait for it again behind any Python the executor thread started meanwhile
+_JIT = dict(cache=True, nogil=False, error_model="numpy")
 
 
 # -- raw memory ----------------------------------------------------------------------------------
