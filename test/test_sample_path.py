@@ -107,30 +107,50 @@ def recorded() -> Iterator[dict[str, Recorded]]:
 
 
 # -- generated streams ------------------------------------------------------------------------------
+# A message is a regular one (the next stamp 1 ms on, the next sequence number, finite values, every field
+# provided, intact bytes) with at most one way out of the common case; most are regular.
 finite = st.floats(-30.0, 30.0, allow_nan=False)
 odd = st.sampled_from([math.nan, math.inf, -math.inf, 1e200, -1e6, 1e6])
-value = st.one_of(finite, finite, finite, finite, finite, finite, odd)
-step_ns = st.one_of(st.just(1_000_000), st.just(1_000_000), st.just(1_000_000), st.integers(1, 3_000_000),
-                    st.sampled_from([0, -1_000_000, -2 * NS, 150_000_000, 99_999_999, 100_000_001]))
-seq_step = st.one_of(st.just(1), st.just(1), st.just(1), st.sampled_from([0, 2, 5, -3]))
+deviation = st.one_of(
+    st.tuples(st.just("step_ns"), st.one_of(st.integers(1, 3_000_000), st.sampled_from(
+        [0, -1_000_000, -2 * NS, 1_500_000, 2_000_000, 150_000_000, 99_999_999, 100_000_000, 100_000_001]))),
+    st.tuples(st.just("seq_step"), st.sampled_from([0, 2, 5, -3])),
+    st.tuples(st.just("bad_nanosec"), st.just(True)),
+    st.tuples(st.just("odd"), st.tuples(st.integers(0, 5), odd)),
+    # a horizontal acceleration of exactly the validity limit (15 m/s^2 by default) before mounting
+    st.tuples(st.just("values"), st.just((9.0, 12.0, 9.81, 0.0, 0.0, 0.1))),
+    st.tuples(st.just("not_provided"), st.sampled_from(["linear", "angular"])),
+    st.tuples(st.just("frame_id"), st.one_of(st.integers(0, 40).map(lambda n: "f" * n), st.just("b" * 300))),
+    # the bytes cut short or made longer: by up to 40 bytes, or to any length
+    st.tuples(st.just("length"), st.one_of(st.tuples(st.just("by"), st.integers(-40, 40)),
+                                           st.tuples(st.just("to"), st.integers(0, 400)))),
+)
+REGULAR = {"kind": "message", "step_ns": 1_000_000, "seq_step": 1, "bad_nanosec": False, "not_provided": None,
+           "frame_id": "imu_link", "length": None}
 
-message = st.fixed_dictionaries({
-    "kind": st.just("message"),
-    "step_ns": step_ns,
-    "seq_step": seq_step,
-    "bad_nanosec": st.integers(0, 15).map(lambda k: k == 0),
-    "values": st.tuples(value, value, value, value, value, value),
-    "not_provided": st.sampled_from([None, None, None, None, "linear", "angular"]),
-    "frame_id": st.one_of(st.just("imu_link"), st.integers(0, 40).map(lambda n: "f" * n), st.just("b" * 300)),
-})
+
+@st.composite
+def message(draw: Any) -> dict[str, Any]:
+    m = dict(REGULAR, values=draw(st.tuples(*[finite] * 6)))
+    change = draw(st.one_of(st.none(), st.none(), st.none(), deviation))
+    if change is not None:
+        what, v = change
+        if what == "odd":
+            values = list(m["values"])
+            values[v[0]] = v[1]
+            m["values"] = tuple(values)
+        else:
+            m[what] = v
+    return m
+
+
 other = st.one_of(
     st.fixed_dictionaries({"kind": st.just("err"), "on": st.booleans()}),
     st.fixed_dictionaries({"kind": st.just("reset")}),
     st.fixed_dictionaries({"kind": st.just("publishers"), "n": st.sampled_from([0, 1, 2])}),
     st.fixed_dictionaries({"kind": st.just("seq_mode"), "mode": st.sampled_from(["given", "none", "unsupported"])}),
-    st.fixed_dictionaries({"kind": st.just("truncated"), "keep": st.integers(0, 120)}),
 )
-stream = st.lists(st.one_of(message, message, message, message, other), min_size=1, max_size=60)
+stream = st.lists(st.one_of(message(), message(), message(), message(), other), min_size=30, max_size=120)
 
 
 def serialized_input(input_kind: str, t_ns: int, bad_nanosec: bool, values: tuple[float, ...],
@@ -162,7 +182,7 @@ def feed(pair: Recorded, events: list[dict[str, Any]]) -> None:
     pair.compared = len(pair.published["fast"])
     cores = [node.core for node in pair.nodes.values()]
     input_kind = cores[0].settings.input
-    t_ns, seq, seq_mode, last = BASE_NS, 1, "given", b""
+    t_ns, seq, seq_mode = BASE_NS, 1, "given"
     for event in events:
         kind = event["kind"]
         for core in cores:
@@ -175,15 +195,16 @@ def feed(pair: Recorded, events: list[dict[str, Any]]) -> None:
                     core._publishers = event["n"]
         if kind == "seq_mode":
             seq_mode = event["mode"]
-        if kind not in ("message", "truncated"):
+        if kind != "message":
             continue
-        if kind == "message":
-            t_ns += event["step_ns"]
-            seq = max(0, seq + event["seq_step"])
-            last = data = serialized_input(input_kind, t_ns, event["bad_nanosec"], event["values"],
-                                           event["not_provided"], event["frame_id"])
-        else:
-            data = last[:event["keep"]]
+        t_ns += event["step_ns"]
+        seq = max(0, seq + event["seq_step"])
+        data = serialized_input(input_kind, t_ns, event["bad_nanosec"], event["values"], event["not_provided"],
+                                event["frame_id"])
+        if event["length"] is not None:
+            how, k = event["length"]
+            n = len(data) + k if how == "by" else k
+            data = data[:max(0, n)] if n <= len(data) else data + bytes(n - len(data))
         # rmw gives UINT64_MAX when the middleware does not number messages
         info = {"given": {"publication_sequence_number": seq}, "none": {},
                 "unsupported": {"publication_sequence_number": (1 << 64) - 1}}[seq_mode]
@@ -225,7 +246,7 @@ def assert_same(pair: Recorded) -> None:
 
 
 @pytest.mark.parametrize("config", list(CONFIGS))
-@settings(max_examples=100)
+@settings(max_examples=2 * settings().max_examples)  # 100; 2000 with the thorough profile
 @given(events=stream)
 def test_the_compiled_path_does_what_the_python_path_does(recorded: dict[str, Recorded], config: str,
                                                           events: list[dict[str, Any]]) -> None:
@@ -240,9 +261,7 @@ def test_the_compiled_path_does_what_the_python_path_does(recorded: dict[str, Re
 def test_a_steady_stream_takes_the_compiled_path(recorded: dict[str, Recorded], config: str) -> None:
     """The common case is the compiled path's: the comparison above is not of two Python paths."""
     pair = recorded[config]
-    events = [{"kind": "message", "step_ns": 1_000_000, "seq_step": 1, "bad_nanosec": False,
-               "values": (-6.0 if k > 20 else 0.0, 0.5, 9.81, 0.0, 0.0, 0.1), "not_provided": None,
-               "frame_id": "imu_link"} for k in range(300)]
+    events = [dict(REGULAR, values=(-6.0 if k > 20 else 0.0, 0.5, 9.81, 0.0, 0.0, 0.1)) for k in range(300)]
     before = pair.fast_taken
     feed(pair, events)
     # the first message starts the time axis (the Python path); every later one is compiled
@@ -255,9 +274,7 @@ def test_publish_order_and_the_filled_bytes_are_rclpys(recorded: dict[str, Recor
     """What the compiled path fills deserializes, through rclpy, to the model's numbers."""
     pair = recorded["imu"]
     start = len(pair.published["fast"])
-    events = [{"kind": "message", "step_ns": 1_000_000, "seq_step": 1, "bad_nanosec": False,
-               "values": (-8.0, 1.0, 9.81, 0.0, 0.0, 0.2), "not_provided": None, "frame_id": "imu_link"}
-              for _ in range(50)]
+    events = [dict(REGULAR, values=(-8.0, 1.0, 9.81, 0.0, 0.0, 0.2)) for _ in range(50)]
     feed(pair, events)
     core = pair.nodes["fast"].core
     heads = [deserialize_message(data, Vector3Stamped) for topic, data in pair.published["fast"][start:]

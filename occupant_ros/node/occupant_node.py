@@ -2,8 +2,9 @@
 
 Thin adapter: `parameters` turns parameters into a Stepper, `conversion` and
 `gate` turn messages into samples and decide what is integrated, `live` runs
-the model and counts, `messages` and `diagnostics` build the outputs, and
-`input_thread` serves the input topic from a thread of its own. This module
+the model and counts, `sample_path` does the common case of all that in one
+compiled call and fills the outputs, `messages` and `diagnostics` build the
+outputs, and `input_thread` serves the input topic from a thread of its own. This module
 wires topics, the parameter callbacks, the reset service and the 1 Hz
 diagnostics; `OccupantCore` holds that wiring for both the plain node here
 and the managed one in `lifecycle_node`. See docs/node.md.

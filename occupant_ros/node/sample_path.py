@@ -38,6 +38,7 @@ from numba.extending import intrinsic
 
 from ..model import Out, kernel
 from ..model import layout as L
+from .serialized import ACCEL_TAIL, IMU_ANGULAR, IMU_AV, IMU_AV_COV0, IMU_LA, IMU_LA_COV0, IMU_TAIL
 
 
 class Gate(enum.IntEnum):
@@ -135,12 +136,10 @@ _STARTED, _PREV_T = int(L.Aux.STARTED), int(L.Aux.PREV_T)
 _S_T, _S_AX, _S_AY, _S_YAW_RATE, _S_YAW_ACC, _S_ERR = (int(L.Sample.T), int(L.Sample.AX), int(L.Sample.AY),
                                                        int(L.Sample.YAW_RATE), int(L.Sample.YAW_ACC),
                                                        int(L.Sample.ERR))
-# Imu after its header: angular_velocity at +104, its covariance[0] at +128, linear_acceleration at
-# +200, its covariance[0] at +224 (serialized.IMU_* in bytes); AccelStamped: linear +0, angular.z +40
-_IMU_TAIL, _IMU_AV, _IMU_LA = 8 * 34, 8 * 13, 8 * 25
-_ACCEL_TAIL = 8 * 6
-# the GIL is kept: the caller holds the node's lock anyway, and a thread that let the GIL go would
-# wait for it again behind any Python the executor thread started meanwhile
+# byte offsets after the header (serialized's layouts): Imu angular_velocity and its covariance[0],
+# linear_acceleration and its covariance[0]; AccelStamped linear at +0, angular.z at +40
+_IMU_AV, _IMU_AV_COV0 = IMU_ANGULAR + 8 * IMU_AV, IMU_ANGULAR + 8 * IMU_AV_COV0
+_IMU_LA, _IMU_LA_COV0 = IMU_ANGULAR + 8 * IMU_LA, IMU_ANGULAR + 8 * IMU_LA_COV0
 _JIT = dict(cache=True, nogil=False, error_model="numpy")
 
 
@@ -248,9 +247,9 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
         return FALLBACK
     o = 4 + ((12 + _u32(data, 12) + 7) & ~np.int64(7))
     if ints[Live.KIND] == INPUT_IMU:
-        if n < o + _IMU_TAIL:
+        if n < o + IMU_TAIL:
             return FALLBACK
-        if _f64(data, o + _IMU_LA + 24) == -1.0 or _f64(data, o + _IMU_AV + 24) == -1.0:
+        if _f64(data, o + _IMU_LA_COV0) == -1.0 or _f64(data, o + _IMU_AV_COV0) == -1.0:
             return FALLBACK  # REP 145: not provided
         fx, fy, fz = _f64(data, o + _IMU_LA), _f64(data, o + _IMU_LA + 8), _f64(data, o + _IMU_LA + 16)
         wx, wy, wz = _f64(data, o + _IMU_AV), _f64(data, o + _IMU_AV + 8), _f64(data, o + _IMU_AV + 16)
@@ -262,7 +261,7 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
             ay = r[3] * fx + r[4] * fy + r[5] * fz
             third = r[6] * wx + r[7] * wy + r[8] * wz
     else:
-        if n < o + _ACCEL_TAIL:
+        if n < o + ACCEL_TAIL:
             return FALLBACK
         ax, ay, third = _f64(data, o), _f64(data, o + 8), _f64(data, o + 40)
     if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(third)):

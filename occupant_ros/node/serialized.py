@@ -43,7 +43,7 @@ def _after_header(data: bytes) -> tuple[int, int, int]:
 # sensor_msgs/Imu after the header: orientation (4 d), its covariance (9 d), angular_velocity (3 d),
 # its covariance (9 d), linear_acceleration (3 d), its covariance (9 d)
 IMU_TAIL = 8 * (4 + 9 + 3 + 9 + 3 + 9)
-_IMU_ANGULAR = 8 * (4 + 9)
+IMU_ANGULAR = 8 * (4 + 9)
 _IMU_FIELDS = struct.Struct("<16d")  # angular_velocity, its covariance, linear_acceleration, its covariance[0]
 # geometry_msgs/AccelStamped after the header: accel.linear (3 d), accel.angular (3 d)
 ACCEL_TAIL = 8 * 6
@@ -61,7 +61,7 @@ def imu_fields(data: bytes) -> tuple[int, int, tuple[float, ...]] | None:
     sec, nanosec, o = _after_header(data)
     if len(data) < o + IMU_TAIL:
         return None
-    return sec, nanosec, _IMU_FIELDS.unpack_from(data, o + _IMU_ANGULAR)
+    return sec, nanosec, _IMU_FIELDS.unpack_from(data, o + IMU_ANGULAR)
 
 
 IMU_AV = 0  # angular_velocity x at values[0], y at 1, z at 2
