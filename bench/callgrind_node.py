@@ -23,6 +23,11 @@ With `--no-valgrind` the process runs as it is, and the report gives the user an
 system CPU per message of each of its threads from /proc/<pid>/task (which, unlike
 instruction counts, depends on the machine's load; use --rate 1000).
 
+numba's cache is per CPU, and valgrind shows numba another CPU: export
+NUMBA_CPU_NAME=generic, start the node once without valgrind (`--no-valgrind`
+does) so the cache holds that CPU's code, then measure; otherwise the node
+compiles its kernels under valgrind, for many minutes.
+
     AMENT_PREFIX_PATH=.venv .venv/bin/python bench/callgrind_node.py [--case single|family|executor|raw]
         [--messages 1000] [--rate 200] [--marker-rate 30] [--repo DIR] [--keep DIR] [--no-valgrind]
 """
