@@ -32,7 +32,6 @@ from functools import partial
 from typing import Any
 
 import numpy as np
-from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
@@ -148,7 +147,7 @@ _JIT = dict(cache=True, nogil=False, error_model="numpy")
 def _store_f64(typingctx: Any, address: Any, value: Any) -> Any:
     """Store a float64 at an integer address, unaligned (CDR doubles sit 4 bytes off in a buffer)."""
     def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        ptr = builder.inttoptr(args[0], ir.DoubleType().as_pointer())
+        ptr = builder.inttoptr(args[0], context.get_value_type(types.float64).as_pointer())
         builder.store(args[1], ptr, align=1)
         return context.get_dummy_value()
     return types.void(types.int64, types.float64), codegen
@@ -158,8 +157,9 @@ def _store_f64(typingctx: Any, address: Any, value: Any) -> Any:
 def _store_u32(typingctx: Any, address: Any, value: Any) -> Any:
     """Store the low 32 bits of an int64 at an integer address (int32 sec and uint32 nanosec alike)."""
     def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        ptr = builder.inttoptr(args[0], ir.IntType(32).as_pointer())
-        builder.store(builder.trunc(args[1], ir.IntType(32)), ptr, align=1)
+        i32 = context.get_value_type(types.int32)
+        ptr = builder.inttoptr(args[0], i32.as_pointer())
+        builder.store(builder.trunc(args[1], i32), ptr, align=1)
         return context.get_dummy_value()
     return types.void(types.int64, types.int64), codegen
 
@@ -167,7 +167,7 @@ def _store_u32(typingctx: Any, address: Any, value: Any) -> Any:
 @intrinsic
 def _f64_from_bits(typingctx: Any, bits: Any) -> Any:
     def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        return builder.bitcast(args[0], ir.DoubleType())
+        return builder.bitcast(args[0], context.get_value_type(types.float64))
     return types.float64(types.uint64), codegen
 
 
