@@ -278,3 +278,23 @@ def test_belt_force_points_from_the_sternum_to_the_d_ring_with_the_tension():
     assert fx < 0 and fy > 0 and fz > 0
     geometry[sample_path.G_DRING:sample_path.G_DRING + 3] = (0.1, 0.0, 0.4)
     assert force() == (0.0, 0.0, 0.0)
+
+
+@settings(max_examples=100, deadline=None)
+@given(m=imus(), cut=st.integers(1, 400), junk=st.binary(max_size=8))
+def test_bytes_rclpy_cannot_deserialize_are_rejected_as_undecodable(m, cut, junk):
+    """A cut-off or malformed message (another DDS participant's) is a rejected sample, not an exception."""
+    data = serialize_message(m)
+    bad = data[:max(0, len(data) - cut)] + junk
+    try:
+        deserialize_message(bad, Imu)
+    except Exception:
+        pass
+    else:
+        return  # still a message (the junk completed it): nothing to refuse
+    with pytest.raises(conversion.MessageRejected) as exc:
+        conversion.ImuConverter().convert_serialized(bad)
+    assert exc.value.reason == conversion.REJECT_UNDECODABLE
+    with pytest.raises(conversion.MessageRejected) as exc:  # 20 bytes: shorter than any AccelStamped
+        conversion.accel_fields_serialized(bad[:20])
+    assert exc.value.reason == conversion.REJECT_UNDECODABLE
