@@ -11,7 +11,9 @@ publishes them. Anything else it leaves untouched and returns FALLBACK, and
 the node's Python path (conversion, loss, gate, live) handles the message, as
 it does every message the compiled path does not. Both paths read and write
 the same state arrays, so either can take the next message: the compiled path
-is the Python path's common case, tested against it message for message.
+is the Python path's common case, tested against it message for message
+(test/test_sample_path.py). A rule of conversion, loss counting, the gate or
+LiveModel.process that the common case touches is therefore changed in both.
 
 State lives in int64 and float64 arrays whose slots are named here:
 `InputGate` and `LossCounter` keep theirs in views of `LiveModel.ints`, the
