@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+import enum
 from typing import NamedTuple
 
 import numpy as np
 
 from .conversion import NS_PER_S, REJECT_NOT_INCREASING, MessageRejected
-from .sample_path import Gate
 
 # reasons the model restarts from the initial posture (diagnostics keys "resets.<reason>")
 RESTART_GAP = "input_gap"
@@ -16,6 +16,17 @@ RESTART_DIVERGED = "diverged"
 RESTART_SERVICE = "reset_service"
 RESTART_PARAMETERS = "parameter_change"
 RESTART_REASONS = (RESTART_GAP, RESTART_JUMP_BACK, RESTART_DIVERGED, RESTART_SERVICE, RESTART_PARAMETERS)
+
+
+class Gate(enum.IntEnum):
+    """InputGate.state's slots (in the node, a view of LiveModel.ints)."""
+
+    STARTED = 0  # 0: the next stamp starts a time axis (origin and last undefined)
+    ORIGIN_NS = enum.auto()
+    LAST_NS = enum.auto()
+    MAX_GAP_NS = enum.auto()
+    MAX_JUMP_BACK_NS = enum.auto()
+
 
 class Admission(NamedTuple):
     """A stamp the gate lets through: t [s] on the model's time axis, restart reason or None."""
@@ -30,7 +41,7 @@ class InputGate:
 
     The model's time axis is seconds since the first sample after a (re)start
     (exact integer-ns differences: epoch stamps in float64 would lose ~0.2 µs).
-    `state`: the int64 slots (sample_path.Gate) to keep the gate in, shared with
+    `state`: the int64 slots (`Gate`) to keep the gate in, shared with
     the compiled sample path; by default an array of its own.
     """
 

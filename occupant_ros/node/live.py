@@ -10,11 +10,23 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..model import Out, SampleError, Stepper
+from ..model import SampleError, Stepper
 from .conversion import REJECT_MODEL, REJECT_REASONS, MessageRejected
 from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, InputGate
 from .loss import LossCounter
-from .sample_path import GATE_SLOTS, INPUT_ACCEL, INPUT_IMU, LOSS_SLOTS, N_FLOATS, N_INTS, WINDOW_COUNTS, Live, LiveF
+from .sample_path import (
+    CHECKED,
+    DIVERGED_COLUMN,
+    GATE_SLOTS,
+    INPUT_ACCEL,
+    INPUT_IMU,
+    LOSS_SLOTS,
+    N_FLOATS,
+    N_INTS,
+    WINDOW_COUNTS,
+    Live,
+    LiveF,
+)
 
 
 class Window:
@@ -89,9 +101,6 @@ class Processed(NamedTuple):
     out_of_validity: bool
 
 
-# the output columns that must be finite for a sample to be published: head, T1, chest, belt force, q
-_CHECKED = int(Out.THETA2) + 1  # Out.HEAD_X .. Out.THETA2
-_DIVERGED = int(Out.DIVERGED)  # plain ints index a list faster than enum members
 
 
 def diverged(rows: list[list[float]]) -> bool:
@@ -102,7 +111,7 @@ def diverged(rows: list[list[float]]) -> bool:
     """
     isfinite = math.isfinite
     for r in rows:
-        if r[_DIVERGED] != 0.0 or not isfinite(sum(r[:_CHECKED])):
+        if r[DIVERGED_COLUMN] != 0.0 or not isfinite(sum(r[:CHECKED])):
             return True
     return False
 
@@ -126,7 +135,7 @@ class LiveModel:
         self.input_kind = input_kind
         self.ints[Live.KIND] = INPUT_ACCEL if input_kind == "accel" else INPUT_IMU
         self.gate = InputGate(max_gap_s, max_jump_back_s, state=self.ints[GATE_SLOTS])
-        self.loss = LossCounter(int(round(max_gap_s * 1e9)), state=self.ints[LOSS_SLOTS])
+        self.loss = LossCounter(self.gate.max_gap_ns, state=self.ints[LOSS_SLOTS])
         self.validity_acceleration = validity_acceleration
         self.floats[LiveF.ERR] = math.nan  # latched err_command (0/1); NaN until one arrives
         self.window = Window(self.ints, self.floats)

@@ -2,12 +2,25 @@
 
 from __future__ import annotations
 
-import numpy as np
+import enum
 
-from .sample_path import Loss
+import numpy as np
 
 # a stamp gap above this many nominal periods counts the missing samples (stamp mode)
 GAP_PERIODS = 1.5
+
+
+class Loss(enum.IntEnum):
+    """LossCounter.state's slots (in the node, a view of LiveModel.ints); HAS_* = 0: the value is None."""
+
+    MAX_GAP_NS = 0
+    LOST = enum.auto()
+    HAS_SEQ = enum.auto()
+    SEQ = enum.auto()
+    HAS_NS = enum.auto()
+    NS = enum.auto()
+    HAS_PERIOD = enum.auto()
+    PERIOD_NS = enum.auto()
 
 
 class LossCounter:
@@ -23,7 +36,7 @@ class LossCounter:
     spacing. Gaps beyond `max_gap_ns` restart the model and are reported as such,
     not as loss.
 
-    `state`: the int64 slots (sample_path.Loss) to count in, shared with the
+    `state`: the int64 slots (`Loss`) to count in, shared with the
     compiled sample path; by default an array of its own.
     """
 

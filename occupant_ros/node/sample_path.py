@@ -15,9 +15,10 @@ is the Python path's common case, tested against it message for message
 (test/test_sample_path.py). A rule of conversion, loss counting, the gate or
 LiveModel.process that the common case touches is therefore changed in both.
 
-State lives in int64 and float64 arrays whose slots are named here:
-`InputGate` and `LossCounter` keep theirs in views of `LiveModel.ints`, the
-window counters are slots of it too, and the stepper's arrays are its own.
+State lives in int64 and float64 arrays: `InputGate` and `LossCounter` keep
+theirs (slots `gate.Gate`, `loss.Loss`) in views of `LiveModel.ints`, the
+window counters are slots of it too (`Live`, `LiveF` here), and the stepper's
+arrays are its own.
 
 Outputs are written through raw addresses of the serialized messages'
 bytearrays (`OutputPlan` pins each buffer with a ctypes export, so none can be
@@ -39,31 +40,10 @@ from numba.extending import intrinsic
 
 from ..model import Out, kernel
 from ..model import layout as L
+from .conversion import NS_PER_S
+from .gate import Gate
+from .loss import GAP_PERIODS, Loss
 from .serialized import ACCEL_TAIL, IMU_ANGULAR, IMU_AV, IMU_AV_COV0, IMU_LA, IMU_LA_COV0, IMU_TAIL
-
-
-class Gate(enum.IntEnum):
-    """InputGate's slots (a view of LiveModel.ints)."""
-
-    STARTED = 0  # 0: the next stamp starts a time axis (origin and last undefined)
-    ORIGIN_NS = enum.auto()
-    LAST_NS = enum.auto()
-    MAX_GAP_NS = enum.auto()
-    MAX_JUMP_BACK_NS = enum.auto()
-
-
-class Loss(enum.IntEnum):
-    """LossCounter's slots (a view of LiveModel.ints); HAS_* = 0: the value is undefined (None)."""
-
-    MAX_GAP_NS = 0
-    LOST = enum.auto()
-    HAS_SEQ = enum.auto()
-    SEQ = enum.auto()
-    HAS_NS = enum.auto()
-    NS = enum.auto()
-    HAS_PERIOD = enum.auto()
-    PERIOD_NS = enum.auto()
-
 
 GATE_SLOTS = slice(0, len(Gate))
 LOSS_SLOTS = slice(len(Gate), len(Gate) + len(Loss))
@@ -128,10 +108,10 @@ P_KIND, P_LANE, P_COLUMN, P_INDEX, P_STAMP, P_XYZ = range(6)
 G_HEAD0, G_T1_0, G_STERNUM0, G_DRING = 0, 3, 6, 9
 N_GEOMETRY = 12
 
-_NS_PER_S = 1_000_000_000
 _EXACT = 1 << 53  # int64 stamp differences below this convert to float64 exactly
-_CHECKED = int(Out.THETA2) + 1  # live.diverged's columns
-_DIVERGED = int(Out.DIVERGED)
+# the output columns that must be finite for a sample to be published: head, T1, chest, belt force, q
+CHECKED = int(Out.THETA2) + 1  # Out.HEAD_X .. Out.THETA2
+DIVERGED_COLUMN = int(Out.DIVERGED)  # plain ints index a list faster than enum members
 _BELT, _CHEST_X = int(Out.BELT_FORCE), int(Out.CHEST_X)
 _STARTED, _PREV_T = int(L.Aux.STARTED), int(L.Aux.PREV_T)
 _S_T, _S_AX, _S_AY, _S_YAW_RATE, _S_YAW_ACC, _S_ERR = (int(L.Sample.T), int(L.Sample.AX), int(L.Sample.AY),
@@ -245,7 +225,7 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
     sec = _u32(data, 4)
     sec = sec - (np.int64(1) << 32) if sec >= (np.int64(1) << 31) else sec  # int32
     nanosec = _u32(data, 8)
-    if nanosec >= _NS_PER_S:
+    if nanosec >= NS_PER_S:
         return FALLBACK
     o = 4 + ((12 + _u32(data, 12) + 7) & ~np.int64(7))
     if ints[Live.KIND] == INPUT_IMU:
@@ -268,7 +248,7 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
         ax, ay, third = _f64(data, o), _f64(data, o + 8), _f64(data, o + 40)
     if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(third)):
         return FALLBACK
-    t_ns = sec * _NS_PER_S + nanosec
+    t_ns = sec * NS_PER_S + nanosec
     if seq < 0 or publishers > 1:  # loss counted from stamps: the Python path
         return FALLBACK
     # the gate's common case: the next stamp of a running axis, no restart
@@ -280,7 +260,7 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
         return FALLBACK
     if ints[_LO + Loss.HAS_NS] != 0 and not -_EXACT < t_ns - ints[_LO + Loss.NS] < _EXACT:
         return FALLBACK  # LossCounter compares the gap with a float: exact below 2**53 only
-    t = np.float64(since) / _NS_PER_S
+    t = np.float64(since) / NS_PER_S
     # the stepper's own checks (Stepper.step_rows)
     if aux[0, _STARTED] == 0.0 or not t > aux[0, _PREV_T] or t - aux[0, _PREV_T] > floats[LiveF.MAX_SAMPLE_GAP]:
         return FALLBACK
@@ -307,7 +287,7 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
         ints[_LO + Loss.NS] = t_ns
         if t_ns > last_ns:
             gap = t_ns - last_ns
-            if ints[_LO + Loss.HAS_PERIOD] == 0 or gap < 1.5 * ints[_LO + Loss.PERIOD_NS]:
+            if ints[_LO + Loss.HAS_PERIOD] == 0 or gap < GAP_PERIODS * ints[_LO + Loss.PERIOD_NS]:
                 ints[_LO + Loss.PERIOD_NS] = gap
                 ints[_LO + Loss.HAS_PERIOD] = 1
     ints[_LO + Loss.LOST] += missing
@@ -323,9 +303,9 @@ def sample_common(ints: np.ndarray, floats: np.ndarray, x: np.ndarray, aux: np.n
     rows = out[:, 0]
     for i in range(rows.shape[0]):
         total = 0.0
-        for c in range(_CHECKED):
+        for c in range(CHECKED):
             total += rows[i, c]
-        if rows[i, _DIVERGED] != 0.0 or not math.isfinite(total):
+        if rows[i, DIVERGED_COLUMN] != 0.0 or not math.isfinite(total):
             return DIVERGED
     ints[Live.ACCEPTED] += 1
     if ints[Live.HAS_FIRST] == 0:
