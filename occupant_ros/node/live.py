@@ -198,7 +198,7 @@ class LiveModel:
         self.total_rejected[reason] += 1
         self.window.rejected[reason] += 1
 
-    def diverged(self, t_ns: int) -> None:
+    def reset_diverged(self, t_ns: int) -> None:
         """The sample at t_ns left the state diverged: reset, nothing published."""
         self.diverged_since_report = True
         self.restart(RESTART_DIVERGED)
@@ -237,7 +237,7 @@ class LiveModel:
         if self.input_kind == "accel":
             f[LiveF.YAW_RATE], f[LiveF.YAW_ACC_PREV], f[LiveF.T_PREV] = s[3], third, adm.t
         if diverged(rows):
-            self.diverged(t_ns)
+            self.reset_diverged(t_ns)
             return None
         n = self.ints
         n[Live.ACCEPTED] += 1

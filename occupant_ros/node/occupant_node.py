@@ -138,6 +138,7 @@ class OccupantCore:
         self.live: live.LiveModel | None = None
         self._input: InputThread | None = None
         self._lanes: list[_LaneOutputs] = []
+        # family mode's envelope outputs, in publishing order: (body, min|max) -> (publisher, message)
         self._env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]] = {}
         self._plan: sample_path.OutputPlan | None = None
         self._every: list[Callable[[], None]] = []  # publishes every sample, in order
@@ -246,7 +247,7 @@ class OccupantCore:
             for pub, _ in self._env.values():
                 node.destroy_publisher(pub)
             self._lanes = []
-            self._set_env({})
+            self._env = {}
             for pub in self._static:
                 node.destroy_publisher(pub)
             self._static = []
@@ -263,21 +264,17 @@ class OccupantCore:
             out.destroy(node)
         for pub, _ in self._env.values():
             node.destroy_publisher(pub)
-        self._set_env({})
+        self._env = {}
         if s.family:
             self._lanes = [_LaneOutputs(node, f"{name}/", s.frame_id, g, full=False)
                            for name, g in zip(s.family, self._geometry)]
-            self._set_env({
+            self._env = {
                 (body, bound): (node.create_publisher(Vector3Stamped, f"family/{body}_displacement/{bound}",
                                                       OUTPUT_QOS), messages.vector_output(s.frame_id))
                 for body in ("head", "t1") for bound in ("min", "max")
-            })
+            }
         else:
             self._lanes = [_LaneOutputs(node, "", s.frame_id, self._geometry[0])]
-
-    def _set_env(self, env: dict[tuple[str, str], tuple[Any, serialized.StampedXYZ]]) -> None:
-        """Family mode's envelope outputs, in publishing order."""
-        self._env = env
 
     def _build_plan(self) -> None:
         """The output plan and the compiled sample path over the current outputs, stepper and converter.
@@ -380,7 +377,7 @@ class OccupantCore:
     def _diverged(self, t_ns: int) -> None:
         """The compiled path integrated the sample at t_ns and the state diverged: as LiveModel.process does."""
         assert self.live is not None
-        self.live.diverged(t_ns)
+        self.live.reset_diverged(t_ns)
         self._log_diverged(t_ns)
 
     def _log_diverged(self, t_ns: int) -> None:
@@ -528,21 +525,20 @@ class OccupantCore:
             for lane, g in zip(self._lanes, self._geometry):
                 lane.geometry = g
                 lane.set_frame(new.frame_id)
-            self._set_env({key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()})
+            self._env = {key: (pub, messages.vector_output(new.frame_id)) for key, (pub, _) in self._env.items()}
         if new.frame_id != old.frame_id:
             self.joint_msg = messages.joint_output(new.frame_id)
             self._markers.set_frame(new.frame_id)
-        if stepper is not None:
-            lm.replace_stepper(stepper, ", ".join(structural))
-        self._build_plan()
         log = self.node.get_logger()
         if stepper is not None:
+            lm.replace_stepper(stepper, ", ".join(structural))
             log.info(f"parameter change ({', '.join(structural)}): new model sets {','.join(new.set_names)}; "
                      "state reset to the initial posture")
         else:
             changed = P.changed(old, new)
             if changed:
                 log.info(f"parameters changed: {', '.join(changed)}")
+        self._build_plan()
 
 
 class OccupantNode(Node):
