@@ -283,20 +283,7 @@ class RecordingPlayer:
         try:
             self._source = self._stack.enter_context(open_mcap(self.path, limits))
             available = self._source.topic_info
-            if topics is not None:
-                missing = [t for t in topics if t not in available]
-                if missing:
-                    present = ", ".join(sorted(available)) or "none"
-                    raise PlayError(f"{self.path}: no topic {', '.join(missing)} (topics present: {present})")
-                chosen = list(dict.fromkeys(topics))
-            else:
-                chosen = self._installed(sorted(t for t, info in available.items()
-                                                if info.message_encoding == MessageEncoding.CDR), available)
-            if self.clock_hz > 0:  # as ros2 bag play: the recording's own /clock is not replayed with --clock
-                chosen = [t for t in chosen if t != CLOCK_TOPIC]
-            if not chosen:
-                why = "; ".join(f"{t}: {reason}" for t, reason in self.skipped.items())
-                raise PlayError(f"{self.path}: no ROS 2 (CDR) topics to play" + (f" ({why})" if why else ""))
+            chosen = self._chosen(topics, available)
             remaps = dict(remaps or {})
             unknown = [old for old in remaps if old not in chosen]
             if unknown:
@@ -305,13 +292,8 @@ class RecordingPlayer:
             self.output_names = {t: remaps.get(t, t) for t in chosen}
             self._classes = {t: topic_class(self.path, available[t]) for t in chosen}
             self.qos = {t: topic_qos(self.path, available[t], qos_overrides) for t in chosen}
-            self._publishers = {}
-            for t in chosen:
-                try:
-                    self._publishers[t] = node.create_publisher(self._classes[t], self.output_names[t], self.qos[t])
-                except Exception as exc:  # rclpy's name and QoS checks raise their own types
-                    raise PlayError(f"cannot publish {quote(t)} as {quote(self.output_names[t])}: "
-                                    f"{one_line(exc, QUOTE_LIMIT)}") from None
+            self._publishers = {t: self._publisher(t) for t in chosen}
+            self._clock_cls: Any = None
             self._clock_pub = None
             if self.clock_hz > 0:
                 from rosgraph_msgs.msg import Clock
@@ -319,16 +301,45 @@ class RecordingPlayer:
                 self._clock_cls = Clock
                 self._clock_pub = node.create_publisher(Clock, CLOCK_TOPIC, 10)
             self._wait_for = list(wait_for_subscribers)
-            by_output = {v: k for k, v in self.output_names.items()}
-            bad = [w for w in self._wait_for if w not in by_output]
-            if bad:
-                raise PlayError(f"--wait-for-subscriber {', '.join(bad)}: not a played topic")
-            self._wait_pubs = [self._publishers[by_output[w]] for w in self._wait_for]
+            self._wait_pubs = self._waited_publishers()
             span = self._source.time_range_ns()
             self._bag_start_ns = None if span is None else span[0]
         except BaseException:
             self._stack.close()
             raise
+
+    def _chosen(self, topics: Sequence[str] | None, available: Mapping[str, TopicInfo]) -> list[str]:
+        """The recorded topics to play: those asked for (all present), else every installed CDR one."""
+        if topics is not None:
+            missing = [t for t in topics if t not in available]
+            if missing:
+                present = ", ".join(sorted(available)) or "none"
+                raise PlayError(f"{self.path}: no topic {', '.join(missing)} (topics present: {present})")
+            chosen = list(dict.fromkeys(topics))
+        else:
+            chosen = self._installed(sorted(t for t, info in available.items()
+                                            if info.message_encoding == MessageEncoding.CDR), available)
+        if self.clock_hz > 0:  # as ros2 bag play: the recording's own /clock is not replayed with --clock
+            chosen = [t for t in chosen if t != CLOCK_TOPIC]
+        if not chosen:
+            why = "; ".join(f"{t}: {reason}" for t, reason in self.skipped.items())
+            raise PlayError(f"{self.path}: no ROS 2 (CDR) topics to play" + (f" ({why})" if why else ""))
+        return chosen
+
+    def _publisher(self, topic: str) -> Any:
+        try:
+            return self.node.create_publisher(self._classes[topic], self.output_names[topic], self.qos[topic])
+        except Exception as exc:  # rclpy's name and QoS checks raise their own types
+            raise PlayError(f"cannot publish {quote(topic)} as {quote(self.output_names[topic])}: "
+                            f"{one_line(exc, QUOTE_LIMIT)}") from None
+
+    def _waited_publishers(self) -> list[Any]:
+        """The publishers of --wait-for-subscriber's topics (published names)."""
+        by_output = {v: k for k, v in self.output_names.items()}
+        bad = [w for w in self._wait_for if w not in by_output]
+        if bad:
+            raise PlayError(f"--wait-for-subscriber {', '.join(bad)}: not a played topic")
+        return [self._publishers[by_output[w]] for w in self._wait_for]
 
     def _publish_clock(self, log_time_ns: int) -> None:
         from builtin_interfaces.msg import Time
