@@ -8,9 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-from numba import njit
-
 NODE_NAME = "occupant_node"
 VECTOR3_STAMPED = "geometry_msgs/msg/Vector3Stamped"
 POINT_STAMPED = "geometry_msgs/msg/PointStamped"
@@ -64,27 +61,6 @@ def due(rate_hz: float, last_ns: int | None, t_ns: int) -> bool:
     return last_ns is None or t_ns - last_ns >= 1_000_000_000 / rate_hz or t_ns < last_ns
 
 
-@njit(cache=True, error_model="numpy")
-def _bound(a: float, b: float, upper: bool) -> float:
-    if a != a or b != b:  # NaN: a lane without a value
-        return np.nan
-    return b if (b > a if upper else b < a) else a
-
-
-@njit(cache=True, error_model="numpy")
-def envelope(rows: np.ndarray, column: int, upper: bool) -> tuple[float, float, float]:
-    """ENVELOPE_TOPICS' value: per component of rows[:, column:column + 3] the smallest (upper: largest) over
-    the lanes (rows), the first of equal ones kept (as Python's min and max). A component that is NaN in
-    any lane (a diverged set has no value) is NaN: an envelope without that set would claim a smaller
-    spread than the family's. The node's compiled outputs and `replay --output-bag` both call it."""
-    x, y, z = rows[0, column], rows[0, column + 1], rows[0, column + 2]
-    for i in range(1, rows.shape[0]):
-        x = _bound(x, rows[i, column], upper)
-        y = _bound(y, rows[i, column + 1], upper)
-        z = _bound(z, rows[i, column + 2], upper)
-    return x, y, z
-
-
 def prediction_topics(sets: Sequence[str], node_name: str = NODE_NAME) -> dict[str, str]:
     """Every topic the node publishes a prediction on (not /diagnostics), relative to its namespace,
     with its type: one set publishes LANE_TOPICS, FULL_TOPICS and joint_states at the top level;
@@ -98,5 +74,5 @@ def prediction_topics(sets: Sequence[str], node_name: str = NODE_NAME) -> dict[s
     return out
 
 
-__all__ = ["NODE_NAME", "due", "envelope", "ENVELOPE_TOPICS", "FULL_TOPICS", "JOINT_STATES_TOPIC", "LANE_TOPICS", "MARKERS_TOPIC",
+__all__ = ["NODE_NAME", "due", "ENVELOPE_TOPICS", "FULL_TOPICS", "JOINT_STATES_TOPIC", "LANE_TOPICS", "MARKERS_TOPIC",
            "prediction_topics"]

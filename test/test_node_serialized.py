@@ -230,7 +230,7 @@ def test_filled_positions_belt_forces_and_envelopes_are_the_python_formulas(rows
     assert all(map(same, values(F.BELT), want))
     columns = list(zip(*rows))
     for kind, bound in ((F.MIN, min), (F.MAX, max)):
-        # a component NaN in any lane (a diverged set) has no envelope: NaN (topics.envelope)
+        # a component NaN in any lane (a diverged set) has no envelope: NaN (model.envelope)
         want = [math.nan if any(map(math.isnan, columns[c + k])) else bound(columns[c + k]) for k in range(3)]
         assert all(map(same, values(kind, c), want))
 

@@ -21,7 +21,7 @@ import numpy as np
 
 import occupant_ros.topics as topics
 
-from ..model import ModelConfig, SimulationResult, Stepper, belt_pulls, body_points, restraint_points
+from ..model import ModelConfig, SimulationResult, Stepper, belt_pulls, body_points, envelope, restraint_points
 from ..recording import DatasetMetadata, RecordingWriter, SizeLimits, open_recording
 from ..recording import convention as cv
 
@@ -153,7 +153,7 @@ class PredictionBag:
         for i, lane in enumerate(self._lanes):
             self._lane(f"{lane.name}/", t, header, rows, i, pulls[i])
         for (body, bound), topic in topics.ENVELOPE_TOPICS.items():
-            self._vector(topic, t, header, topics.envelope(rows[body], 0, bound == "max"))
+            self._vector(topic, t, header, envelope(rows[body], 0, bound == "max"))
 
     def _markers(self, t: float, header: dict[str, Any], q: np.ndarray) -> None:
         markers = []

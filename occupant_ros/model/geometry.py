@@ -2,7 +2,8 @@
 
 Positions are in the vehicle frame (REP 103) with the origin at the sensor
 point, the reference of the input accelerations: the hip sits at
-``ModelConfig.sensor_to_hip`` (same height as the sensor).
+``ModelConfig.sensor_to_hip`` (same height as the sensor). `envelope` is the
+family's spread of such a point's displacement over the lanes.
 """
 
 from __future__ import annotations
@@ -92,3 +93,25 @@ def belt_pulls(sternum: np.ndarray, d_ring: np.ndarray, tension: np.ndarray) -> 
         out[i, 0], out[i, 1], out[i, 2] = belt_pull(sternum[i, 0], sternum[i, 1], sternum[i, 2],
                                                     d_ring[0], d_ring[1], d_ring[2], tension[i])
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def _bound(a: float, b: float, upper: bool) -> float:
+    if a != a or b != b:  # NaN: a lane without a value
+        return np.nan
+    return b if (b > a if upper else b < a) else a
+
+
+@njit(cache=True, error_model="numpy")
+def envelope(rows: np.ndarray, column: int, upper: bool) -> tuple[float, float, float]:
+    """The family envelope (occupant_ros.topics.ENVELOPE_TOPICS): per component of rows[:, column:column + 3]
+    the smallest (upper: largest) over the lanes (rows), the first of equal ones kept (as Python's min and
+    max). A component that is NaN in any lane (a diverged set has no value) is NaN: an envelope without that
+    set would claim a smaller spread than the family's. The node's compiled outputs and `replay --output-bag`
+    both call it."""
+    x, y, z = rows[0, column], rows[0, column + 1], rows[0, column + 2]
+    for i in range(1, rows.shape[0]):
+        x = _bound(x, rows[i, column], upper)
+        y = _bound(y, rows[i, column + 1], upper)
+        z = _bound(z, rows[i, column + 2], upper)
+    return x, y, z

@@ -23,8 +23,7 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
-from ..model import Out, belt_pull
-from ..topics import envelope
+from ..model import Out, belt_pull, envelope
 from .conversion import compiled
 
 
@@ -34,7 +33,7 @@ class Fill(enum.IntEnum):
     VALUES = 0  # the lane's three Out columns from `column`
     POSITION = enum.auto()  # geometry[lane, index:index + 3] + the three columns
     BELT = enum.auto()  # the shoulder belt's pull on the sternum [N] (model.belt_pull)
-    MIN = enum.auto()  # per column of the three, the smallest over the lanes (topics.envelope)
+    MIN = enum.auto()  # per column of the three, the smallest over the lanes (model.envelope)
     MAX = enum.auto()
 
 
