@@ -27,7 +27,8 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
 from ..errors import ConfigError, one_line, quote
-from .occupant_node import LOG_THROTTLE_S, NODE_NAME, USAGE, OccupantCore, run
+from .entry import USAGE, run
+from .occupant_node import LOG_THROTTLE_S, NODE_NAME, OccupantCore
 
 EXECUTABLE = "occupant_lifecycle_node"
 
