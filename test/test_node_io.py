@@ -107,7 +107,7 @@ def test_live_model_equals_offline_run(default_cfg):
 
 def last_sample(lm: live.LiveModel) -> np.ndarray:
     """The sample the stepper was last given (layout.Sample order)."""
-    return lm.stepper.sample_loop_arrays()[3][0, 0]
+    return lm.stepper.last_shared_sample
 
 
 def test_accel_input_integrates_the_yaw_rate(default_cfg):

@@ -188,7 +188,8 @@ class Stepper:
         self._one_sample = np.empty((1, 1, L.N_SAMPLE))
         self._one_out = np.empty((self.n, 1, L.N_OUT))
         # step_rows' views of these, and its sample loop, chosen once
-        self._sample_row, self._one_rows, self._aux_row0 = self._one_sample[0, 0], self._one_out[:, 0], self._aux[0]
+        self._sample_row, self._one_rows = self._one_sample[0, 0], self._one_out[:, 0]
+        self._loop = (self._x, self._aux, self._p, self._one_sample, self._one_out)  # step_shared's handle
         self._run_one = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
         # load (or compile) the sample loop now, not on the first live sample:
         # numba's first call per process costs ~0.1 s, a burst of late messages
@@ -225,15 +226,17 @@ class Stepper:
         """The buffer `step_rows` returns (N, N_OUT): the last step's output rows, overwritten by the next."""
         return self._one_rows
 
-    def sample_loop_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(x, aux, p, sample (1, 1, N_SAMPLE), out (N, 1, N_OUT)): what `step_rows` runs
-        kernel.run_lanes_serial on, for a compiled caller that steps one shared sample itself.
+    @property
+    def loop(self) -> tuple[np.ndarray, ...]:
+        """The stepper's handle for `step_shared`, for a compiled caller that steps one shared sample in
+        its own compiled code (the live node: one compiled call per message). Only this module's
+        compiled functions read it; it holds for the stepper's life (reset changes values, not arrays)."""
+        return self._loop
 
-        Such a caller makes step_rows' checks first (a finite sample after the
-        previous one, within max_sample_gap) and gets the same numbers: the
-        serial and the parallel loop run the same advance_lane per lane.
-        """
-        return self._x, self._aux, self._p, self._one_sample, self._one_out
+    @property
+    def last_shared_sample(self) -> np.ndarray:
+        """A copy of the last sample `step_rows` or `step_shared` took (layout.Sample order)."""
+        return np.array(self._sample_row)
 
     # -- stepping ---------------------------------------------------------
     def step(self, sample: np.ndarray) -> StepOutput:
@@ -252,16 +255,14 @@ class Stepper:
         stepper's that the next call overwrites: no array is made per call.
         Raises SampleError (state unchanged) as `step` does.
         """
-        refusal = sample_refusal(self._aux_row0, t, ax, ay, yaw_rate, yaw_acc, err, self.max_sample_gap)
+        refusal = take_shared(self._loop, t, ax, ay, yaw_rate, yaw_acc, err, self.max_sample_gap)
         if refusal:
             raise SampleError(self._refusal_message(refusal, (t, ax, ay, yaw_rate, yaw_acc, err)))
-        s = self._sample_row
-        s[0], s[1], s[2], s[3], s[4], s[5] = t, ax, ay, yaw_rate, yaw_acc, err  # layout.Sample order
-        self._run_one(self._x, self._aux, self._p, self._one_sample, self._one_out)
+        self._run_one(*self._loop)
         return self._one_rows
 
     def _refusal_message(self, refusal: int, s: tuple[float, ...]) -> str:
-        prev = float(self._aux_row0[_PREV_T])
+        prev = float(self._aux[0, _PREV_T])
         if refusal == REFUSE_NOT_AFTER:
             return f"sample time {quote(s[0])} s is not after the previous sample ({quote(prev)} s)"
         if refusal == REFUSE_GAP:
@@ -391,6 +392,36 @@ def sample_refusal(aux0, t, ax, ay, yaw_rate, yaw_acc, err, max_sample_gap):  # 
                             max_sample_gap)
 
 
+@njit(cache=True, error_model="numpy")
+def take_shared(loop, t, ax, ay, yaw_rate, yaw_acc, err, max_sample_gap):  # type: ignore[no-untyped-def]
+    """sample_refusal of one shared sample on Stepper.loop; if taken (0), the sample is in the loop's
+    sample buffer, for the sample loop to run on."""
+    aux, sample = loop[1], loop[3]
+    refusal = sample_refusal(aux[0], t, ax, ay, yaw_rate, yaw_acc, err, max_sample_gap)
+    if refusal == 0:
+        s = sample[0, 0]
+        s[0], s[1], s[2], s[3], s[4], s[5] = t, ax, ay, yaw_rate, yaw_acc, err  # layout.Sample order
+    return refusal
+
+
+@njit(cache=True, error_model="numpy")
+def step_shared(loop, t, ax, ay, yaw_rate, yaw_acc, err, max_sample_gap):  # type: ignore[no-untyped-def]
+    """Stepper.step_rows in compiled code, on Stepper.loop (lanes in series): 0 (stepped; shared_rows(loop)
+    holds the output rows) or sample_refusal's reason (nothing changed). The same numbers as step_rows:
+    the serial and the parallel sample loop run the same advance_lane per lane."""
+    refusal = take_shared(loop, t, ax, ay, yaw_rate, yaw_acc, err, max_sample_gap)
+    if refusal == 0:
+        x, aux, p, sample, out = loop
+        kernel.run_lanes_serial(x, aux, p, sample, out)
+    return refusal
+
+
+@njit(cache=True, error_model="numpy")
+def shared_rows(loop):  # type: ignore[no-untyped-def]
+    """The output rows (N, N_OUT) of the last step on Stepper.loop (Stepper.output_rows, in compiled code)."""
+    return loop[4][:, 0]
+
+
 def _initial_aux(p: np.ndarray) -> np.ndarray:
     """Bookkeeping state after reset for packed parameters p (N, N_PARAM)."""
     aux = np.zeros((p.shape[0], L.N_AUX))
@@ -400,7 +431,7 @@ def _initial_aux(p: np.ndarray) -> np.ndarray:
     return aux
 
 
-# step_rows' positions: plain ints, and the sample columns in the order of its arguments
+# sample_refusal's positions: plain ints, and the sample columns in the order of step_rows' arguments
 _STARTED, _PREV_T = int(L.Aux.STARTED), int(L.Aux.PREV_T)
 assert [int(c) for c in (L.Sample.T, L.Sample.AX, L.Sample.AY, L.Sample.YAW_RATE, L.Sample.YAW_ACC,
                           L.Sample.ERR)] == list(range(L.N_SAMPLE))

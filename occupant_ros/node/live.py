@@ -3,7 +3,7 @@
 The per-message rules are compiled functions, the only implementation:
 conversion's (`conversion.imu_from_bytes`, ...), the loss count
 (`loss.observe`), the gate (`gate.decide`, `gate.commit`), the stepper's sample
-checks (`model.stepper.sample_refusal`), and here the Accel input's yaw
+checks and step (`model.stepper.step_shared`), and here the Accel input's yaw
 integration (`yaw_input`), divergence (`diverged`) and the window counters
 (`count_accepted`). `take` and `integrate` compose them, `sample_fields` and
 `sample_bytes` are one message in one compiled call. A restart, a rejection or
@@ -13,7 +13,7 @@ a restart, resets the model and integrates the sample (`integrate`).
 `LiveModel` owns the state: the gate's and the loss counter's arrays, its own
 int and float slots (`Live`, `LiveF`: the window counters, the latched ERR
 signal, the yaw state, the IMU mounting, the message in hand), the stepper's
-arrays. Nothing here reads a clock: the node passes times in.
+handle (`Stepper.loop`). Nothing here reads a clock: the node passes times in.
 """
 
 from __future__ import annotations
@@ -28,9 +28,8 @@ import numpy as np
 from geometry_msgs.msg import AccelStamped
 from sensor_msgs.msg import Imu
 
-from ..model import Out, Stepper, kernel
-from ..model import layout as L
-from ..model.stepper import sample_refusal
+from ..model import Out, Stepper
+from ..model.stepper import shared_rows, step_shared
 from . import conversion, loss
 from . import gate as G
 from .conversion import (
@@ -97,9 +96,6 @@ MOUNT = slice(int(LiveF.MOUNT), N_FLOATS)
 # the output columns that must be finite for a sample to be published: head, T1, chest, belt force, q
 CHECKED = int(Out.THETA2) + 1  # Out.HEAD_X .. Out.THETA2
 DIVERGED_COLUMN = int(Out.DIVERGED)
-_S_T, _S_AX, _S_AY, _S_YAW_RATE, _S_YAW_ACC, _S_ERR = (int(L.Sample.T), int(L.Sample.AX), int(L.Sample.AY),
-                                                       int(L.Sample.YAW_RATE), int(L.Sample.YAW_ACC),
-                                                       int(L.Sample.ERR))
 
 
 # -- the rules -----------------------------------------------------------------------------------
@@ -172,8 +168,7 @@ def take(gs: np.ndarray, ls: np.ndarray, n: np.ndarray, f: np.ndarray, code: int
 
 
 @compiled
-def integrate(gs: np.ndarray, n: np.ndarray, f: np.ndarray, x: np.ndarray, aux: np.ndarray, p: np.ndarray,
-              sample: np.ndarray, out: np.ndarray, plan: np.ndarray, geometry: np.ndarray) -> int:
+def integrate(gs: np.ndarray, n: np.ndarray, f: np.ndarray, loop: Any, plan: np.ndarray, geometry: np.ndarray) -> int:
     """Step the model by the message in hand and fill the plan's outputs: OK, DIVERGED or REJECTED.
 
     REJECTED (MODEL_REFUSED): the stepper's checks refuse the sample, nothing changed.
@@ -181,17 +176,14 @@ def integrate(gs: np.ndarray, n: np.ndarray, f: np.ndarray, x: np.ndarray, aux: 
     t_ns, t, ax, ay, third = n[Live.PENDING_NS], f[LiveF.T], f[LiveF.AX], f[LiveF.AY], f[LiveF.THIRD]
     accel = n[Live.KIND] == INPUT_ACCEL
     yaw_rate, yaw_acc = yaw_input(f, accel, gs[Gate.STARTED] == 0, t, third)
-    if sample_refusal(aux[0], t, ax, ay, yaw_rate, yaw_acc, f[LiveF.ERR], f[LiveF.MAX_SAMPLE_GAP]):
+    if step_shared(loop, t, ax, ay, yaw_rate, yaw_acc, f[LiveF.ERR], f[LiveF.MAX_SAMPLE_GAP]):
         n[Live.REASON] = MODEL_REFUSED
         return REJECTED
-    s = sample[0, 0]
-    s[_S_T], s[_S_AX], s[_S_AY], s[_S_YAW_RATE], s[_S_YAW_ACC], s[_S_ERR] = t, ax, ay, yaw_rate, yaw_acc, f[LiveF.ERR]
-    kernel.run_lanes_serial(x, aux, p, sample, out)
     G.commit(gs, t_ns, False)
     if accel:
         f[LiveF.YAW_RATE], f[LiveF.YAW_ACC_PREV], f[LiveF.T_PREV] = yaw_rate, third, t
     n[Live.STAMP_NS] = t_ns
-    rows = out[:, 0]
+    rows = shared_rows(loop)
     if diverged(rows):
         return DIVERGED
     count_accepted(n, f, t_ns, ax, ay)
@@ -202,20 +194,18 @@ def integrate(gs: np.ndarray, n: np.ndarray, f: np.ndarray, x: np.ndarray, aux: 
 
 
 @compiled
-def sample_fields(gs: np.ndarray, ls: np.ndarray, n: np.ndarray, f: np.ndarray, x: np.ndarray, aux: np.ndarray,
-                  p: np.ndarray, sample: np.ndarray, out: np.ndarray, plan: np.ndarray, geometry: np.ndarray,
-                  code: int, t_ns: int, ax: float, ay: float, third: float, seq: int) -> int:
+def sample_fields(gs: np.ndarray, ls: np.ndarray, n: np.ndarray, f: np.ndarray, loop: Any, plan: np.ndarray,
+                  geometry: np.ndarray, code: int, t_ns: int, ax: float, ay: float, third: float, seq: int) -> int:
     """One converted message (conversion's code and sample; seq -1: none): `take`, then `integrate`."""
     done = take(gs, ls, n, f, code, t_ns, ax, ay, third, seq)
     if done != GO:
         return done
-    return integrate(gs, n, f, x, aux, p, sample, out, plan, geometry)
+    return integrate(gs, n, f, loop, plan, geometry)
 
 
 @compiled
-def sample_bytes(gs: np.ndarray, ls: np.ndarray, n: np.ndarray, f: np.ndarray, x: np.ndarray, aux: np.ndarray,
-                 p: np.ndarray, sample: np.ndarray, out: np.ndarray, plan: np.ndarray, geometry: np.ndarray,
-                 data: Any, seq: int) -> int:
+def sample_bytes(gs: np.ndarray, ls: np.ndarray, n: np.ndarray, f: np.ndarray, loop: Any, plan: np.ndarray,
+                 geometry: np.ndarray, data: Any, seq: int) -> int:
     """One serialized message read by hand, then `sample_fields`; NOT_READ (nothing changed) if not taken."""
     if n[Live.KIND] == INPUT_IMU:
         code, t_ns, ax, ay, third = conversion.imu_from_bytes(f[LiveF.MOUNT:LiveF.MOUNT + 10], data)
@@ -224,7 +214,7 @@ def sample_bytes(gs: np.ndarray, ls: np.ndarray, n: np.ndarray, f: np.ndarray, x
     if code == UNREAD:
         return NOT_READ
     n[Live.FROM_BYTES] += 1
-    return sample_fields(gs, ls, n, f, x, aux, p, sample, out, plan, geometry, code, t_ns, ax, ay, third, seq)
+    return sample_fields(gs, ls, n, f, loop, plan, geometry, code, t_ns, ax, ay, third, seq)
 
 
 # -- the owner -----------------------------------------------------------------------------------
@@ -353,10 +343,10 @@ class LiveModel:
         """The outputs `integrate` fills: an OutputPlan's plan and geometry (none by default)."""
         self._plan, self._geometry = plan, geometry
         state = (self.gate.state, self.loss.state, self.ints, self.floats)
-        arrays = self.stepper.sample_loop_arrays()
-        self.from_bytes: Callable[[bytes, int], int] = partial(sample_bytes, *state, *arrays, plan, geometry)
-        self._from_fields = partial(sample_fields, *state, *arrays, plan, geometry)
-        self._integrate = partial(integrate, self.gate.state, self.ints, self.floats, *arrays, plan, geometry)
+        loop = self.stepper.loop
+        self.from_bytes: Callable[[bytes, int], int] = partial(sample_bytes, *state, loop, plan, geometry)
+        self._from_fields = partial(sample_fields, *state, loop, plan, geometry)
+        self._integrate = partial(integrate, self.gate.state, self.ints, self.floats, loop, plan, geometry)
 
     def warm(self) -> None:
         """Load (or compile) every compiled call now, not on the first samples; changes no state."""
