@@ -326,3 +326,49 @@ def test_a_value_shared_in_the_provenance_is_written_twice_not_as_an_alias() -> 
     text = render_parameter_sets({"status": "tuned", "provenance": {"single": shared, "double": shared}})
     assert "&" not in text and "*" not in text
     assert parse_yaml(text, "sets")["provenance"] == {"single": shared, "double": shared}
+
+
+# --------------------------------------------------------------------------- --body
+@given(name=st.text(max_size=12).filter(lambda s: s not in ("AF05", "AM50", "AM95")))
+def test_an_unknown_body_preset_exits_2_with_one_line_before_any_work(name: str, tmp_path_factory) -> None:
+    from helpers import run_cli
+
+    out = tmp_path_factory.mktemp("body") / "o.yaml"
+    code, err = run_cli(["tune", str(tmp_path_factory.getbasetemp() / "missing.mcap"), "--model", "single",
+                         f"--body={name}", "--output", str(out)])
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("occupant tune: error: body:"), err
+    assert "is not a preset (AF05, AM50, AM95)" in lines[0] and not out.exists()
+
+
+def test_tuning_on_a_body_preset_simulates_the_recordings_on_that_body(short_bag: Path, tmp_path: Path,
+                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    from helpers import run_cli
+
+    from occupant_ros.bodies import preset_overrides
+    from occupant_ros.cli import tune as tune_cli
+    from occupant_ros.config import load_model_config
+
+    seen: list[tuning.TuningRecording] = []
+
+    def spy(recordings, *args, **kwargs):
+        seen.extend(recordings)
+        return tuning.tune(recordings, *args, **kwargs)
+
+    monkeypatch.setattr(tune_cli, "tune", spy)
+    written = {}
+    for body in ("AF05", None):
+        out = tmp_path / f"{body}.yaml"
+        code, err = run_cli(["tune", str(short_bag), "--model", "double", "--particles", "3", "--iterations", "1",
+                             "--target", "mean", "--output", str(out), *(["--body", body] if body else [])])
+        assert code == 0, err
+        written[body] = yaml.safe_load(out.read_text())["provenance"]["double"]["sets"]["DM"]
+    af05, reference = (rec.configs["double"] for rec in seen)
+    expected = load_model_config("double", overrides=preset_overrides("AF05"))
+    assert af05.body_scale == expected.body_scale != reference.body_scale
+    assert af05.body == expected.body != reference.body
+    # the recording's own belt, occupant, sensor position and ERR stay
+    for field in ("belt_kind", "occupant", "drive", "sensor_to_hip", "err"):
+        assert getattr(af05, field) == getattr(reference, field), field
+    # the same seed's swarm: the same particles, simulated on another body
+    assert written["AF05"]["initial_swarm_best"] != written[None]["initial_swarm_best"]

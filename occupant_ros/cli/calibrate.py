@@ -18,7 +18,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..bodies import preset_overrides
 from ..config import (
     LOCK_SENSINGS,
     NECK_REFERENCES,
@@ -47,6 +46,7 @@ from ..tuning.calibration import (
 )
 from ..tuning.search import FAMILY_LETTERS, MODEL_PREFIX
 from ..tuning.targets import STUDIES, load_targets
+from .options import add_body_option, body_overrides
 
 CALIBRATION_BASE_DIR = "calibration_base"  # under the config directory
 OPTION_SOURCE = {
@@ -70,10 +70,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="calibration targets (default: config/calibration_targets.yaml)")
     p.add_argument("--exclude-study", choices=STUDIES, default=None,
                    help="leave this study's figures and recordings out (cross-validation)")
-    p.add_argument("--body", metavar="NAME", default=None,
-                   help="evaluate the figures and recordings on this occupant preset of config/bodies.yaml; "
-                        "the calibrated values stay those of the reference body, scaled to the preset "
-                        "(docs/model.md, Occupant size); default: the reference body")
+    add_body_option(p, note=": the figures and recordings are evaluated on it; the calibrated values stay "
+                            "those of the reference body, scaled to the preset (docs/model.md, Occupant size)")
     p.add_argument("--neck-reference", choices=NECK_REFERENCES, default=None,
                    help="neck spring reference for the run and the written model.yaml (default: the base's)")
     p.add_argument("--lock-sensing", choices=LOCK_SENSINGS, default=None,
@@ -90,19 +88,11 @@ def _check_dir(option: str, path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if isinstance(args.particles, bool) or not isinstance(args.particles, int) or args.particles < 2:
-        raise TuningError(f"--particles must be at least 2, got {quote(args.particles)}")
-    if isinstance(args.iterations, bool) or not isinstance(args.iterations, int) or args.iterations < 1:
-        raise TuningError(f"--iterations must be at least 1, got {quote(args.iterations)}")
-    settings = SwarmSettings(particles=args.particles, iterations=args.iterations)
+    settings = _swarm_settings(args.particles, args.iterations)
     out = Path(args.output_dir)
     _check_dir("--output-dir", out)
     base = Path(args.base_dir) if args.base_dir is not None else config_dir() / CALIBRATION_BASE_DIR
     _check_dir("--from", base)
-
-    def log(msg: str) -> None:
-        print(f"occupant calibrate: {msg}", file=sys.stderr, flush=True)
-
     targets = load_targets(args.targets)
     model_path, sets_path = base / "model.yaml", base / "parameter_sets.yaml"
     inputs = [model_path, sets_path, *([targets.path] if targets.path else [])]
@@ -110,40 +100,78 @@ def run(args: argparse.Namespace) -> int:
         check_output_path(out / name, inputs)  # --output-dir equal to --from would replace the base
     if args.exclude_study is not None:
         targets = targets.without_study(args.exclude_study)
-        log(f"leaving out {args.exclude_study}: {len(targets.figures)} figures, {len(targets.traces)} recordings")
+        _log(f"leaving out {args.exclude_study}: {len(targets.figures)} figures, {len(targets.traces)} recordings")
     model_text = read_text(model_path, error=ConfigError)
     parse_model_yaml(parse_yaml(model_text, str(model_path), ConfigError))
     base_tree = read_base(sets_path)
-    shipped = load_parameter_sets(sets_path)
     base_config = load_model_config("double", model_yaml=model_path, parameter_sets_yaml=sets_path)
-    base_restraint = configured_restraint(base_config)
-    if math.isnan(base_restraint["chest_stiffness"]):  # a table that is not derived: start mid-range
-        base_restraint["chest_stiffness"] = sum(RESTRAINT_BOUNDS["chest_stiffness"]) / 2.0
     # the body is what the figures are evaluated on, not a model option written to model.yaml
-    body = preset_overrides(args.body) if args.body is not None else {}
+    body = body_overrides(args)
+    options = _model_options(args)
+    results = _calibrate_stages(targets, model_path, sets_path, base_tree, base_config, {**body, **options},
+                                settings, args.seed)
+    new_model_text = edit_model_yaml(model_text, _model_leaves(base_config, results["double"].restraint, options))
+    sets = {model: {name: {k: _rounded(v, search_bounds(base_tree, model)[k]) for k, v in values.items()}
+                    for name, values in zip(_set_names(model, res), res.sets)}
+            for model, res in results.items()}
+    provenance = _provenance(args, targets, base, options, settings, results)
+    tree = calibrated_sets_tree(base_tree, sets, provenance)
+    write_calibrated(out / "model.yaml", new_model_text, out / "parameter_sets.yaml", tree, inputs)
+    _log(f"wrote {out / 'model.yaml'} and {out / 'parameter_sets.yaml'} "
+         f"({', '.join(n for fam in sets.values() for n in fam)})")
+    return 0
+
+
+def _log(msg: str) -> None:
+    print(f"occupant calibrate: {msg}", file=sys.stderr, flush=True)
+
+
+def _swarm_settings(particles: Any, iterations: Any) -> SwarmSettings:
+    if isinstance(particles, bool) or not isinstance(particles, int) or particles < 2:
+        raise TuningError(f"--particles must be at least 2, got {quote(particles)}")
+    if isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1:
+        raise TuningError(f"--iterations must be at least 1, got {quote(iterations)}")
+    return SwarmSettings(particles=particles, iterations=iterations)
+
+
+def _model_options(args: argparse.Namespace) -> dict[str, str]:
+    """The model.yaml options the command line chooses for the run and the written file."""
     options = {}
     if args.neck_reference is not None:
         options["neck.reference"] = args.neck_reference
     if args.lock_sensing is not None:
         options["belt.lock_sensing"] = args.lock_sensing
+    return options
+
+
+def _calibrate_stages(targets, model_path: Path, sets_path: Path, base_tree: dict[str, Any], base_config,
+                      overrides: dict[str, Any], settings: SwarmSettings, seed: int) -> dict[str, CalibrationResult]:
+    """Stage 1 (double: family + restraint), then stage 2 (single: family, stage 1's restraint fixed)."""
+    shipped = load_parameter_sets(sets_path)
+    base_restraint = configured_restraint(base_config)
+    if math.isnan(base_restraint["chest_stiffness"]):  # a table that is not derived: start mid-range
+        base_restraint["chest_stiffness"] = sum(RESTRAINT_BOUNDS["chest_stiffness"]) / 2.0
     results: dict[str, CalibrationResult] = {}
     fixed = None
     for model in ("double", "single"):
         # the problem's configurations take the base directory's model.yaml (restraint shape, geometry)
-        problem = Problem(targets, model, model_yaml=model_path, model_overrides={**body, **options},
-                          dt=SEARCH_DT)
+        problem = Problem(targets, model, model_yaml=model_path, model_overrides=overrides, dt=SEARCH_DT)
         bounds = search_bounds(base_tree, model)
         layout = make_layout(model, bounds, problem.base_config, fixed)
         fam = list(shipped[model].values())
         start = start_position(layout, base_restraint, parameter_set_values(model, fam[0]),
                                parameter_set_values(model, fam[-1]))
-        res = calibrate(problem, bounds, settings, args.seed, start=start, fixed_restraint=fixed, log=log)
+        res = calibrate(problem, bounds, settings, seed, start=start, fixed_restraint=fixed, log=_log)
         results[model] = res
         fixed = res.restraint
-        log(f"{model}: objective {res.value:.4f} (start {res.initial_value:.4f}) in {res.seconds:.1f} s; "
-            + ", ".join(f"{k} {v:.4g} {RESTRAINT_UNITS[k]}" for k, v in res.restraint.items()))
+        _log(f"{model}: objective {res.value:.4f} (start {res.initial_value:.4f}) in {res.seconds:.1f} s; "
+             + ", ".join(f"{k} {v:.4g} {RESTRAINT_UNITS[k]}" for k, v in res.restraint.items()))
+    return results
 
-    r = results["double"].restraint
+
+def _model_leaves(base_config, r: dict[str, float], options: dict[str, str]) -> dict[str, tuple[Any, str]]:
+    """The model.yaml leaves the run writes: the calibrated restraint r (with the belt table derived
+    from its chest stiffness) and the chosen options, each with its source."""
     elongation, force = belt_table(base_config, r["chest_stiffness"])
     derived = (f"{CALIBRATED_SOURCE}: the chest under the belt at {r['chest_stiffness'] / 1000:.4g} N/mm, "
                f"within the 10-25 N/mm of quasi-static belt loading; the table derived from it (docs/model.md, "
@@ -160,15 +188,20 @@ def run(args: argparse.Namespace) -> int:
     }
     for key, value in options.items():
         leaves[key] = (value, OPTION_SOURCE[key])
-    new_model_text = edit_model_yaml(model_text, leaves)
+    return leaves
+
+
+def _set_names(model: str, res: CalibrationResult) -> list[str]:
+    return [f"{MODEL_PREFIX[model]}{FAMILY_LETTERS[j]}" for j in range(len(res.sets))]
+
+
+def _provenance(args: argparse.Namespace, targets, base: Path, options: dict[str, str], settings: SwarmSettings,
+                results: dict[str, CalibrationResult]) -> dict[str, Any]:
+    """Per model, what the calibrated sets came from: the run, the targets, the search and its result."""
     stamp = run_stamp()
     digest = hashlib.sha256(targets.path.read_bytes()).hexdigest() if targets.path else None
-    sets: dict[str, dict[str, dict[str, float]]] = {}
     provenance: dict[str, Any] = {}
     for model, res in results.items():
-        names = [f"{MODEL_PREFIX[model]}{FAMILY_LETTERS[j]}" for j in range(len(res.sets))]
-        sets[model] = {n: {k: _rounded(v, search_bounds(base_tree, model)[k]) for k, v in s.items()}
-                       for n, s in zip(names, res.sets)}
         provenance[model] = {
             **stamp,
             "targets": {"file": targets.path.name if targets.path else None, "sha256": digest,
@@ -192,11 +225,7 @@ def run(args: argparse.Namespace) -> int:
             "wall_time_s": round(res.seconds, 1),
             "reference_note": "published figures (calibration_targets.yaml) and reconstructed recordings (bags/)",
         }
-    tree = calibrated_sets_tree(base_tree, sets, provenance)
-    write_calibrated(out / "model.yaml", new_model_text, out / "parameter_sets.yaml", tree, inputs)
-    log(f"wrote {out / 'model.yaml'} and {out / 'parameter_sets.yaml'} "
-        f"({', '.join(n for fam in sets.values() for n in fam)})")
-    return 0
+    return provenance
 
 
 def _rounded(v: float, bound: tuple[float, float]) -> float:

@@ -59,11 +59,22 @@ def add_drive_option(parser: argparse.ArgumentParser) -> None:
                              "(default: %(default)s)")
 
 
-def add_override_option(parser: argparse.ArgumentParser, note: str = "") -> None:
-    """--set KEY=VALUE and --body NAME (a preset of config/bodies.yaml, applied before --set)."""
+def add_body_option(parser: argparse.ArgumentParser,
+                    note: str = "; --set body.stature=... body.mass=... for another body") -> None:
+    """--body NAME: an occupant preset of config/bodies.yaml (body_overrides reads it)."""
     parser.add_argument("--body", metavar="NAME", default=None,
                         help="occupant size preset of config/bodies.yaml: AF05, AM50 (the reference body, "
-                             "the default), AM95; --set body.stature=... body.mass=... for another body")
+                             "the default), AM95" + note)
+
+
+def body_overrides(args: argparse.Namespace) -> dict:
+    """The model.yaml keys of --body's preset ({} without --body; ConfigError for an unknown preset)."""
+    return preset_overrides(args.body) if getattr(args, "body", None) is not None else {}
+
+
+def add_override_option(parser: argparse.ArgumentParser, note: str = "") -> None:
+    """--set KEY=VALUE and --body NAME (a preset of config/bodies.yaml, applied before --set)."""
+    add_body_option(parser)
     parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                         help="override a config/model.yaml value in its file unit (e.g. seat.stiffness=20000) "
                              "or a parameter (parameters.k_theta1=500); repeatable" + note)
@@ -83,8 +94,7 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
 
 def overrides_from_args(args: argparse.Namespace) -> dict:
     """--body's preset keys, then every --set (a --set of the same key wins)."""
-    body = preset_overrides(args.body) if getattr(args, "body", None) is not None else {}
-    return {**body, **dict(parse_override(text) for text in args.overrides)}
+    return {**body_overrides(args), **dict(parse_override(text) for text in args.overrides)}
 
 
 def config_from_args(args: argparse.Namespace) -> ModelConfig:

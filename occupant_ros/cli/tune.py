@@ -22,12 +22,15 @@ from ..tuning import (
     tune,
     write_parameter_sets,
 )
-from .options import add_model_option, add_parameter_sets_option
+from ..tuning.calibration import _recording_base
+from .options import add_body_option, add_model_option, add_parameter_sets_option, body_overrides
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="tuning recording(s) (dataset No. 2 in the thesis)")
     add_model_option(p, required=True)
+    add_body_option(p, note="; the recordings are simulated on it, their own belt, occupant and sensor "
+                             "position kept")
     p.add_argument("--particles", type=int, default=50, help="swarm size (default %(default)s, thesis §3.4.1)")
     p.add_argument("--iterations", type=int, default=40,
                    help="swarm evaluations incl. the initial one (default %(default)s, thesis §3.4.1)")
@@ -53,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"occupant tune: {msg}", file=sys.stderr, flush=True)
 
     prefix = _prefix(args.prefix)
+    body = body_overrides(args)
     sets_file = args.parameter_sets
     if sets_file is not None:
         load_parameter_sets(sets_file)  # a bad file fails here with its name
@@ -62,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
     if sets_file is None:
         bounds = search_bounds(base_tree, args.model)
     recordings = [load_recording(p) for p in args.bags]
+    if body:
+        log(f"body {args.body}: " + ", ".join(f"{k} {v:g}" for k, v in sorted(body.items())))
+        for rec in recordings:  # each recording's configuration, rebuilt with the preset's keys
+            rec.configs = {m: _recording_base(c, None, body) for m, c in rec.configs.items()}
     result = tune(recordings, args.model, args.target, settings, args.seed, bounds, log=log)
     if prefix is not None:
         for ts in result.sets:
