@@ -30,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="tuning recording(s) (dataset No. 2 in the thesis)")
     add_model_option(p, required=True)
     add_body_option(p, note="; the recordings are simulated on it, their own belt, occupant and sensor "
-                             "position kept")
+                             "position kept; the tuned values are the reference body's, as in every set file")
     p.add_argument("--particles", type=int, default=50, help="swarm size (default %(default)s, thesis §3.4.1)")
     p.add_argument("--iterations", type=int, default=40,
                    help="swarm evaluations incl. the initial one (default %(default)s, thesis §3.4.1)")
