@@ -30,7 +30,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                      help="generate the cases from the built-in manoeuvres (docs/sweep.md)")
     p.add_argument("--case-table", type=Path, metavar="FILE",
                    help="per-case table (.parquet/.csv): case_id, optional crash_time [s], parameter_set, "
-                        "occupant, belt, drive; other columns are copied into the results")
+                        "occupant, belt, drive, the occupant's body, sex, stature, mass, bmi, back_angle "
+                        "(as a design's factors); other columns are copied into the results")
     p.add_argument("--output", type=Path, required=True, metavar="OUT_DIR",
                    help="results directory; rerunning with the same one resumes")
     g = p.add_argument_group("model")
@@ -83,13 +84,15 @@ def run(args: argparse.Namespace) -> int:
     settings = sweep.make_settings(args.model, args.parameter_set, args.family, args.occupant, args.belt,
                                    args.drive, overrides_from_args(args), args.parameter_sets)
     if isinstance(source, sweep.DesignSource):
-        for name in sorted({str(v) for v in _design_values(source.design, "parameter_set")}):
+        for name in sorted({str(v) for v in source.design.values("parameter_set")}):
             problem = settings.problem(sweep.Variant(name, settings.occupants[0], settings.belts[0],
                                                      settings.drives[0]))
             if problem:
                 raise InputError(f"{args.design}: {problem}")
         _refuse_err_without_trigger(args.design, source.design, settings)
         sweep.check_occupants(args.design, source.design, settings)
+    elif args.case_table is not None:
+        sweep.check_table_occupants(args.case_table, source.table, settings)
     plan = sweep.Plan(source, settings, args.partition_size, command=["occupant", *getattr(args, "argv", [])])
     progress = sweep.Progress(plan.n_cases, sys.stderr, interval=args.progress_interval)
     outcome = sweep.execute(plan, args.output, threshold=args.threshold, workers=args.workers,
@@ -116,8 +119,8 @@ def _refuse_err_without_trigger(path: Path, design, settings) -> None:
     from .. import sweep
     from ..model.validity import err_trigger
 
-    has_signal = "err_time" in {n for n in design.fixed} | {n for n, _ in design.grid} | {n for n, _, _ in design.random}
-    belts = set(settings.belts) | {str(v) for v in _design_values(design, "belt")}
+    has_signal = "err_time" in design.names
+    belts = set(settings.belts) | {str(v) for v in design.values("belt")}
     if "err" not in belts or has_signal:
         return
     configs = [settings.config(sweep.Variant(s, settings.occupants[0], "err", settings.drives[0]))
@@ -125,13 +128,6 @@ def _refuse_err_without_trigger(path: Path, design, settings) -> None:
     if any(err_trigger(c.belt_kind, c.err.activation_time, has_signal) == "none" for c in configs):
         raise InputError(f"{path}: belt err, but the design has no err_time factor and err.activation_time is not set: "
                          "the ERR would never fire (add err_time, or --set err.activation_time=SECONDS)")
-
-
-def _design_values(design, name: str) -> list:
-    values = [design.fixed[name]] if name in design.fixed else []
-    values += [v for n, opts in design.grid if n == name for v in opts]
-    values += [v for n, _, args in design.random if n == name for v in args]
-    return values
 
 
 def _write_trajectories(plan, out_dir: Path, threshold: float) -> None:

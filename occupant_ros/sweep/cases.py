@@ -29,9 +29,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..errors import QUOTE_LIMIT, InputError, OccupantError, one_line, quote, quote_names, shorten
+from ..errors import QUOTE_LIMIT, ConfigError, InputError, OccupantError, one_line, quote, quote_names, shorten
 from ..model import N_SAMPLE, SAMPLE_FIELDS, Sample
 from ..model.validity import samples_problem
+from . import factors, occupants
 
 # per-case fields that fix one dimension of the variants for that case
 FIXED_FIELDS = ("parameter_set", "occupant", "belt", "drive")
@@ -146,7 +147,8 @@ def block_of(cases: Sequence[Case]) -> CaseBlock:
     return CaseBlock([c.case_id for c in cases], samples, bounds, [c.error for c in cases],
                      np.array([c.crash_time for c in cases], dtype=float),
                      {k: [c.fixed.get(k) for c in cases] for k in fixed_names},
-                     {k: [c.meta.get(k) for c in cases] for k in meta_names})
+                     {k: [c.meta.get(k) for c in cases] for k in meta_names},
+                     overrides=[c.overrides for c in cases] if any(c.overrides for c in cases) else None)
 
 
 class CaseBatch(Protocol):
@@ -177,17 +179,21 @@ def _digest(*parts: Any) -> str:
 # --- per-case table ---------------------------------------------------------------
 @dataclass(frozen=True)
 class CaseTable:
-    """Per-case values: crash_time, fixed fields, metadata, by case id."""
+    """Per-case values: crash_time, fixed fields, metadata, by case id; overrides: the model.yaml
+    (key, value) pairs of a case's occupant columns (occupant_names, the design's occupant factors)."""
 
     crash_time: Mapping[str, float]
     fixed: Mapping[str, Mapping[str, str]]
     meta: Mapping[str, Mapping[str, Any]]
     meta_columns: Mapping[str, str]
     fingerprint: str
+    overrides: Mapping[str, tuple[tuple[str, float], ...]] = field(default_factory=dict)
+    occupant_names: frozenset[str] = frozenset()
+    meta_units: Mapping[str, str] = field(default_factory=dict)
 
     def apply(self, case_id: str) -> dict[str, Any]:
         return dict(crash_time=self.crash_time.get(case_id, math.nan), fixed=self.fixed.get(case_id, {}),
-                    meta=self.meta.get(case_id, {}))
+                    meta=self.meta.get(case_id, {}), overrides=self.overrides.get(case_id, ()))
 
 
 EMPTY_TABLE = CaseTable({}, {}, {}, {}, "none")
@@ -227,8 +233,9 @@ def read_case_table(path: Path) -> CaseTable:
     fixed: dict[str, dict[str, str]] = {i: {} for i in ids}
     meta: dict[str, dict[str, Any]] = {i: {} for i in ids}
     meta_columns: dict[str, str] = {}
+    body = {name: table.column(name).to_pylist() for name in table.column_names if name in occupants.BODY_FACTORS}
     for name in table.column_names:
-        if name == "case_id":
+        if name == "case_id" or name in body:
             continue
         col = table.column(name)
         if name == "crash_time":
@@ -248,8 +255,43 @@ def read_case_table(path: Path) -> CaseTable:
             meta_columns[name] = "float" if numeric else "str"
             for i, v in zip(ids, col.to_pylist()):
                 meta[i][name] = (math.nan if v is None else float(v)) if numeric else (None if v is None else str(v))
+    overrides = _occupant_columns(path, ids, body, meta, meta_columns)
     st = path.stat()
-    return CaseTable(crash, fixed, meta, meta_columns, _digest(str(path.resolve()), st.st_size, st.st_mtime_ns))
+    return CaseTable(crash, fixed, meta, meta_columns, _digest(str(path.resolve()), st.st_size, st.st_mtime_ns),
+                     overrides, frozenset(body), {n: factors.FACTORS[n][0] for n in meta_columns if n in factors.FACTORS})
+
+
+def _occupant_columns(path: Path, ids: Sequence[str], given: Mapping[str, list], meta: dict[str, dict[str, Any]],
+                      meta_columns: dict[str, str]) -> dict[str, tuple[tuple[str, float], ...]]:
+    """A case table's occupant columns (`given`: name -> values by row) checked by the design factors'
+    rules (sweep/factors.py, sweep/occupants.py); their values and the derived body (stature, mass and
+    sex of a preset, the mass of a bmi) added to meta and meta_columns; per case id, its overrides."""
+    if not given:
+        return {}
+    try:
+        cols = {}
+        for name, values in given.items():
+            checked = [factors.value(f"{path}: case {quote(i)}: {name}", name, v) for i, v in zip(ids, values)]
+            cols[name] = np.array(checked, dtype=float if factors.FACTORS[name][1] == "float" else object)
+        occupants.check_combination(f"{path}: occupant columns", set(given), drawn=False)
+    except ConfigError as exc:
+        raise InputError(str(exc)) from None
+    occupants.derive(cols)
+    for name, col in cols.items():
+        kind = factors.FACTORS[name][1]
+        meta_columns[name] = "float" if kind == "float" else "str"
+        for i, v in zip(ids, col.tolist()):
+            meta[i][name] = float(v) if kind == "float" else str(v)
+    per_case = occupants.overrides(cols, len(ids)) or [()] * len(ids)
+    return dict(zip(ids, per_case))
+
+
+def check_table_occupants(where: Path, table: CaseTable, settings) -> None:
+    """InputError (one line, before any work) when the table's occupant columns set a key --body/--set
+    sets too, or give a body the model refuses: every distinct body of the table is built."""
+    bodies = [dict(b) for b in sorted(set(table.overrides.values()))]
+    occupants.check_bodies(str(where), "the case table's occupant columns", "a case's body", table.occupant_names,
+                           bodies, settings)
 
 
 # --- a directory of per-case CSVs -----------------------------------------------------
@@ -300,6 +342,7 @@ class DirectorySource:
         self.table = table
         self.description = f"directory {path} ({len(self.files)} CSV files)"
         self.meta_columns = dict(table.meta_columns)
+        self.meta_units = dict(table.meta_units)
         self._path = path
 
     def __len__(self) -> int:
@@ -444,6 +487,7 @@ class LongTableSource:
             raise InputError(f"{path}: no such file")
         self.table = table
         self.meta_columns = dict(table.meta_columns)
+        self.meta_units = dict(table.meta_units)
         self._path = path
         if path.suffix.lower() == ".parquet":
             try:

@@ -34,48 +34,20 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..config import BELTS, DRIVES, OCCUPANTS
 from ..errors import ConfigError, quote
 from ..loading import read_yaml
 from ..model.manoeuvres import GENERATORS, KINDS, time_axis
 from ..model.manoeuvres import fill as fill_manoeuvres
 from . import occupants
 from .cases import BUFFERS, FIXED_FIELDS, Case, CaseBlock
+from .factors import FACTORS, number, value
 
-# factor -> (unit, kind): "float" factors need finite numbers; "choice" factors strings
-FACTORS: dict[str, tuple[str, str]] = {
-    "manoeuvre": ("-", "choice"),  # braking | lane-change | combined
-    "severity_g": ("g", "float"),  # peak acceleration; combined: total, split by lateral_share
-    "onset": ("s", "float"),
-    "duration": ("s", "float"),
-    "rise": ("s", "float"),  # braking ramp time
-    "lateral_share": ("-", "float"),  # combined: lateral part of severity (rest: braking); omitted = both full
-    "left_first": ("-", "float"),  # lane change direction (1 left first, 0 right first)
-    "speed": ("m/s", "float"),  # sets the yaw rate a_y / v
-    "err_time": ("s", "float"),  # the ERR trigger signal rises at the first sample at or after it
-    "crash_time": ("s", "float"),  # impact time for the excursion at impact
-    "occupant": ("-", "choice"),
-    "drive": ("-", "choice"),
-    "belt": ("-", "choice"),
-    "parameter_set": ("-", "choice"),
-    # who sits there (occupants.py): a body preset or a drawn population, or the size itself
-    "body": ("-", "choice"),  # AF05 | AM50 | AM95; random: also {population: NAME}
-    "sex": ("-", "choice"),  # female | male
-    "stature": ("m", "float"),
-    "mass": ("kg", "float"),
-    "bmi": ("kg/m^2", "float"),  # mass = bmi x stature^2
-    "back_angle": ("deg", "float"),  # the backrest, and the torso's initial angle against it
-}
-CHOICES = {"manoeuvre": tuple(sorted(GENERATORS)), "occupant": OCCUPANTS, "drive": DRIVES, "belt": BELTS}
-# valid ranges of the float factors (inclusive)
-RANGES = {"severity_g": (0.0, 5.0), "onset": (0.0, math.inf), "duration": (1e-3, math.inf), "rise": (0.0, math.inf),
-          "lateral_share": (0.0, 1.0), "left_first": (0.0, 1.0), "speed": (0.1, math.inf),
-          "err_time": (0.0, math.inf), "crash_time": (0.0, math.inf), **occupants.RANGES}
 TOP_KEYS = ("seed", "length", "rate", "fixed", "grid", "random")
 MAX_CASES = 10**9
 DRAW_BLOCK = 1024  # draws per seeded generator (fewer when the design has fewer draws)
@@ -93,6 +65,18 @@ class Design:
     length: float
     rate: float
     text: str  # canonical JSON of the above, for fingerprints
+
+    @cached_property
+    def names(self) -> frozenset[str]:
+        """The factors the design gives (fixed, grid or random)."""
+        return frozenset({*self.fixed, *(n for n, _ in self.grid), *(n for n, _, _ in self.random)})
+
+    def values(self, name: str) -> list[Any]:
+        """Every value factor `name` is given (fixed, grid options, random bounds or choices)."""
+        values = [self.fixed[name]] if name in self.fixed else []
+        values += [v for n, opts in self.grid if n == name for v in opts]
+        values += [v for n, _, args in self.random if n == name for v in args]
+        return values
 
     @property
     def n_grid(self) -> int:
@@ -246,31 +230,6 @@ def case_id(index: int, width: int) -> str:
     return f"case{index:0{width}d}"
 
 
-def _num(where: str, v: Any) -> float:
-    if isinstance(v, bool) and where.split(".")[-1].split("[")[0] != "left_first":
-        raise ConfigError(f"{where}: expected a number, got {quote(v)}")
-    if not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-        raise ConfigError(f"{where}: expected a finite number, got {quote(v)}")
-    return float(v)
-
-
-def _value(where: str, name: str, v: Any) -> Any:
-    if name not in FACTORS:
-        raise ConfigError(f"{where}: unknown factor {quote(name)} (known: {', '.join(FACTORS)})")
-    if FACTORS[name][1] == "float":
-        x = _num(where, v)
-        lo, hi = RANGES[name]
-        if not lo <= x <= hi:
-            raise ConfigError(f"{where}: {quote(x)} is outside [{lo:g}, {hi:g}] {FACTORS[name][0]}")
-        return x
-    if not isinstance(v, str) or not v:
-        raise ConfigError(f"{where}: expected a name, got {quote(v)}")
-    if name in CHOICES and v not in CHOICES[name]:
-        raise ConfigError(f"{where}: {quote(v)} is not one of {', '.join(CHOICES[name])}")
-    occupants.check_name(where, name, v)
-    return v
-
-
 def parse_design(tree: Any, where: str = "design") -> Design:
     """Validate a design mapping (ConfigError naming the key)."""
     if not isinstance(tree, dict):
@@ -278,18 +237,12 @@ def parse_design(tree: Any, where: str = "design") -> Design:
     for key in tree:
         if key not in TOP_KEYS:
             raise ConfigError(f"{where}: unknown key {quote(key)} (known: {', '.join(TOP_KEYS)})")
-    length = _num(f"{where}.length", tree.get("length", 4.0))
-    rate = _num(f"{where}.rate", tree.get("rate", 1000.0))
+    length = number(f"{where}.length", tree.get("length", 4.0))
+    rate = number(f"{where}.rate", tree.get("rate", 1000.0))
     if not 0.0 < length <= 3600.0 or not 1.0 <= rate <= 1e5 or length * rate > 1e7:
         raise ConfigError(f"{where}: length must be in (0, 3600] s and rate in [1, 1e5] Hz, "
                           f"with at most 1e7 samples a case")
     seen: set[str] = set()
-
-    def section(name: str) -> dict:
-        sec = tree.get(name) or {}
-        if not isinstance(sec, dict):
-            raise ConfigError(f"{where}.{quote(name, bare=True)}: expected a mapping of factors")
-        return sec
 
     def claim(key: str, name: str) -> None:
         if name in seen:
@@ -297,55 +250,25 @@ def parse_design(tree: Any, where: str = "design") -> Design:
         seen.add(name)
 
     fixed = {}
-    for name, v in section("fixed").items():
+    for name, v in _section(tree, where, "fixed").items():
         claim("fixed", name)
-        fixed[name] = _value(f"{where}.fixed.{quote(name, bare=True)}", name, v)
+        fixed[name] = value(f"{where}.fixed.{quote(name, bare=True)}", name, v)
     grid = []
-    for name, v in section("grid").items():
+    for name, v in _section(tree, where, "grid").items():
         claim("grid", name)
         if not isinstance(v, list) or not v:
             raise ConfigError(f"{where}.grid.{quote(name, bare=True)}: expected a non-empty list")
-        grid.append((name, tuple(_value(f"{where}.grid.{quote(name, bare=True)}[{i}]", name, x) for i, x in enumerate(v))))
-    rnd = section("random")
-    draws = 1
-    random = []
+        grid.append((name, tuple(value(f"{where}.grid.{quote(name, bare=True)}[{i}]", name, x) for i, x in enumerate(v))))
+    rnd = _section(tree, where, "random")
+    draws, random = 1, []
     if rnd:
-        d = rnd.get("draws")
-        if isinstance(d, bool) or not isinstance(d, int) or d < 1:
-            raise ConfigError(f"{where}.random.draws: expected a positive integer, got {quote(d)}")
-        draws = d
-        seed = tree.get("seed")
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ConfigError(f"{where}.seed: random draws need a non-negative integer seed, got {quote(seed)}")
+        draws = _integer(f"{where}.random.draws", rnd.get("draws"), 1, "expected a positive integer")
+        seed = _integer(f"{where}.seed", tree.get("seed"), 0, "random draws need a non-negative integer seed")
         for name in sorted(k for k in rnd if k != "draws"):
             claim("random", name)
-            spec = rnd[name]
-            w = f"{where}.random.{quote(name, bare=True)}"
-            kinds = ("uniform", "choice", "population") if name == "body" else ("uniform", "choice")
-            if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in kinds:
-                raise ConfigError(f"{w}: expected {{uniform: [low, high]}} or {{choice: [a, b, ...]}}"
-                                  + (" or {population: NAME}" if name == "body" else ""))
-            kind, args = next(iter(spec.items()))
-            if kind == "population":
-                random.append((name, kind, occupants.parse_population(w, args)))
-                continue
-            if not isinstance(args, list) or not args:
-                raise ConfigError(f"{w}.{kind}: expected a non-empty list")
-            if kind == "uniform":
-                if FACTORS.get(name, ("", ""))[1] != "float":
-                    raise ConfigError(f"{w}: uniform draws need a numeric factor")
-                if len(args) != 2:
-                    raise ConfigError(f"{w}.uniform: expected [low, high]")
-                lo, hi = (_value(f"{w}.uniform[{i}]", name, x) for i, x in enumerate(args))
-                if not lo <= hi:
-                    raise ConfigError(f"{w}.uniform: low {quote(lo)} is above high {quote(hi)}")
-                random.append((name, kind, (lo, hi)))
-            else:
-                random.append((name, kind, tuple(_value(f"{w}.choice[{i}]", name, x) for i, x in enumerate(args))))
+            random.append(_random_factor(f"{where}.random.{quote(name, bare=True)}", name, rnd[name]))
     else:
-        seed = tree.get("seed", 0)
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ConfigError(f"{where}.seed: expected a non-negative integer, got {quote(seed)}")
+        seed = _integer(f"{where}.seed", tree.get("seed", 0), 0, "expected a non-negative integer")
     occupants.check_combination(where, seen, any(kind == "population" for _, kind, _ in random))
     text = json.dumps(dict(fixed=fixed, grid=grid, random=random, draws=draws, seed=seed, length=length, rate=rate),
                       sort_keys=True)
@@ -353,6 +276,43 @@ def parse_design(tree: Any, where: str = "design") -> Design:
     if len(design) > MAX_CASES:
         raise ConfigError(f"{where}: {len(design)} cases, more than {MAX_CASES}")
     return design
+
+
+def _section(tree: Mapping[str, Any], where: str, name: str) -> dict:
+    sec = tree.get(name) or {}
+    if not isinstance(sec, dict):
+        raise ConfigError(f"{where}.{quote(name, bare=True)}: expected a mapping of factors")
+    return sec
+
+
+def _integer(where: str, v: Any, lowest: int, expected: str) -> int:
+    """v, an integer of at least `lowest` (a bool is not one); ConfigError `where: expected, got v`."""
+    if isinstance(v, bool) or not isinstance(v, int) or v < lowest:
+        raise ConfigError(f"{where}: {expected}, got {quote(v)}")
+    return v
+
+
+def _random_factor(w: str, name: str, spec: Any) -> tuple[str, str, tuple[Any, ...]]:
+    """One factor of `random` (w: where it is): (name, kind, args)."""
+    kinds = ("uniform", "choice", "population") if name == "body" else ("uniform", "choice")
+    if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in kinds:
+        raise ConfigError(f"{w}: expected {{uniform: [low, high]}} or {{choice: [a, b, ...]}}"
+                          + (" or {population: NAME}" if name == "body" else ""))
+    kind, args = next(iter(spec.items()))
+    if kind == "population":
+        return name, kind, occupants.parse_population(w, args)
+    if not isinstance(args, list) or not args:
+        raise ConfigError(f"{w}.{kind}: expected a non-empty list")
+    if kind == "choice":
+        return name, kind, tuple(value(f"{w}.choice[{i}]", name, x) for i, x in enumerate(args))
+    if FACTORS.get(name, ("", ""))[1] != "float":
+        raise ConfigError(f"{w}: uniform draws need a numeric factor")
+    if len(args) != 2:
+        raise ConfigError(f"{w}.uniform: expected [low, high]")
+    lo, hi = (value(f"{w}.uniform[{i}]", name, x) for i, x in enumerate(args))
+    if not lo <= hi:
+        raise ConfigError(f"{w}.uniform: low {quote(lo)} is above high {quote(hi)}")
+    return name, kind, (lo, hi)
 
 
 def load_design(path: Path) -> Design:
@@ -388,8 +348,7 @@ class DesignSource:
         self.design = design
         self._width = len(str(max(len(design) - 1, 0)))
         self.description = f"{name} ({len(design)} cases)"
-        names = {n for n in design.fixed} | {n for n, _ in design.grid} | {n for n, _, _ in design.random}
-        names |= occupants.derived(names)
+        names = design.names | occupants.derived(set(design.names))
         self.meta_columns = {n: ("float" if FACTORS[n][1] == "float" else "str")
                              for n in FACTORS if n in names and n not in FIXED_FIELDS and n != "crash_time"}
         self.meta_units = {n: FACTORS[n][0] for n in self.meta_columns}

@@ -12,14 +12,14 @@ occupant scaled by the one BodyScale.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
-from ..bodies import SEXES, preset_overrides, preset_sex, presets
+from ..bodies import SEXES, preset_overrides, preset_sex
 from ..config import BMI_RANGE, SCHEMA
-from ..errors import ConfigError, InputError, OccupantError, quote, quote_names
+from ..errors import ConfigError, InputError, OccupantError, quote
 from .population import population
 
 BODY_FACTORS = ("body", "sex", "stature", "mass", "bmi", "back_angle")
@@ -40,9 +40,11 @@ RANGES = {"stature": _range("body.stature"), "mass": _range("body.mass"), "bmi":
 
 def check_name(where: str, name: str, v: str) -> None:
     """A body preset or sex name (ConfigError naming the known ones)."""
-    if name == "body" and v not in presets():
-        raise ConfigError(f"{where}: {quote(v)} is not a body preset ({quote_names(presets())}); a drawn "
-                          "population is random: body: {population: NAME}")
+    if name == "body":
+        try:
+            preset_overrides(v)  # the presets' own rule and message
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}; a drawn population is random: body: {{population: NAME}}") from None
     if name == "sex" and v not in SEXES:
         raise ConfigError(f"{where}: {quote(v)} is not one of {', '.join(SEXES)}")
 
@@ -141,7 +143,7 @@ def candidate_bodies(design) -> list[dict[str, float]]:
     """Overrides of the bodies that bound what the design can produce: every preset it names,
     each sex's median body of a drawn population (whose whole ellipse the loader checks), or the
     corners of the stature x mass (or bmi) box; each with the smallest and largest back angle."""
-    names = {*design.fixed, *(n for n, _ in design.grid), *(n for n, _, _ in design.random)}
+    names = design.names
     sizes: list[dict[str, float]] = [{}]
     if "body" in names:
         kinds = [kind for n, kind, _ in design.random if n == "body"]
@@ -149,10 +151,7 @@ def candidate_bodies(design) -> list[dict[str, float]]:
             pop = population(next(a[0] for n, _, a in design.random if n == "body"))
             sizes = [{"body.stature": s.stature_mean, "body.mass": s.mass_median} for s in pop.sexes.values()]
         else:
-            values = [design.fixed["body"]] if "body" in design.fixed else []
-            values += [v for n, opts in design.grid if n == "body" for v in opts]
-            values += [v for n, _, args in design.random if n == "body" for v in args]
-            sizes = [preset_overrides(b) for b in sorted(set(values))]
+            sizes = [preset_overrides(b) for b in sorted(set(design.values("body")))]
     elif names & set(SIZE_FACTORS):
         statures = _extremes(design, "stature") or [math.nan]
         if "bmi" in names:
@@ -176,23 +175,42 @@ def check_against(where: str, design, settings) -> None:
     """InputError (one line, before any work) when the design's occupant factors set a key the
     command line sets too, or can produce a body the model refuses (out of range, a body mass
     index outside BMI_RANGE, no static equilibrium)."""
-    from ..model import Stepper
-    from .plan import Variant
+    check_bodies(where, "the design's occupant factors", "a case the design can produce", design.names,
+                 candidate_bodies(design), settings)
 
-    names = {*design.fixed, *(n for n, _ in design.grid), *(n for n, _, _ in design.random)}
-    keys = override_keys(names)
+
+def check_bodies(where: str, setters: str, case: str, names: Iterable[str], bodies: Iterable[Mapping[str, float]],
+                 settings) -> None:
+    """check_against's rule for the occupant factors `names` and the bodies they can produce (each
+    as model.yaml overrides); `setters` and `case` name them in the message."""
+    from ..model import Stepper
+
+    keys = override_keys(set(names))
     if not keys:
         return
     clash = sorted(set(keys) & {k for k, _ in settings.overrides})
     if clash:
-        raise InputError(f"{where}: the design's occupant factors set {', '.join(clash)}, and so do --body/--set; "
-                         "drop one")
-    for body in candidate_bodies(design):
-        v = Variant(settings.parameter_sets[0], settings.occupants[0], settings.belts[0], settings.drives[0],
-                    tuple(sorted(body.items())))
+        raise InputError(f"{where}: {setters} set {', '.join(clash)}, and so do --body/--set; drop one")
+
+    def refuse(body: Mapping[str, float], exc: OccupantError) -> InputError:
+        described = ", ".join(f"{k} {x:g}" for k, x in sorted(body.items())) or "the configured body"
+        return InputError(f"{where}: {case} ({described}) is refused: {exc}")
+
+    bodies = list(bodies)
+    configs = []
+    for body in bodies:
         try:
-            Stepper(settings.config(v))
+            configs.append(settings.config(settings.first_variant(tuple(sorted(body.items())))))
         except OccupantError as exc:
-            described = ", ".join(f"{k} {x:g}" for k, x in sorted(body.items())) or "the configured body"
-            raise InputError(f"{where}: a case the design can produce ({described}) is refused: {exc}") from None
+            raise refuse(body, exc) from None
+    try:
+        if configs:
+            Stepper(configs)  # every body's equilibrium in one batch; the one that has none only if that fails
+    except OccupantError:
+        for body, cfg in zip(bodies, configs):
+            try:
+                Stepper(cfg)
+            except OccupantError as exc:
+                raise refuse(body, exc) from None
+        raise
 

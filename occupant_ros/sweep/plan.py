@@ -66,6 +66,10 @@ class RunSettings:
         return sorted({Variant(s, o, b, d, body) for s in lists["parameter_set"] for o in lists["occupant"]
                        for b in lists["belt"] for d in lists["drive"]})
 
+    def first_variant(self, body: tuple[tuple[str, float], ...] = ()) -> Variant:
+        """The variant of each list's first value, with a case's own occupant overrides `body`."""
+        return Variant(self.parameter_sets[0], self.occupants[0], self.belts[0], self.drives[0], body)
+
     def problem(self, v: Variant) -> str | None:
         """Why a variant (from a case's own values) cannot run, or None."""
         sets = _set_names(self.model, self.parameter_sets_file)
