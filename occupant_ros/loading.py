@@ -88,15 +88,19 @@ def read_text(path: Path, where: str | None = None, error: type[Exception] = Con
         # O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below like any non-file
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
         try:
-            regular = stat.S_ISREG(os.fstat(fd).st_mode)
+            info = os.fstat(fd)
         except OSError:
             os.close(fd)
             raise
-        if not regular:  # checked before the descriptor becomes a file object (a directory would refuse that)
-            os.close(fd)
+        if not stat.S_ISREG(info.st_mode):  # checked before the descriptor becomes a file object (a directory
+            os.close(fd)                    # would refuse that)
             raise error(f"{_at(where)}cannot read (not a regular file)")
         with os.fdopen(fd, "rb") as fh:
-            data = fh.read(MAX_FILE_BYTES + 1)
+            # a buffer of the file's size, not of the bound (allocating 16 MiB costs more than reading a
+            # small file); only a file that grew since fstat (or reports no size) is read on, to the bound
+            data = fh.read(min(info.st_size, MAX_FILE_BYTES) + 1)
+            if len(data) > info.st_size:
+                data += fh.read(MAX_FILE_BYTES + 1 - len(data))
     except OSError as exc:
         raise error(f"{_at(where)}cannot read ({exc.strerror or one_line(exc, 80)})") from None
     if len(data) > MAX_FILE_BYTES:

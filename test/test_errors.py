@@ -123,3 +123,17 @@ def test_a_fifo_or_a_directory_is_refused_without_waiting_for_a_writer(tmp_path:
     for path in (fifo, tmp_path):
         with pytest.raises(ConfigError, match="not a regular file|cannot read"):
             read_yaml(path)
+
+
+def test_a_text_is_read_whole_up_to_the_bound_whatever_size_fstat_reported(tmp_path: Path) -> None:
+    from occupant_ros.loading import read_text
+
+    exact = tmp_path / "exact.yaml"
+    exact.write_bytes(b"a" * MAX_FILE_BYTES)
+    assert len(read_text(exact)) == MAX_FILE_BYTES  # at the bound: read, not refused
+    exact.unlink()
+    status = Path("/proc/self/status")  # a regular file whose size is reported as 0
+    if not status.is_file() or status.stat().st_size != 0:
+        pytest.skip("no /proc file that reports no size on this system")
+    text = read_text(status)
+    assert text.startswith("Name:") and "\nPid:" in text
