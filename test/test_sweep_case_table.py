@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -43,6 +44,9 @@ def test_occupant_columns_run_each_case_on_its_body_as_the_command_line_would(tm
     assert rows["brake"]["body"] == "AF05" and rows["brake"]["sex"] == "female" and rows["brake"]["back_angle"] == 110
     assert rows["lane"]["sex"] == "male" and rows["lane"]["test_id"] == 8.0
     assert rows["brake"]["stature"] == 1.501 and rows["lane"]["stature"] == 1.88  # config/bodies.yaml's presets
+    units = json.loads((tmp_path / "o" / "sweep.json").read_text())["units"]
+    assert (units["stature"], units["mass"], units["back_angle"], units["sex"], units["test_id"]) == \
+        ("m", "kg", "deg", "-", "?")
     for case, body, angle in (("brake", "AF05", 110), ("lane", "AM95", 100)):
         one = tmp_path / f"one-{case}"
         _cases(one)
@@ -125,3 +129,26 @@ def test_a_key_the_table_sets_may_not_be_set_on_the_command_line_too(tmp_path: P
 
 def test_the_occupant_columns_are_the_design_factors() -> None:
     assert set(BODY_FACTORS) == set(_WITH) == set(_GOOD)
+
+
+@pytest.mark.slow
+def test_a_case_table_with_occupants_gives_the_same_results_on_workers(tmp_path: Path) -> None:
+    pytest.importorskip("distributed")
+    import io
+
+    from test_sweep import same_bits
+
+    from occupant_ros.cli.csvio import read_samples
+    from occupant_ros.sweep import Plan, Progress, execute, make_settings, open_cases
+
+    cases = _cases(tmp_path / "cases")
+    (tmp_path / "t.csv").write_text("case_id,stature,mass,back_angle\nbrake,1.6,55,112\nlane,1.9,95,104\n",
+                                    encoding="utf-8")
+    settings = make_settings("double", None, False, ["passenger", "driver"], ["standard"], ["lhd"], {})
+    tables = []
+    for name, how in (("embedded", {}), ("workers", {"workers": 2})):
+        source = open_cases(cases, read_samples, tmp_path / "t.csv")
+        execute(Plan(source, settings, 1), tmp_path / name, progress=Progress(2, io.StringIO()), **how)
+        tables.append(pq.read_table(tmp_path / name / "results.parquet"))
+    same_bits(*tables)
+    assert sorted(set(tables[0].column("stature").to_pylist())) == [1.6, 1.9]
