@@ -8,6 +8,11 @@ AF05:
   sex: {value: female, unit: "-", source: "Hybrid III 5th-percentile female (H-III5F)"}
   stature: {value: 1.501, unit: m, source: "NHTSA, Hybrid III 5th Percentile Female physical data: stature 59.1 in"}
   mass: {value: 48.99, unit: kg, source: "NHTSA, Hybrid III 5th Percentile Female physical data: weight 108.0 lb"}
+AF50:
+  description: {value: "50th-percentile female", unit: "-", source: "ANSUR II women (Gordon et al. 2014, NATICK/TR-15/007), as config/population.yaml"}
+  sex: {value: female, unit: "-", source: "ANSUR II women (Gordon et al. 2014)"}
+  stature: {value: 1.6285, unit: m, source: "ANSUR II public data, women (n = 1986): mean stature (config/population.yaml)"}
+  mass: {value: 66.89, unit: kg, source: "ANSUR II public data, women: median mass exp(mean ln mass) (config/population.yaml)"}
 AM50:
   description: {value: "50th-percentile male, the reference body", unit: "-", source: "model.yaml body.reference_*"}
   sex: {value: male, unit: "-", source: "the SAFER HBM's and THUMS's 50th-percentile male"}

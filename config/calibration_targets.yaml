@@ -4,6 +4,9 @@
 #
 # manoeuvres: vehicle inputs built with occupant_ros.model.manoeuvres; every number has a unit
 #   and a source. `err` (optional): ERR force [N] and how long before the onset it fires [s].
+#   `back_angle` (optional): the study's seat back [deg from +X] (the torso starts against it);
+#   `body` (optional): the preset of config/bodies.yaml standing for the study's volunteers.
+#   Without them the manoeuvre runs model.yaml's seat back and body (thesis §3.1: 104 deg, AM50).
 # figures: one published number each. quantity is what the model computes for it:
 #   peak_x        largest forward displacement of `point` (head | chest | t1) [m]
 #   peak_abs_y    largest |lateral| displacement of `point` [m]
@@ -29,6 +32,7 @@ manoeuvres:
     rise: {value: 0.25, unit: s, source: "assumed: pulse shape not published"}
     hold: {value: 1.6, unit: s, source: "assumed: pulse length not published"}
     occupant: passenger
+    back_angle: {value: 112.0, unit: deg, source: "ref: SAFER Longitudinal passenger seat back 112 deg to horizontal [thesis §3.3.1]"}
   braking_1g1_driver:
     generator: braking
     severity: {value: 1.1, unit: g, source: "ref: same manoeuvre, driver position [Ö13]"}
@@ -41,9 +45,29 @@ manoeuvres:
     rise: {value: 0.25, unit: s, source: "assumed: pulse shape not published"}
     hold: {value: 1.6, unit: s, source: "assumed: pulse length not published"}
     occupant: passenger
+    back_angle: {value: 112.0, unit: deg, source: "ref: SAFER Longitudinal passenger seat back 112 deg to horizontal [thesis §3.3.1]"}
     err:
       force: {value: 170.0, unit: N, source: "ref: ERR 170 N [thesis §2.3.1], [O13]"}
       lead: {value: 0.2, unit: s, source: "ref: triggered 200 ms before deceleration onset [thesis §2.3.1]"}
+  braking_1g1_female:
+    generator: braking
+    severity: {value: 1.1, unit: g, source: "ref: SAFER Longitudinal [O13]"}
+    rise: {value: 0.25, unit: s, source: "assumed: pulse shape not published"}
+    hold: {value: 1.6, unit: s, source: "assumed: pulse length not published"}
+    occupant: passenger
+    back_angle: {value: 112.0, unit: deg, source: "ref: SAFER Longitudinal passenger seat back 112 deg to horizontal [thesis §3.3.1]"}
+    body: {value: AF50, unit: "-", source: "assumed: the 50th-percentile female (ANSUR II) stands for the 9 female volunteers [O13], whose own statures are not in the sources used here"}
+  braking_1g1_err_female:
+    generator: braking
+    severity: {value: 1.1, unit: g, source: "ref: SAFER Longitudinal [O13]"}
+    rise: {value: 0.25, unit: s, source: "assumed: pulse shape not published"}
+    hold: {value: 1.6, unit: s, source: "assumed: pulse length not published"}
+    occupant: passenger
+    back_angle: {value: 112.0, unit: deg, source: "ref: SAFER Longitudinal passenger seat back 112 deg to horizontal [thesis §3.3.1]"}
+    err:
+      force: {value: 170.0, unit: N, source: "ref: ERR 170 N [thesis §2.3.1], [O13]"}
+      lead: {value: 0.2, unit: s, source: "ref: triggered 200 ms before deceleration onset [thesis §2.3.1]"}
+    body: {value: AF50, unit: "-", source: "assumed: the 50th-percentile female (ANSUR II) stands for the 9 female volunteers [O13], whose own statures are not in the sources used here"}
   lane_change_right:
     generator: lane_change
     severity: {value: 0.5, unit: g, source: "assumed: [M11] severity not published; SAFER Lateral level (ref)"}
@@ -166,24 +190,24 @@ figures:
     quantity: reduction
     measure: steady_x
     point: head
-    manoeuvre: braking_1g1_err
-    baseline: braking_1g1
+    manoeuvre: braking_1g1_err_female
+    baseline: braking_1g1_female
     value: 0.081
     unit: m
     source: "thesis §2.3.1; O13 (females)"
     study: safer_longitudinal
-    weight: 0.25  # the model body is a 50th-percentile male (thesis §3.1.1): females weigh less
+    weight: 0.8  # on the female body; 9 female against 11 male volunteers [O13]
   err_t1_reduction_female:
     quantity: reduction
     measure: steady_x
     point: t1
-    manoeuvre: braking_1g1_err
-    baseline: braking_1g1
+    manoeuvre: braking_1g1_err_female
+    baseline: braking_1g1_female
     value: 0.081
     unit: m
     source: "thesis §2.3.1; O13 (females)"
     study: safer_longitudinal
-    weight: 0.25
+    weight: 0.8
   lateral_err_head_reduction_right:
     quantity: reduction
     measure: peak_abs_y

@@ -1,7 +1,8 @@
 """Occupant presets (config/bodies.yaml): a name -> the model.yaml keys body.stature and body.mass.
 
 The scaling from the reference body is the model core's (occupant_ros.model.params.BodyScale);
-this module only reads the presets and turns a name into configuration overrides.
+this module only reads the presets and turns a name, a volunteer group or a backrest angle into
+configuration overrides.
 """
 
 from __future__ import annotations
@@ -62,4 +63,21 @@ def preset_overrides(name: str) -> dict[str, Any]:
     return dict(table[name])
 
 
-__all__ = ["presets", "preset_overrides", "preset_sex", "SEXES"]
+# the body standing for a volunteer group: the middle body of its majority sex (docs/model.md)
+GROUP_BODIES = {"male": "AM50", "female": "AF50"}
+
+
+def group_body(male: int, female: int) -> str:
+    """The preset standing for a group of `male` men and `female` women: the 50th-percentile body
+    of the majority (a tie counts as male: the thesis's and the reference body's sex)."""
+    return GROUP_BODIES["female" if female > male else "male"]
+
+
+def backrest_overrides(angle_deg: float) -> dict[str, Any]:
+    """The model.yaml overrides of a backrest at `angle_deg` [deg from +X]: the seat back, and the torso's
+    initial angle resting against it (as model.yaml's defaults do, thesis §3.1.2)."""
+    return {"seat.back_angle": float(angle_deg), "posture.theta1": float(angle_deg)}
+
+
+__all__ = ["GROUP_BODIES", "SEXES", "backrest_overrides", "group_body", "presets", "preset_overrides",
+           "preset_sex"]

@@ -157,6 +157,14 @@ def _coerce(path: str, spec: Spec, value: Any) -> Any:
     return tuple(num(v) for v in value)
 
 
+def check_value(key: str, value: Any) -> Any:
+    """`value` of model.yaml key `key` as the model reads it; ConfigError (one line, naming the key) if
+    the key does not take it (its kind and range in SCHEMA)."""
+    if key not in SCHEMA:
+        raise ConfigError(f"{quote(key)}: not a model.yaml key")
+    return _coerce(key, SCHEMA[key], value)
+
+
 def parse_model_yaml(tree: Any, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Validate a model.yaml tree (+ overrides by dotted key) into {path: SI-ish value}."""
     return _overridden(_file_values(tree), overrides)

@@ -11,7 +11,7 @@ from helpers import run_cli
 from hypothesis import given
 from hypothesis import strategies as st
 
-from occupant_ros.bodies import preset_overrides, presets
+from occupant_ros.bodies import backrest_overrides, group_body, preset_overrides, presets
 from occupant_ros.config import load_model_config
 from occupant_ros.errors import ConfigError
 from occupant_ros.model import Stepper
@@ -89,7 +89,7 @@ def test_at_equal_acceleration_a_bigger_occupant_moves_further_and_a_smaller_one
 
 def test_the_presets_carry_units_and_sources_and_stay_in_the_schema() -> None:
     table = presets()
-    assert set(table) >= {"AF05", "AM50", "AM95"}
+    assert set(table) >= {"AF05", "AF50", "AM50", "AM95"}
     for values in table.values():
         load_model_config("single", overrides=values)
 
@@ -138,7 +138,7 @@ def test_the_node_body_parameter_builds_the_preset_and_refuses_an_unknown_one() 
         P.settings_from_values({"body": "XL"})
     with pytest.raises(ConfigError) as rule:
         preset_overrides("XL")
-    assert str(refused.value) == str(rule.value) == "body: 'XL' is not a preset (AF05, AM50, AM95)"
+    assert str(refused.value) == str(rule.value) == "body: 'XL' is not a preset (AF05, AF50, AM50, AM95)"
 
 
 # the female ERR figures (SAFER Longitudinal females, 81 / 81 mm) on the AF05 body: a prediction, since the
@@ -160,3 +160,26 @@ def test_the_af05_body_meets_the_female_err_figures_within_20_percent(model: str
         assert (abs(err) <= 0.20) != ((model, point) in FEMALE_ERR_UNMET), f"{model} {point}: {100 * err:+.0f} %"
         # the smaller body gains more from the same ERR force, as the females did (81 against 66 / 51 mm)
         assert af05.family(name) > am50.family(name)
+
+
+@pytest.mark.parametrize("male,female,body", [(11, 9, "AM50"), (9, 0, "AM50"), (19, 6, "AM50"), (3, 3, "AM50"),
+                                              (0, 9, "AF50"), (4, 5, "AF50")])
+def test_a_volunteer_group_is_the_middle_body_of_its_majority(male: int, female: int, body: str) -> None:
+    assert group_body(male, female) == body
+
+
+def test_replay_sits_each_recording_at_its_seat_back_with_its_group_body_unless_told_otherwise() -> None:
+    from occupant_ros.evaluation import recording_configs
+    from occupant_ros.recording import open_recording
+    with open_recording(Path(__file__).resolve().parents[1] / "bags" / "safer_lateral_lane_change_standard.mcap") as r:
+        meta = r.metadata
+    assert meta.seat_back_angle_deg == 115.0 and (meta.subjects.male, meta.subjects.female) == (9, 0)
+    cfg, = recording_configs(meta, "double", ["DD"], "lhd", {}, has_err_topic=False)
+    assert math.degrees(cfg.seat.back_angle) == pytest.approx(115.0)
+    assert math.degrees(cfg.posture.theta1) == pytest.approx(115.0)  # the torso starts against the backrest
+    assert cfg.body_scale == load_model_config("double", overrides=preset_overrides("AM50")).body_scale
+    # --body and --set win over the recording's occupant
+    told = {**preset_overrides("AF05"), **backrest_overrides(104.0)}
+    cfg, = recording_configs(meta, "double", ["DD"], "lhd", told, has_err_topic=False)
+    assert math.degrees(cfg.seat.back_angle) == pytest.approx(104.0)
+    assert cfg.body_scale == load_model_config("double", overrides=preset_overrides("AF05")).body_scale

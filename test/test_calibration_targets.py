@@ -36,6 +36,14 @@ def test_shipped_targets_cover_the_published_figures() -> None:
     assert sorted(p.name for p in (REPO / "bags").glob("*.mcap")) == sorted(tr.file.name for tr in t.traces.values())
 
 
+def test_the_study_manoeuvres_carry_their_seat_back_and_body() -> None:
+    m = load_targets().manoeuvres
+    # SAFER Longitudinal's passenger seat (thesis §3.3.1); the female figures on the female body
+    assert m["braking_1g1"].occupant_overrides() == {"seat.back_angle": 112.0, "posture.theta1": 112.0}
+    assert m["braking_1g1_err_female"].body == m["braking_1g1_female"].body == "AF50"
+    assert m["braking_1g1_driver"].occupant_overrides() == {}  # the driver's seat back is not published
+
+
 def test_leaving_a_study_out_keeps_the_others() -> None:
     t = load_targets()
     rest = t.without_study("safer_longitudinal")
@@ -60,6 +68,14 @@ CASES = [
     (("manoeuvres", "braking_1g1", "severity"), "source", DELETE, "manoeuvres.braking_1g1.severity.source"),
     (("manoeuvres", "braking_1g1_err", "err", "force"), "value", -170, "manoeuvres.braking_1g1_err.err.force.value"),
     (("manoeuvres", "braking_1g1"), "speed", 3, "manoeuvres.braking_1g1.speed"),
+    (("manoeuvres", "braking_1g1", "back_angle"), "unit", "rad", "manoeuvres.braking_1g1.back_angle.unit"),
+    (("manoeuvres", "braking_1g1", "back_angle"), "source", DELETE, "manoeuvres.braking_1g1.back_angle.source"),
+    (("manoeuvres", "braking_1g1", "back_angle"), "value", 30.0, "seat.back_angle"),  # beyond the seat's range
+    (("manoeuvres", "braking_1g1", "back_angle"), "value", 155.0, "seat.back_angle"),
+    (("manoeuvres", "braking_1g1_female", "body"), "value", "XL", "manoeuvres.braking_1g1_female.body"),
+    (("manoeuvres", "braking_1g1_female", "body"), "value", ["AF50"], "manoeuvres.braking_1g1_female.body.value"),
+    (("manoeuvres", "braking_1g1_female", "body"), "unit", "kg", "manoeuvres.braking_1g1_female.body.unit"),
+    (("manoeuvres", "braking_1g1_female", "body"), "source", "", "manoeuvres.braking_1g1_female.body.source"),
     (("traces", "graz_combined_standard"), "weight", 0, "traces.graz_combined_standard.weight"),
     (("traces", "graz_combined_standard"), "file", "/abs/x.mcap", "traces.graz_combined_standard.file"),
     ((), "extra", 1, "calibration targets.extra"),
@@ -89,7 +105,8 @@ scalars = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allo
 
 @given(where=st.sampled_from(["figure", "manoeuvre", "top"]), name_index=st.integers(0, 100),
        key=st.sampled_from(["quantity", "value", "unit", "source", "study", "weight", "fit", "point", "generator",
-                            "occupant", "severity", "hold", "version", "steady_window", "traces", "junk"]),
+                            "occupant", "severity", "hold", "version", "steady_window", "traces", "junk",
+                            "back_angle", "body"]),
        value=scalars)
 def test_generated_bad_values_give_a_one_line_targets_error_or_load(where: str, name_index: int, key: str,
                                                                     value: object) -> None:

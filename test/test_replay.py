@@ -163,7 +163,7 @@ def test_family_replay_writes_report_plots_and_output_bag(bag: Path, tmp_path: P
     assert set(entry["metrics"]["iso"]) == {"corridor", "phase", "magnitude", "slope", "overall"}
     assert entry["assumed_reference_values"] == ["reference.head.x.peak_m"]
     rec = doc["recordings"][0]
-    assert rec["metadata"]["seat_back_angle_deg"] == 112.0 and rec["metadata"]["model_seat_back_angle_deg"] == 104.0
+    assert rec["metadata"]["seat_back_angle_deg"] == 112.0 and rec["metadata"]["model_seat_back_angle_deg"] == 112.0
     assert doc["generator"]["occupant_ros"]
     md = (tmp_path / "r" / "report.md").read_text()
     assert "Reference data: reconstructed from published figures" in md

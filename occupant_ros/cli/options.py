@@ -62,7 +62,7 @@ def add_drive_option(parser: argparse.ArgumentParser) -> None:
 def add_override_option(parser: argparse.ArgumentParser, note: str = "") -> None:
     """--set KEY=VALUE and --body NAME (a preset of config/bodies.yaml, applied before --set)."""
     parser.add_argument("--body", metavar="NAME", default=None,
-                        help="occupant size preset of config/bodies.yaml: AF05, AM50 (the reference body, "
+                        help="occupant size preset of config/bodies.yaml: AF05, AF50, AM50 (the reference body, "
                              "the default), AM95; --set body.stature=... body.mass=... for another body")
     parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                         help="override a config/model.yaml value in its file unit (e.g. seat.stiffness=20000) "

@@ -6,6 +6,7 @@ from .inputs import (
     ReferenceChannel,
     parameter_set_names,
     recording_configs,
+    recording_occupant,
     recording_overrides,
     reference_channels,
 )
@@ -18,5 +19,5 @@ __all__ = [
     "OUTPUT_COLUMNS", "Acceptance", "AcceptanceRule", "SetStanding", "accept", "identical_sets", "standings",
     "ChannelMetrics", "IsoRating", "MetricsError", "RecordingReplay", "ReferenceChannel",
     "StreamingResampler", "compare_channel", "corridor_share", "interpolate", "iso18571", "parameter_set_names",
-    "recording_configs", "recording_overrides", "reference_channels", "replay_recording",
+    "recording_configs", "recording_occupant", "recording_overrides", "reference_channels", "replay_recording",
 ]

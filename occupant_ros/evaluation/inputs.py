@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ..bodies import backrest_overrides, group_body, preset_overrides
 from ..config import SetChoice, choose_parameter_sets, load_model_config
 from ..model import ModelConfig
 from ..recording import DatasetMetadata
@@ -46,11 +47,20 @@ def as_choices(sets: Sequence[str | SetChoice]) -> list[SetChoice]:
     return [s if isinstance(s, SetChoice) else SetChoice(s, s, None) for s in sets]
 
 
+def recording_occupant(meta: DatasetMetadata) -> dict[str, Any]:
+    """The occupant a recording implies: its seat-back angle (the torso starting against it) and the body
+    standing for its volunteer group (bodies.group_body), as model.yaml overrides."""
+    return {**backrest_overrides(meta.seat_back_angle_deg),
+            **preset_overrides(group_body(meta.subjects.male, meta.subjects.female))}
+
+
 def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str, Any]:
-    """Config overrides the recording's metadata implies (sensor position, ERR force and timing)."""
+    """Config overrides the recording's metadata implies: the sensor position, the ERR force and timing,
+    and the occupant (recording_occupant)."""
     over: dict[str, Any] = {
         "vehicle.sensor_to_hip_x": float(meta.sensor_to_hip_m[0]),
         "vehicle.sensor_to_hip_y": float(meta.sensor_to_hip_m[1]),
+        **recording_occupant(meta),
     }
     if meta.err_settings is not None:
         over["err.peak_force"] = float(meta.err_settings.force_N)
@@ -62,7 +72,8 @@ def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str,
 
 def recording_configs(meta: DatasetMetadata, model: str, sets: Sequence[str | SetChoice], drive: str,
                       overrides: dict[str, Any], has_err_topic: bool) -> list[ModelConfig]:
-    """One config per set: belt and occupant from the recording, seat-back angle kept as configured."""
+    """One config per set: belt, seat back and occupant from the recording (recording_overrides); `overrides`
+    (--body, --set) win over the recording's."""
     over = {**recording_overrides(meta, has_err_topic), **overrides}
     return [
         load_model_config(model=model, parameter_set=c.name, occupant=meta.occupant, belt=meta.belt,

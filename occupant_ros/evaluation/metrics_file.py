@@ -24,8 +24,9 @@ from .rating import RATE_HZ
 from .replay import RecordingReplay
 
 BACK_ANGLE_NOTE = (
-    "The model keeps its configured seat-back angle for every recording (the thesis used 104° for all "
-    "datasets); the recorded angle is listed for information only."
+    "The model sits at each recording's seat-back angle (its metadata), the torso starting against the "
+    "backrest, and is the body standing for the recording's volunteers (AM50 for a group that is mostly "
+    "male, AF50 for one mostly female); --body and --set seat.back_angle / posture.theta1 override them."
 )
 BUNDLED_SETS = "config/parameter_sets.yaml (bundled)"
 BUNDLED_MODEL = "config/model.yaml (bundled)"

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..bodies import SEXES, preset_overrides, preset_sex, presets
+from ..bodies import SEXES, backrest_overrides, preset_overrides, preset_sex, presets
 from ..config import BMI_RANGE, SCHEMA
 from ..errors import ConfigError, InputError, OccupantError, quote, quote_names
 from .population import population
@@ -110,7 +110,7 @@ def override_keys(names: set[str]) -> tuple[str, ...]:
     if names & {"body", "mass", "bmi"}:
         keys.add("body.mass")
     if "back_angle" in names:
-        keys |= {"seat.back_angle", "posture.theta1"}
+        keys |= set(backrest_overrides(0.0))
     return tuple(sorted(keys))
 
 
@@ -122,7 +122,7 @@ def overrides(cols: Mapping[str, np.ndarray], n: int) -> list[tuple[tuple[str, f
     if "mass" in cols:
         pairs.append(("body.mass", cols["mass"]))
     if "back_angle" in cols:
-        pairs += [("posture.theta1", cols["back_angle"]), ("seat.back_angle", cols["back_angle"])]
+        pairs += [(key, cols["back_angle"]) for key in sorted(backrest_overrides(0.0))]
     if not pairs:
         return None
     values = [np.asarray(v, dtype=float).tolist() for _, v in pairs]

@@ -168,7 +168,7 @@ def _scenarios(targets: Targets, model: str, model_overrides: dict, model_yaml: 
     out = {}
     for name in sorted(wanted):
         m = targets.manoeuvres[name]
-        ov = dict(model_overrides)
+        ov = {**m.occupant_overrides(), **model_overrides}
         if dt is not None:
             ov["numerics.dt"] = dt
         s, t_err, end = manoeuvre_samples(m, dt or 0.001)
@@ -367,8 +367,11 @@ def _resample(t_src, values, t_dst):
     return values[:, idx] * (1.0 - w) + values[:, idx + 1] * w
 
 
-def _recording_base(c: ModelConfig, model_yaml: Path | None, model_overrides: dict) -> ModelConfig:
-    ov = dict(model_overrides)
+def _recording_base(r: TuningRecording, model: str, model_yaml: Path | None, model_overrides: dict) -> ModelConfig:
+    """A recording's base configuration: its occupant unless model_overrides say otherwise (--body, --set),
+    its sensor position and ERR always."""
+    c = r.configs[model]
+    ov = {**r.occupant, **model_overrides}
     ov["vehicle.sensor_to_hip_x"], ov["vehicle.sensor_to_hip_y"] = c.sensor_to_hip
     if c.belt_kind == "err":
         ov["err.peak_force"] = c.err.peak_force
@@ -449,7 +452,7 @@ class Problem:
         recs = recordings or {}
         self.recordings = {k: recs[k] if k in recs else load_recording(t.file) for k, t in targets.traces.items()}
         # each recording's lanes: its occupant, belt, sensor position and ERR, on the base configuration
-        self.recording_base = {k: _recording_base(r.configs[model], model_yaml, self.model_overrides)
+        self.recording_base = {k: _recording_base(r, model, model_yaml, self.model_overrides)
                                for k, r in self.recordings.items()}
         bases = [sc.base for sc in self.scenarios.values()] + list(self.recording_base.values())
         if not bases:

@@ -7,12 +7,13 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..config import MODELS, load_model_config
 from ..errors import RecordingError, TuningError
-from ..evaluation import interpolate, recording_overrides, reference_channels
+from ..evaluation import interpolate, recording_occupant, recording_overrides, reference_channels
 from ..model import ModelConfig
 from ..recording import convention as cv
 from ..recording import open_recording, read_reference_channels, read_vehicle_samples
@@ -30,6 +31,7 @@ class TuningRecording:
     path: Path
     sha256: str
     configs: dict[str, ModelConfig]  # model -> recording's belt/occupant/sensor position, default set
+    occupant: dict[str, Any]  # the recording's seat back and body as model.yaml overrides (recording_occupant)
     samples: np.ndarray  # (T, 6), t relative to the first IMU stamp
     grid: np.ndarray  # (n,) uniform objective grid [s], onset - 0.5 s .. end of the references
     mean: dict[str, np.ndarray]  # channel -> (n,) corridor mean on the grid
@@ -130,6 +132,7 @@ def load_recording(path: Path) -> TuningRecording:
     model_cfgs = {m: load_model_config(model=m, occupant=meta.occupant, belt=meta.belt, overrides=overrides)
                   for m in MODELS}
     return TuningRecording(
-        path=path, sha256=_sha256(path), configs=model_cfgs, samples=samples, grid=grid,
+        path=path, sha256=_sha256(path), configs=model_cfgs, occupant=recording_occupant(meta), samples=samples,
+        grid=grid,
         mean=mean, inner=inner, outer=outer, volunteers=volunteers, missing=missing,
     )

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from ..bodies import backrest_overrides, preset_overrides
+from ..config import check_value
 from ..errors import ConfigError, quote
 from ..loading import read_yaml
 from ..paths import config_dir
@@ -53,10 +55,21 @@ class Manoeuvre:
     left_first: bool = True
     err_force: float | None = None
     err_lead: float | None = None
+    back_angle: float | None = None  # the study's seat back [deg from +X]; None: model.yaml's
+    body: str | None = None  # a preset of config/bodies.yaml standing for the study's volunteers; None: model.yaml's
 
     @property
     def belt(self) -> str:
         return "standard" if self.err_force is None else "err"
+
+    def occupant_overrides(self) -> dict[str, Any]:
+        """The model.yaml overrides of the manoeuvre's seat back and body (none when it names neither)."""
+        over: dict[str, Any] = {}
+        if self.back_angle is not None:
+            over.update(backrest_overrides(self.back_angle))
+        if self.body is not None:
+            over.update(preset_overrides(self.body))
+        return over
 
 
 @dataclass(frozen=True)
@@ -182,7 +195,7 @@ def _manoeuvre(name: str, node: Any) -> Manoeuvre:
     node = _mapping(where, node)
     gen = _choice(f"{where}.generator", node.get("generator"), GENERATORS)
     numbers = MANOEUVRE_NUMBERS[gen]
-    optional = {"err"} | ({"left_first"} if gen == "lane_change" else set())
+    optional = {"err", "back_angle", "body"} | ({"left_first"} if gen == "lane_change" else set())
     _keys(where, node, {"generator", "occupant"} | set(numbers), optional)
     occupant = _choice(f"{where}.occupant", node["occupant"], OCCUPANTS)
     vals = {k: _leaf(f"{where}.{k}", node[k], u) for k, u in numbers.items()}
@@ -195,11 +208,37 @@ def _manoeuvre(name: str, node: Any) -> Manoeuvre:
         _keys(f"{where}.err", err, set(ERR_NUMBERS))
         err_force = _leaf(f"{where}.err.force", err["force"], "N")
         err_lead = _leaf(f"{where}.err.lead", err["lead"], "s")
-    return Manoeuvre(
+    back_angle = _leaf(f"{where}.back_angle", node["back_angle"], "deg") if "back_angle" in node else None
+    body = None
+    if "body" in node:
+        leaf = _mapping(f"{where}.body", node["body"])
+        _keys(f"{where}.body", leaf, {"value", "unit", "source"})
+        if leaf["unit"] != "-":
+            raise TargetsError(f"{where}.body.unit: must be '-', got {quote(leaf['unit'])}")
+        _source(f"{where}.body.source", leaf["source"])
+        body = leaf["value"]
+        if not isinstance(body, str):
+            raise TargetsError(f"{where}.body.value: expected a preset name, got {quote(body)}")
+        try:
+            preset_overrides(body)
+        except ConfigError as exc:
+            raise TargetsError(f"{where}.{exc}") from None
+    m = Manoeuvre(
         name=name, generator=gen, severity_g=vals["severity"], occupant=occupant,
         rise=vals.get("rise", 0.0), hold=vals.get("hold", 0.0), duration=vals.get("duration", 0.0),
-        left_first=left_first, err_force=err_force, err_lead=err_lead,
+        left_first=left_first, err_force=err_force, err_lead=err_lead, back_angle=back_angle, body=body,
     )
+    _check_occupant(where, m)
+    return m
+
+
+def _check_occupant(where: str, m: Manoeuvre) -> None:
+    """A seat back and body the model accepts (model.yaml's kinds and ranges), else TargetsError."""
+    for key, value in m.occupant_overrides().items():
+        try:
+            check_value(key, value)
+        except ConfigError as exc:
+            raise TargetsError(f"{where}: {exc}") from None
 
 
 _FIGURE_KEYS = {
