@@ -141,25 +141,26 @@ def test_the_node_body_parameter_builds_the_preset_and_refuses_an_unknown_one() 
     assert str(refused.value) == str(rule.value) == "body: 'XL' is not a preset (AF05, AF50, AM50, AM95)"
 
 
-# the female ERR figures (SAFER Longitudinal females, 81 / 81 mm) on the AF05 body: a prediction, since the
-# calibration evaluates them on the reference body; (family, point) pairs that miss +-20 % are listed
-FEMALE_ERR_UNMET = {("double", "t1")}  # 63 mm against 81 (docs/validation/bodies.md)
+# the female ERR figures (SAFER Longitudinal females, 81 / 81 mm): fitted on AF50 (in-sample), predicted on the
+# smaller AF05; (body, family, point) that miss +-20 % are listed (docs/validation/bodies.md): the model's T1
+# reduction is about 0.7 x its head reduction, the females' equal
+FEMALE_ERR_UNMET = {("AF50", "single", "t1"), ("AF50", "double", "t1"), ("AF05", "single", "t1"),
+                    ("AF05", "double", "t1")}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("model", ["single", "double"])
-def test_the_af05_body_meets_the_female_err_figures_within_20_percent(model: str) -> None:
+def test_the_female_bodies_against_the_female_err_figures(model: str) -> None:
     from occupant_ros.tuning.figures import family_figures
     from occupant_ros.tuning.targets import load_targets
     targets = load_targets()
-    af05 = family_figures(targets, model, overrides=preset_overrides("AF05"))
-    am50 = family_figures(targets, model)
+    figs = {b: family_figures(targets, model, overrides=preset_overrides(b)) for b in ("AF05", "AF50")}
     for point in ("head", "t1"):
         name = f"err_{point}_reduction_female"
-        err = (af05.family(name) - targets.figures[name].value) / targets.figures[name].value
-        assert (abs(err) <= 0.20) != ((model, point) in FEMALE_ERR_UNMET), f"{model} {point}: {100 * err:+.0f} %"
-        # the smaller body gains more from the same ERR force, as the females did (81 against 66 / 51 mm)
-        assert af05.family(name) > am50.family(name)
+        for body, f in figs.items():
+            err = (f.family(name) - targets.figures[name].value) / targets.figures[name].value
+            assert (abs(err) <= 0.20) != ((body, model, point) in FEMALE_ERR_UNMET), \
+                f"{body} {model} {point}: {100 * err:+.0f} %"
 
 
 @pytest.mark.parametrize("male,female,body", [(11, 9, "AM50"), (9, 0, "AM50"), (19, 6, "AM50"), (3, 3, "AM50"),

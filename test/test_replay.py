@@ -23,7 +23,7 @@ from mcap.reader import make_reader
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
 from occupant_ros.config import load_model_config
-from occupant_ros.evaluation import OUTPUT_COLUMNS, replay_recording
+from occupant_ros.evaluation import OUTPUT_COLUMNS, recording_occupant, replay_recording
 from occupant_ros.model import Stepper
 from occupant_ros.recording import RecordingWriter, open_recording
 from occupant_ros.recording import convention as cv
@@ -100,10 +100,12 @@ def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def own_braking_response(rate: float) -> tuple[np.ndarray, np.ndarray]:
-    """Times [s] and the model's own head x [m] for the test braking input (metric checks only)."""
+    """Times [s] and the model's own head x [m] for the test braking input (metric checks only), in the
+    test recording's seat and body (recording_occupant)."""
     t_rel = np.arange(401) / rate
     cfg = load_model_config(model="double", parameter_set="DD", occupant="passenger", belt="standard",
-                            overrides={"vehicle.sensor_to_hip_x": 0.0, "vehicle.sensor_to_hip_y": 0.0})
+                            overrides={"vehicle.sensor_to_hip_x": 0.0, "vehicle.sensor_to_hip_y": 0.0,
+                                       **recording_occupant(dataset_metadata())})
     samples = np.column_stack((t_rel, braking(t_rel), np.zeros_like(t_rel), np.zeros_like(t_rel),
                                np.full_like(t_rel, np.nan), np.full_like(t_rel, np.nan)))
     return t_rel, Stepper([cfg]).run(samples).head[0, :, 0]

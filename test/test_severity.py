@@ -21,10 +21,8 @@ LOCK_G = load_model_config().belt.lock_acceleration / 9.81
 # (model, set, rule) -> why the calibration could not meet it (docs/validation/calibration.md); checked to be
 # still unmet, so the list cannot go stale
 KNOWN_UNMET: dict[tuple[str, str, str], str] = {
-    ("double", "DG", "gentle_braking_held"): "0.39: the family's compliant end, its soft neck (k_theta2 29 N*m/rad) "
-                                             "lets the head flex forward at 0.3 g as far as the outer corridor asks",
-    ("double", "DF", "gentle_braking_held"): "0.354, within 1 % of the bound: the search traded it for the figures",
-    ("single", "SA", "gentle_braking_held"): "0.354, within 1 % of the bound: the search traded it for the figures",
+    ("double", "DG", "gentle_braking_held"): "0.352, within 1 % of the bound: the family's compliant end; the search "
+                                             "traded it for the figures",
 }
 
 

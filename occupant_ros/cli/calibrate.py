@@ -50,12 +50,12 @@ from ..tuning.targets import STUDIES, load_targets
 
 CALIBRATION_BASE_DIR = "calibration_base"  # under the config directory
 OPTION_SOURCE = {
-    "neck.reference": "calibrated: chosen by leave-one-study-out cross-validation (docs/validation/calibration.md); "
-                      "vehicle = the thesis's spring on theta2 against the vehicle (thesis §3.1.1), torso = on "
-                      "(theta2 - theta1) - (theta2_0 - theta1_0) (docs/model.md)",
-    "belt.lock_sensing": "calibrated: chosen with the cross-validation (docs/validation/calibration.md); "
-                         "per_component = thesis §3.1.2 reading, resultant = the horizontal acceleration's magnitude "
-                         "(docs/model.md)",
+    "neck.reference": "assumed: set by occupant calibrate --neck-reference, chosen before the run, not fitted "
+                      "(docs/validation/calibration.md); vehicle = the thesis's spring on theta2 against the vehicle "
+                      "(thesis §3.1.1), torso = on (theta2 - theta1) - (theta2_0 - theta1_0) (docs/model.md)",
+    "belt.lock_sensing": "assumed: set by occupant calibrate --lock-sensing, chosen before the run, not fitted "
+                         "(docs/validation/calibration.md); per_component = thesis §3.1.2 reading, resultant = the "
+                         "horizontal acceleration's magnitude (docs/model.md)",
 }
 CALIBRATED_SOURCE = "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"
 

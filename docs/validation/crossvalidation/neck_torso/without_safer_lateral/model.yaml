@@ -24,7 +24,7 @@ neck:
 
 muscles:
   rest_posture: {value: hold, unit: "-", source: "assumed: postural tone; the muscles alone hold the initial posture against gravity, as the posture controllers of active human models hold their reference posture (docs/model.md); initial = the thesis (§3.1.1)"}
-  torso_torque_limit: {value: 277.706, unit: N*m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
+  torso_torque_limit: {value: 248.44, unit: N*m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
 
 posture:
   theta1: {value: 104.0, unit: deg, source: "thesis §3.1 (104 deg to the longitudinal axis)"}
@@ -49,11 +49,11 @@ belt:
   lock_acceleration: {value: 4.4145, unit: m/s^2, source: "thesis §2.3, 3.1.2 (0.45 g)"}
   lock_sensing: {value: resultant, unit: "-", source: "assumed: how a vehicle-sensitive retractor's ball or pendulum sensor reads the acceleration (docs/model.md); per_component = thesis §3.1.2 reading, resultant = the horizontal acceleration's magnitude"}
   lock_payout_rate: {value: 0.08, unit: m/s, source: "thesis §3.1.2 (80 mm/s)"}
-  film_spool_slack: {value: 0.0412093, unit: m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
+  film_spool_slack: {value: 0.0532854, unit: m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
   unlock_hold: {value: 0.2, unit: s, source: "assumed: release after 0.2 s of low acceleration, low pay-out rate and slack belt"}
   force_elongation:
-    elongation: {value: [0.0, 0.1], unit: m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md): the chest under the belt at 10 N/mm, within the 10-25 N/mm of quasi-static belt loading; the table derived from it (docs/model.md, Belt characteristic): webbing 7 % strain at 11.1 kN over the belt path plus 0.8 m to the retractor, in series with the chest"}
-    force: {value: [0.0, 2676.7], unit: N, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md): the chest under the belt at 10 N/mm, within the 10-25 N/mm of quasi-static belt loading; the table derived from it (docs/model.md, Belt characteristic): webbing 7 % strain at 11.1 kN over the belt path plus 0.8 m to the retractor, in series with the chest"}
+    elongation: {value: [0.0, 0.1], unit: m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md): the chest under the belt at 13.36 N/mm, within the 10-25 N/mm of quasi-static belt loading; the table derived from it (docs/model.md, Belt characteristic): webbing 7 % strain at 11.1 kN over the belt path plus 0.8 m to the retractor, in series with the chest"}
+    force: {value: [0.0, 3287.1], unit: N, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md): the chest under the belt at 13.36 N/mm, within the 10-25 N/mm of quasi-static belt loading; the table derived from it (docs/model.md, Belt characteristic): webbing 7 % strain at 11.1 kN over the belt path plus 0.8 m to the retractor, in series with the chest"}
 
 err:
   activation_time: {value: null, unit: s, source: "assumed: none; trigger by the input's err signal or set a time"}
@@ -64,9 +64,9 @@ err:
 arms:
   enabled: {value: true, unit: "-", source: "thesis §3.1.2 (driver only)"}
   wheel: {value: [0.45, 0.0, 0.35], unit: m, source: "assumed: steering-wheel grip centre ahead of the sternum"}
-  stiffness: {value: 5446.46, unit: N/m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
-  damping: {value: 144.365, unit: N*s/m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
-  force_limit: {value: 285.367, unit: N, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
+  stiffness: {value: 18595.9, unit: N/m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
+  damping: {value: 960.788, unit: N*s/m, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
+  force_limit: {value: 237.049, unit: N, source: "calibrated: occupant calibrate against config/calibration_targets.yaml (docs/validation/calibration.md)"}
 
 numerics:
   dt: {value: 0.001, unit: s, source: "assumed: largest integration step (inputs up to 1 kHz take one step per sample); accuracy against RK4 at 0.25 ms shown by test"}

@@ -1,8 +1,8 @@
 # Muscle spring-damper and seat-width parameter sets (units below, search bounds thesis Tables 3.2/3.3).
 # Written by `occupant tune` or `occupant calibrate` (docs/tuning.md); `provenance` records how each set was obtained.
 status: calibrated
-source: 'occupant calibrate: PSO [thesis §2.6] of each family''s muscle parameters and the shared restraint characteristics against
-  config/calibration_targets.yaml; see provenance'
+source: "occupant calibrate: PSO [thesis \xA72.6] of each family's muscle parameters and the shared restraint characteristics\
+  \ against config/calibration_targets.yaml; see provenance"
 units:
   k_theta: N*m/rad
   k_phi: N*m/rad
@@ -29,28 +29,29 @@ bounds:
     c_theta2: [10, 400]
     gamma_seat: [0.1, 10]
 single:
-  SA: {k_theta: 1860.19, k_phi: 1066.79, c_theta: 340.708, c_phi: 90.9996, gamma_seat: 9.05737}
-  SB: {k_theta: 1799.49, k_phi: 981.501, c_theta: 323.511, c_phi: 83.1016, gamma_seat: 9.20514}
-  SC: {k_theta: 1740.77, k_phi: 903.034, c_theta: 307.182, c_phi: 75.8892, gamma_seat: 9.35531}
-  SD: {k_theta: 1683.97, k_phi: 830.839, c_theta: 291.677, c_phi: 69.3027, gamma_seat: 9.50794}
-  SE: {k_theta: 1629.03, k_phi: 764.417, c_theta: 276.955, c_phi: 63.2879, gamma_seat: 9.66305}
-  SF: {k_theta: 1575.87, k_phi: 703.304, c_theta: 262.976, c_phi: 57.795, gamma_seat: 9.8207}
-  SG: {k_theta: 1524.45, k_phi: 647.078, c_theta: 249.702, c_phi: 52.779, gamma_seat: 9.98092}
+  SA: {k_theta: 2848.64, k_phi: 983.676, c_theta: 384.078, c_phi: 91.0744, gamma_seat: 8.85584}
+  SB: {k_theta: 2855.54, k_phi: 915.854, c_theta: 211.422, c_phi: 82.8991, gamma_seat: 9.03563}
+  SC: {k_theta: 2862.47, k_phi: 852.708, c_theta: 116.381, c_phi: 75.4577, gamma_seat: 9.21907}
+  SD: {k_theta: 2869.4, k_phi: 793.915, c_theta: 64.0639, c_phi: 68.6842, gamma_seat: 9.40623}
+  SE: {k_theta: 2876.36, k_phi: 739.176, c_theta: 35.265, c_phi: 62.5188, gamma_seat: 9.59719}
+  SF: {k_theta: 2883.33, k_phi: 688.212, c_theta: 19.4122, c_phi: 56.9068, gamma_seat: 9.79203}
+  SG: {k_theta: 2890.32, k_phi: 640.761, c_theta: 10.6858, c_phi: 51.7985, gamma_seat: 9.99082}
 double:
-  DA: {k_theta1: 2277.74, k_phi: 1500.0, k_theta2: 66.1426, c_theta1: 400.0, c_phi: 65.2726, c_theta2: 236.931, gamma_seat: 10.0}
-  DB: {k_theta1: 2221.86, k_phi: 1383.74, k_theta2: 83.886, c_theta1: 399.958, c_phi: 63.6969, c_theta2: 246.875, gamma_seat: 10.0}
-  DC: {k_theta1: 2167.34, k_phi: 1276.49, k_theta2: 106.389, c_theta1: 399.916, c_phi: 62.1593, c_theta2: 257.235, gamma_seat: 10.0}
-  DD: {k_theta1: 2114.16, k_phi: 1177.55, k_theta2: 134.929, c_theta1: 399.875, c_phi: 60.6588, c_theta2: 268.031, gamma_seat: 10.0}
-  DE: {k_theta1: 2062.29, k_phi: 1086.28, k_theta2: 171.125, c_theta1: 399.833, c_phi: 59.1945, c_theta2: 279.279, gamma_seat: 10.0}
-  DF: {k_theta1: 2011.69, k_phi: 1002.08, k_theta2: 217.031, c_theta1: 399.791, c_phi: 57.7656, c_theta2: 291.0, gamma_seat: 10.0}
-  DG: {k_theta1: 1962.33, k_phi: 924.413, k_theta2: 275.251, c_theta1: 399.749, c_phi: 56.3712, c_theta2: 303.212, gamma_seat: 10.0}
+  DA: {k_theta1: 1988.64, k_phi: 1487.4, k_theta2: 137.98, c_theta1: 357.609, c_phi: 100.85, c_theta2: 70.0875, gamma_seat: 8.19413}
+  DB: {k_theta1: 2103.7, k_phi: 1345.17, k_theta2: 150.147, c_theta1: 357.879, c_phi: 86.9769, c_theta2: 90.0909, gamma_seat: 8.47069}
+  DC: {k_theta1: 2225.43, k_phi: 1216.53, k_theta2: 163.388, c_theta1: 358.148, c_phi: 75.0123, c_theta2: 115.803, gamma_seat: 8.75659}
+  DD: {k_theta1: 2354.2, k_phi: 1100.2, k_theta2: 177.796, c_theta1: 358.418, c_phi: 64.6935, c_theta2: 148.854, gamma_seat: 9.05214}
+  DE: {k_theta1: 2490.42, k_phi: 994.994, k_theta2: 193.475, c_theta1: 358.688, c_phi: 55.7942, c_theta2: 191.338, gamma_seat: 9.35767}
+  DF: {k_theta1: 2634.52, k_phi: 899.847, k_theta2: 210.537, c_theta1: 358.958, c_phi: 48.1191, c_theta2: 245.947, gamma_seat: 9.6735}
+  DG: {k_theta1: 2786.96, k_phi: 813.799, k_theta2: 229.103, c_theta1: 359.228, c_phi: 41.4998, c_theta2: 316.142, gamma_seat: 10.0}
 provenance:
   single:
     tool: occupant calibrate (occupant_ros 0.1.0)
-    date_utc: '2026-12-19T20:51:58+00:00'
-    targets: {file: calibration_targets.yaml, sha256: 22a21bf097e3b9189c9c5c01d551573459a251f6597a59601146d71161e19f57, excluded_study: safer_longitudinal}
+    date_utc: '2026-12-20T06:12:01+00:00'
+    targets: {file: calibration_targets.yaml, sha256: e6851a4e5dde4b589bf1bc31f41a4f5c1cd75078e0bca0cf29a5b2b63d714e87, excluded_study: safer_longitudinal}
     base: calibration_base/ (model.yaml, parameter_sets.yaml)
     model_options: {neck.reference: torso}
+    body: the reference body
     family: set j = A^(1 - j/6) G^(j/6) per muscle parameter; set j follows corridor fraction j/6
     stage: '2: family, restraint of stage 1 fixed'
     seed: 0
@@ -72,22 +73,23 @@ provenance:
         G.c_theta: [10.0, 400.0]
         G.c_phi: [10.0, 400.0]
         G.gamma_seat: [0.1, 10.0]
-    restraint: {film_spool_slack: 0.051302, chest_stiffness: 24084.204454, arms_stiffness: 13855.31546, arms_damping: 1500.434161,
-      arms_force_limit: 397.626627, torso_torque_limit: 347.318806}
+    restraint: {film_spool_slack: 0.03855, chest_stiffness: 24989.391344, arms_stiffness: 7856.01919, arms_damping: 1725.263176,
+      arms_force_limit: 424.767432, torso_torque_limit: 276.253909}
     restraint_units: {film_spool_slack: m, chest_stiffness: N/m, arms_stiffness: N/m, arms_damping: N*s/m, arms_force_limit: N,
       torso_torque_limit: N*m}
-    objective: 0.143878
-    initial_objective: 0.235042
-    family_figures: {lateral_err_head_reduction_right: 0.08951, lateral_err_head_reduction_left: 0.0797, lateral_err_chest_reduction_right: 0.08951,
-      lateral_err_chest_reduction_left: 0.0797}
-    wall_time_s: 117.7
+    objective: 0.150673
+    initial_objective: 0.227674
+    family_figures: {lateral_err_head_reduction_right: 0.09073, lateral_err_head_reduction_left: 0.08424, lateral_err_chest_reduction_right: 0.09073,
+      lateral_err_chest_reduction_left: 0.08424}
+    wall_time_s: 58.9
     reference_note: published figures (calibration_targets.yaml) and reconstructed recordings (bags/)
   double:
     tool: occupant calibrate (occupant_ros 0.1.0)
-    date_utc: '2026-12-19T20:51:58+00:00'
-    targets: {file: calibration_targets.yaml, sha256: 22a21bf097e3b9189c9c5c01d551573459a251f6597a59601146d71161e19f57, excluded_study: safer_longitudinal}
+    date_utc: '2026-12-20T06:12:01+00:00'
+    targets: {file: calibration_targets.yaml, sha256: e6851a4e5dde4b589bf1bc31f41a4f5c1cd75078e0bca0cf29a5b2b63d714e87, excluded_study: safer_longitudinal}
     base: calibration_base/ (model.yaml, parameter_sets.yaml)
     model_options: {neck.reference: torso}
+    body: the reference body
     family: set j = A^(1 - j/6) G^(j/6) per muscle parameter; set j follows corridor fraction j/6
     stage: '1: family + restraint'
     seed: 0
@@ -119,13 +121,13 @@ provenance:
         G.c_phi: [10.0, 400.0]
         G.c_theta2: [10.0, 400.0]
         G.gamma_seat: [0.1, 10.0]
-    restraint: {film_spool_slack: 0.051302, chest_stiffness: 24084.204454, arms_stiffness: 13855.31546, arms_damping: 1500.434161,
-      arms_force_limit: 397.626627, torso_torque_limit: 347.318806}
+    restraint: {film_spool_slack: 0.03855, chest_stiffness: 24989.391344, arms_stiffness: 7856.01919, arms_damping: 1725.263176,
+      arms_force_limit: 424.767432, torso_torque_limit: 276.253909}
     restraint_units: {film_spool_slack: m, chest_stiffness: N/m, arms_stiffness: N/m, arms_damping: N*s/m, arms_force_limit: N,
       torso_torque_limit: N*m}
-    objective: 0.173817
-    initial_objective: 0.194944
-    family_figures: {lateral_err_head_reduction_right: 0.08989, lateral_err_head_reduction_left: 0.05012, lateral_err_chest_reduction_right: 0.09055,
-      lateral_err_chest_reduction_left: 0.05082}
-    wall_time_s: 325.2
+    objective: 0.169239
+    initial_objective: 0.184639
+    family_figures: {lateral_err_head_reduction_right: 0.08927, lateral_err_head_reduction_left: 0.05534, lateral_err_chest_reduction_right: 0.08994,
+      lateral_err_chest_reduction_left: 0.05605}
+    wall_time_s: 313.8
     reference_note: published figures (calibration_targets.yaml) and reconstructed recordings (bags/)
