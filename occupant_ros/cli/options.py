@@ -63,7 +63,7 @@ def add_body_option(parser: argparse.ArgumentParser,
                     note: str = "; --set body.stature=... body.mass=... for another body") -> None:
     """--body NAME: an occupant preset of config/bodies.yaml (body_overrides reads it)."""
     parser.add_argument("--body", metavar="NAME", default=None,
-                        help="occupant size preset of config/bodies.yaml: AF05, AM50 (the reference body, "
+                        help="occupant size preset of config/bodies.yaml: AF05, AF50, AM50 (the reference body, "
                              "the default), AM95" + note)
 
 

@@ -22,7 +22,7 @@ from ..tuning import (
     tune,
     write_parameter_sets,
 )
-from ..tuning.calibration import _recording_base
+from ..tuning.calibration import recording_base
 from .options import add_body_option, add_model_option, add_parameter_sets_option, body_overrides
 
 
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     if body:
         log(f"body {args.body}: " + ", ".join(f"{k} {v:g}" for k, v in sorted(body.items())))
         for rec in recordings:  # each recording's configuration, rebuilt with the preset's keys
-            rec.configs = {m: _recording_base(c, None, body) for m, c in rec.configs.items()}
+            rec.configs = {m: recording_base(rec, m, None, body) for m in rec.configs}
     result = tune(recordings, args.model, args.target, settings, args.seed, bounds, log=log)
     if prefix is not None:
         for ts in result.sets:
