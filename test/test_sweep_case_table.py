@@ -74,17 +74,19 @@ def _outside(name: str) -> st.SearchStrategy:
 
 _TEXT = st.text(st.characters(blacklist_categories=("Cs", "Cc")), min_size=1, max_size=8).filter(
     lambda s: s.strip() == s and "," not in s and '"' not in s)
-_NUMERIC = ("stature", "mass", "bmi", "back_angle")
+_NUMERIC = ("stature", "mass", "bmi", "back_angle", "lean", "lean_side", "head_angle")
 _BAD = st.one_of(
-    st.tuples(st.just("body"), _TEXT.filter(lambda s: s not in ("AF05", "AM50", "AM95"))),
+    st.tuples(st.just("body"), _TEXT.filter(lambda s: s not in ("AF05", "AF50", "AM50", "AM95"))),
     st.tuples(st.just("sex"), _TEXT.filter(lambda s: s not in ("female", "male"))),
     st.tuples(st.sampled_from(_NUMERIC), st.sampled_from(["nan", "inf", "-inf", "abc", "true", ""])),
     *(st.tuples(st.just(n), _outside(n).map(repr)) for n in _NUMERIC),
 )
-_GOOD = {"body": "AM50", "sex": "female", "stature": "1.7", "mass": "70", "bmi": "24", "back_angle": "110"}
+_GOOD = {"body": "AM50", "sex": "female", "stature": "1.7", "mass": "70", "bmi": "24", "back_angle": "110",
+         "lean": "80", "lean_side": "92", "head_angle": "100"}
 # the columns a bad value of each factor is given in, the others good, so only the bad value is wrong
 _WITH = {"body": ("body", "back_angle"), "sex": ("sex", "stature", "mass"), "stature": ("stature", "mass"),
-         "mass": ("stature", "mass"), "bmi": ("stature", "bmi"), "back_angle": ("back_angle",)}
+         "mass": ("stature", "mass"), "bmi": ("stature", "bmi"), "back_angle": ("back_angle",),
+         "lean": ("back_angle", "lean"), "lean_side": ("lean_side",), "head_angle": ("head_angle",)}
 
 
 @given(bad=_BAD, row=st.integers(0, 1))

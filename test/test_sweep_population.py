@@ -130,6 +130,28 @@ def test_a_drawn_case_equals_simulate_with_its_stature_mass_and_backrest(tmp_pat
         "double", overrides=dict(body))
 
 
+POSTURES = {"length": 1.2, "rate": 500.0, "fixed": {"manoeuvre": "braking", "onset": 0.2, "rise": 0.1},
+            "grid": {"severity_g": [1.0], "lean": [60.0, 104.0], "lean_side": [90.0, 95.0],
+                     "head_angle": [100.0], "back_angle": [104.0, 112.0]}}
+
+
+def test_posture_factors_set_the_initial_posture_as_simulate_does(tmp_path: Path) -> None:
+    from occupant_ros.config import load_model_config
+    from occupant_ros.sweep import Variant
+
+    _, table = sweep(tmp_path, POSTURES)
+    rows = table.to_pylist()
+    assert len(rows) == 8 and {(r["lean"], r["lean_side"], r["back_angle"]) for r in rows} == {
+        (a, b, c) for a in (60.0, 104.0) for b in (90.0, 95.0) for c in (104.0, 112.0)}
+    for row in rows:  # a lean sets the torso's angle; the backrest moves the seat back only
+        keys = (("posture.phi", row["lean_side"]), ("posture.theta1", row["lean"]),
+                ("posture.theta2", row["head_angle"]), ("seat.back_angle", row["back_angle"]))
+        assert settings().config(Variant("DD", "passenger", "standard", "lhd", keys)) == load_model_config(
+            "double", overrides=dict(keys))
+    leaning = {r["lean"]: r["head_excursion"] for r in rows if r["lean_side"] == 90.0 and r["back_angle"] == 104.0}
+    assert leaning[60.0] != leaning[104.0]  # the posture reaches the model
+
+
 @pytest.mark.slow
 def test_the_population_summary_is_the_quantiles_of_the_results(tmp_path: Path) -> None:
     out, table = sweep(tmp_path, DRAWN)
@@ -168,7 +190,11 @@ BAD_FACTORS = st.one_of(
     st.tuples(st.just("bmi"), st.one_of(st.floats(60.001, 1e4), st.floats(-10, 12.999))),
     st.tuples(st.just("back_angle"), st.one_of(st.floats(150.001, 1e4), st.floats(-1e4, 59.999),
                                                 st.just(-math.inf))),
-    st.tuples(st.just("body"), st.text(min_size=1, max_size=8).filter(lambda s: s not in ("AF05", "AM50", "AM95"))),
+    st.tuples(st.just("lean"), st.one_of(st.floats(150.001, 1e4), st.floats(-1e4, 39.999), st.just(math.nan))),
+    st.tuples(st.just("lean_side"), st.one_of(st.floats(135.001, 1e4), st.floats(-1e4, 44.999))),
+    st.tuples(st.just("head_angle"), st.one_of(st.floats(150.001, 1e4), st.floats(-1e4, 29.999), st.just("up"))),
+    st.tuples(st.just("body"), st.text(min_size=1, max_size=8).filter(
+        lambda s: s not in ("AF05", "AF50", "AM50", "AM95"))),
     st.tuples(st.just("sex"), st.text(max_size=8).filter(lambda s: s not in ("female", "male"))),
 )
 
@@ -196,6 +222,7 @@ def test_bad_occupant_factors_are_one_line_exit_2_before_any_work(bad, section, 
     ({"fixed": {"mass": 70.0, "bmi": 22.0, "stature": 1.7}}, "mass and bmi"),
     ({"fixed": {"bmi": 22.0}}, "bmi needs a stature"),
     ({"fixed": {"sex": "female"}}, "sex alone changes nothing"),
+    ({"grid": {"lean": [60.0, 150.0], "back_angle": [100.0]}}, "posture.theta1 150, seat.back_angle 100) is refused"),
     ({"seed": 1, "random": {"draws": 2, "body": {"population": "ansur2"}}}, "add a sex factor"),
     ({"seed": 1, "random": {"draws": 2, "sex": {"choice": ["male"]}, "body": {"population": "nhanes"}}},
      "'nhanes' is not in config/population.yaml"),

@@ -37,6 +37,9 @@ FACTORS: dict[str, tuple[str, str]] = {
     "mass": ("kg", "float"),
     "bmi": ("kg/m^2", "float"),  # mass = bmi x stature^2
     "back_angle": ("deg", "float"),  # the backrest, and the torso's initial angle against it
+    "lean": ("deg", "float"),  # the torso's initial angle (posture.theta1), e.g. 60: leaning forward off the backrest
+    "lean_side": ("deg", "float"),  # its azimuth (posture.phi)
+    "head_angle": ("deg", "float"),  # the head's initial angle (posture.theta2)
 }
 CHOICES = {"manoeuvre": tuple(sorted(GENERATORS)), "occupant": OCCUPANTS, "drive": DRIVES, "belt": BELTS}
 # valid ranges of the float factors (inclusive)

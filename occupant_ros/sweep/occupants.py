@@ -2,9 +2,10 @@
 
 Factors (docs/sweep.md, "Occupant factors"): ``body`` (a preset of config/bodies.yaml, or
 ``{population: NAME}`` in ``random``: stature and mass drawn by sex from
-config/population.yaml), ``sex``, ``stature`` [m], ``mass`` [kg] or ``bmi`` [kg/m^2], and
-``back_angle`` [deg]. They reach the model as per-case overrides of the model.yaml keys
-body.stature, body.mass, seat.back_angle and posture.theta1 -- the keys `occupant
+config/population.yaml), ``sex``, ``stature`` [m], ``mass`` [kg] or ``bmi`` [kg/m^2],
+``back_angle`` [deg], and the initial posture ``lean``, ``lean_side``, ``head_angle`` [deg].
+They reach the model as per-case overrides of the model.yaml keys body.stature, body.mass,
+seat.back_angle and posture.* -- the keys `occupant
 simulate --set` sets -- so a case's configuration is load_model_config's, with the
 occupant scaled by the one BodyScale.
 """
@@ -22,10 +23,15 @@ from ..config import BMI_RANGE, SCHEMA
 from ..errors import ConfigError, InputError, OccupantError, quote
 from .population import population
 
-BODY_FACTORS = ("body", "sex", "stature", "mass", "bmi", "back_angle")
+# the initial posture (docs/model.md, "Initial posture"): factor -> its model.yaml key [deg]; `lean` is the
+# torso's angle from +X (a forward lean away from the backrest), `lean_side` its azimuth (below 90: towards +Y),
+# `head_angle` the head's
+POSTURE_FACTORS = {"lean": "posture.theta1", "lean_side": "posture.phi", "head_angle": "posture.theta2"}
+BODY_FACTORS = ("body", "sex", "stature", "mass", "bmi", "back_angle", *POSTURE_FACTORS)
 SIZE_FACTORS = ("stature", "mass", "bmi")
 Z_KEY = "body#z"  # the population draw's standard-normal pairs (N, 2), internal to Design.columns
-UNITS = {"body": "-", "sex": "-", "stature": "m", "mass": "kg", "bmi": "kg/m^2", "back_angle": "deg"}
+UNITS = {"body": "-", "sex": "-", "stature": "m", "mass": "kg", "bmi": "kg/m^2", "back_angle": "deg",
+         **dict.fromkeys(POSTURE_FACTORS, "deg")}
 
 
 def _range(key: str) -> tuple[float, float]:
@@ -35,7 +41,8 @@ def _range(key: str) -> tuple[float, float]:
 # the backrest angle is also the torso's initial angle: both keys' ranges hold
 RANGES = {"stature": _range("body.stature"), "mass": _range("body.mass"), "bmi": BMI_RANGE,
           "back_angle": (max(_range("seat.back_angle")[0], _range("posture.theta1")[0]),
-                         min(_range("seat.back_angle")[1], _range("posture.theta1")[1]))}
+                         min(_range("seat.back_angle")[1], _range("posture.theta1")[1])),
+          **{name: _range(key) for name, key in POSTURE_FACTORS.items()}}
 
 
 def check_name(where: str, name: str, v: str) -> None:
@@ -113,6 +120,7 @@ def override_keys(names: set[str]) -> tuple[str, ...]:
         keys.add("body.mass")
     if "back_angle" in names:
         keys |= set(backrest_overrides(0.0))
+    keys |= {key for name, key in POSTURE_FACTORS.items() if name in names}
     return tuple(sorted(keys))
 
 
@@ -123,8 +131,10 @@ def overrides(cols: Mapping[str, np.ndarray], n: int) -> list[tuple[tuple[str, f
         pairs.append(("body.stature", cols["stature"]))
     if "mass" in cols:
         pairs.append(("body.mass", cols["mass"]))
-    if "back_angle" in cols:
-        pairs += [(key, cols["back_angle"]) for key in sorted(backrest_overrides(0.0))]
+    if "back_angle" in cols:  # the torso against the backrest, unless a lean sets its angle
+        pairs += [(key, cols["back_angle"]) for key in sorted(backrest_overrides(0.0))
+                  if POSTURE_FACTORS["lean"] != key or "lean" not in cols]
+    pairs += [(key, cols[name]) for name, key in POSTURE_FACTORS.items() if name in cols]
     if not pairs:
         return None
     values = [np.asarray(v, dtype=float).tolist() for _, v in pairs]
@@ -166,9 +176,13 @@ def candidate_bodies(design) -> list[dict[str, float]]:
                     body["body.mass"] = m * s * s if kind == "bmi" else m
                 sizes.append(body)
     angles = _extremes(design, "back_angle")
-    if not angles:
-        return sizes
-    return [{**b, "seat.back_angle": a, "posture.theta1": a} for b in sizes for a in angles]
+    if angles:
+        sizes = [{**b, **backrest_overrides(a)} for b in sizes for a in angles]
+    for name, key in POSTURE_FACTORS.items():  # each posture factor's extremes, with every body and backrest
+        values = _extremes(design, name)
+        if values:
+            sizes = [{**b, key: v} for b in sizes for v in values]
+    return sizes
 
 
 def check_against(where: str, design, settings) -> None:
