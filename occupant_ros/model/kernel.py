@@ -40,11 +40,16 @@ from .layout import METHOD_VERLET, N_STATE, Aux, Out, Param, Sample, State
 
 _JIT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 # functions called per step are inlined into advance_lane at numba-IR level: a call that
-# passes arrays marshals each array's fields and reference-counts it (atomic operations),
-# about a fifth of the instructions per sample (callgrind); results stay bit for bit the same.
+# passes arrays marshals each array's fields; results stay bit for bit the same.
 # advance_lane itself is compiled once for its callers: inlined into them, numba took more
 # than 5 minutes of CPU to compile one (docs/performance-log.md)
 _HOT: dict[str, Any] = dict(inline="always", **_JIT)
+# the sample step and the loops around it allocate nothing, so they are compiled without numba's
+# reference counting (numba's per-function `_nrt` option): every array they see is owned by a
+# caller for the whole call. With it, each inlined helper took and dropped a reference on each
+# array argument, a call and an atomic operation each, about 40 % of a Verlet step's time
+# (docs/performance-log.md). A function compiled so must not create an array.
+_STEP: dict[str, Any] = dict(_nrt=False, **_JIT)
 
 
 # --- kinematics ---------------------------------------------------------------
@@ -329,7 +334,7 @@ def hip_frame(p, ax, ay, w, wd):
     return ax - wd * ry - w * w * rx, ay + wd * rx - w * w * ry, w, wd
 
 
-@njit(**_JIT)
+@njit(**_STEP)
 def rk4_step(x, t, h, frame0, frame1, p, aux):
     """One classical RK4 step of size h from t, in place on x (N_STATE,).
 
@@ -531,17 +536,83 @@ def write_output(x, tr, p, aux, out):
     out[Out.DIVERGED] = 1.0 if state_diverged(x, p) else 0.0
 
 
-@njit(**_JIT)
+@njit(**_HOT)
+def _yaw_acc(p, aux, dt_s, yaw_rate_new, yaw_acc_new):
+    """The sample's yaw acceleration [rad/s^2]: as given, or (NaN) the first-order filtered derivative of
+    the yaw rate (time constant YAW_TAU) over the dt_s [s] since the previous sample."""
+    if not math.isnan(yaw_acc_new):
+        return yaw_acc_new
+    yaw_acc_old = aux[Aux.PREV_YAW_ACC]
+    raw = (yaw_rate_new - aux[Aux.PREV_YAW_RATE]) / dt_s
+    return yaw_acc_old + dt_s / (p[Param.YAW_TAU] + dt_s) * (raw - yaw_acc_old)
+
+
+@njit(**_HOT)
+def _frame_at(frame0, frame1, frac):
+    """The hip frame (ax, ay, w, wd) the fraction frac of the way from frame0 to frame1."""
+    return (frame0[0] + frac * (frame1[0] - frame0[0]), frame0[1] + frac * (frame1[1] - frame0[1]),
+            frame0[2] + frac * (frame1[2] - frame0[2]), frame0[3] + frac * (frame1[3] - frame0[3]))
+
+
+@njit(**_HOT)
+def _sub_steps(p, dt_s):
+    """(number of sub-steps, their size [s]) over dt_s [s]: none longer than DT, nor (Verlet) STABLE_STEP."""
+    h_max = p[Param.DT]
+    if 0.0 < p[Param.STABLE_STEP] < h_max and p[Param.METHOD] == METHOD_VERLET:
+        h_max = p[Param.STABLE_STEP]
+    n_sub = int(math.ceil(dt_s / h_max - 1e-9))
+    if n_sub < 1:
+        n_sub = 1
+    return n_sub, dt_s / n_sub
+
+
+@njit(**_HOT)
+def _err_trigger(p, aux, err_signal, t_new):
+    """ERR trigger by the input signal: rising edge starts, falling edge releases (the time trigger is set
+    once at reset, see Stepper); NaN: no signal."""
+    if p[Param.ERR_ON] == 0.0 or math.isnan(err_signal):
+        return
+    on = err_signal > 0.5
+    if on and aux[Aux.ERR_SIGNAL] == 0.0:
+        aux[Aux.ERR_ON] = t_new
+        aux[Aux.ERR_OFF] = math.nan
+        aux[Aux.QDD_VALID] = 0.0
+    elif (not on) and aux[Aux.ERR_SIGNAL] != 0.0:
+        aux[Aux.ERR_OFF] = t_new
+        aux[Aux.QDD_VALID] = 0.0
+    aux[Aux.ERR_SIGNAL] = 1.0 if on else 0.0
+
+
+@njit(**_HOT)
+def _finish_sample(x, tr, p, aux, out, sample, yaw_acc_new, length):
+    """After the integration to the sample's time: the ERR trigger, the sample kept as the previous one,
+    the belt force and the output row (tr = _trig(q), length: the belt path [m])."""
+    t_new = sample[Sample.T]
+    _err_trigger(p, aux, sample[Sample.ERR], t_new)
+    aux[Aux.PREV_T] = t_new
+    aux[Aux.PREV_AX] = sample[Sample.AX]
+    aux[Aux.PREV_AY] = sample[Sample.AY]
+    aux[Aux.PREV_YAW_RATE] = sample[Sample.YAW_RATE]
+    aux[Aux.PREV_YAW_ACC] = yaw_acc_new
+    tension, fe = _belt_tension(p, aux, length, t_new)
+    aux[Aux.BELT_FORCE] = tension
+    aux[Aux.ERR_FORCE] = fe
+    write_output(x, tr, p, aux, out)
+
+
+@njit(**_STEP)
 def advance_lane(x, aux, p, sample, out):
     """Advance one lane to the time of ``sample`` and write its output row.
 
     x (N_STATE,), aux (N_AUX,), p (N_PARAM,), sample (N_SAMPLE,), out (N_OUT,).
     The first sample after a reset only sets the time origin. Callers
     guarantee finite ax, ay, yaw rate and strictly increasing time.
+    The sub-step loop stays in this body, not in a helper of its own: numba processes an inlined
+    body again at each level it is inlined through, and with the loop one level deeper `occupant
+    warmup` took 1.6 times the CPU time (docs/performance-log.md).
     """
     t_new = sample[Sample.T]
     ax_new, ay_new, yaw_rate_new = sample[Sample.AX], sample[Sample.AY], sample[Sample.YAW_RATE]
-    err_signal = sample[Sample.ERR]
     yaw_acc_new = sample[Sample.YAW_ACC]
     if aux[Aux.STARTED] == 0.0:
         tr = _trig(x[State.THETA1], x[State.PHI], x[State.THETA2])
@@ -551,20 +622,10 @@ def advance_lane(x, aux, p, sample, out):
             yaw_acc_new = 0.0
     else:
         t_old = aux[Aux.PREV_T]
-        dt_s = t_new - t_old
-        yaw_acc_old = aux[Aux.PREV_YAW_ACC]
-        if math.isnan(yaw_acc_new):
-            # first-order filtered derivative of the yaw rate (time constant YAW_TAU)
-            raw = (yaw_rate_new - aux[Aux.PREV_YAW_RATE]) / dt_s
-            yaw_acc_new = yaw_acc_old + dt_s / (p[Param.YAW_TAU] + dt_s) * (raw - yaw_acc_old)
-        h_max = p[Param.DT]
-        if 0.0 < p[Param.STABLE_STEP] < h_max and p[Param.METHOD] == METHOD_VERLET:
-            h_max = p[Param.STABLE_STEP]
-        n_sub = int(math.ceil(dt_s / h_max - 1e-9))
-        if n_sub < 1:
-            n_sub = 1
-        h = dt_s / n_sub
+        yaw_acc_new = _yaw_acc(p, aux, t_new - t_old, yaw_rate_new, yaw_acc_new)
+        n_sub, h = _sub_steps(p, t_new - t_old)
         ax_old, ay_old, yaw_rate_old = aux[Aux.PREV_AX], aux[Aux.PREV_AY], aux[Aux.PREV_YAW_RATE]
+        yaw_acc_old = aux[Aux.PREV_YAW_ACC]
         frame_end = hip_frame(p, ax_old, ay_old, yaw_rate_old, yaw_acc_old)
         for k in range(n_sub):
             frac = (k + 1) / n_sub  # of the way from the previous sample to this one
@@ -574,15 +635,12 @@ def advance_lane(x, aux, p, sample, out):
                                   yaw_acc_old + frac * (yaw_acc_new - yaw_acc_old))
             t_step = t_old + k * h
             h_rest = h
-            if p[Param.BELT_ON] != 0.0 and aux[Aux.LOCKED] == 0.0:
+            if p[Param.BELT_ON] != 0.0 and aux[Aux.LOCKED] == 0.0:  # once locked, the sensor cannot matter
                 # the sensor trips inside the step: end a step there and lock, so the lock
                 # instant is not rounded up to the step's end
                 frac = acc_lock_fraction(p, frame_start, frame_end)
                 if frac < 1.0:
-                    frame_cross = (frame_start[0] + frac * (frame_end[0] - frame_start[0]),
-                                   frame_start[1] + frac * (frame_end[1] - frame_start[1]),
-                                   frame_start[2] + frac * (frame_end[2] - frame_start[2]),
-                                   frame_start[3] + frac * (frame_end[3] - frame_start[3]))
+                    frame_cross = _frame_at(frame_start, frame_end, frac)
                     h_part = frac * h
                     if h_part > 0.0:
                         tr = scheme_step(x, t_step, h_part, frame_start, frame_cross, p, aux)
@@ -600,27 +658,15 @@ def advance_lane(x, aux, p, sample, out):
                 aux[Aux.QDD_VALID] = 0.0  # the kept acceleration had the other belt state
             if k + 1 < n_sub and state_diverged(x, p):  # (write_output checks the last sub-step)
                 break
-    # ERR trigger by the input signal: rising edge starts, falling edge releases
-    # (the time trigger is set once at reset, see Stepper)
-    if p[Param.ERR_ON] != 0.0 and not math.isnan(err_signal):
-        on = err_signal > 0.5
-        if on and aux[Aux.ERR_SIGNAL] == 0.0:
-            aux[Aux.ERR_ON] = t_new
-            aux[Aux.ERR_OFF] = math.nan
-            aux[Aux.QDD_VALID] = 0.0
-        elif (not on) and aux[Aux.ERR_SIGNAL] != 0.0:
-            aux[Aux.ERR_OFF] = t_new
-            aux[Aux.QDD_VALID] = 0.0
-        aux[Aux.ERR_SIGNAL] = 1.0 if on else 0.0
-    aux[Aux.PREV_T] = t_new
-    aux[Aux.PREV_AX] = ax_new
-    aux[Aux.PREV_AY] = ay_new
-    aux[Aux.PREV_YAW_RATE] = yaw_rate_new
-    aux[Aux.PREV_YAW_ACC] = yaw_acc_new
-    tension, fe = _belt_tension(p, aux, length, t_new)
-    aux[Aux.BELT_FORCE] = tension
-    aux[Aux.ERR_FORCE] = fe
-    write_output(x, tr, p, aux, out)
+    _finish_sample(x, tr, p, aux, out, sample, yaw_acc_new, length)
+
+
+@njit(**_STEP)
+def _advance_rows(x, aux, p, samples, out):
+    """One lane through samples (T, N_SAMPLE) into out (T, N_OUT). Compiled once for both loops below,
+    without reference counting (as advance_lane), so the rows' views per sample cost no atomic operation."""
+    for k in range(samples.shape[0]):
+        advance_lane(x, aux, p, samples[k], out[k])
 
 
 @njit(**_JIT)
@@ -631,14 +677,6 @@ def run_lanes_serial(x, aux, p, samples, out):
         si = 0 if samples.shape[0] == 1 else i
         pi = 0 if p.shape[0] == 1 else i
         _advance_rows(x[i], aux[i], p[pi], samples[si], out[i])
-
-
-@njit(**_HOT)
-def _advance_rows(x, aux, p, samples, out):
-    """One lane through samples (T, N_SAMPLE) into out (T, N_OUT); the lane's views of x, aux and p are made
-    once, not per sample (each view of an array is a reference count taken and dropped, two atomic operations)."""
-    for k in range(samples.shape[0]):
-        advance_lane(x, aux, p, samples[k], out[k])
 
 
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
@@ -789,7 +827,7 @@ def static_equilibrium(p, q_start, tol, max_iter):
 from .layout import N_OUT, Summary  # noqa: E402  (kept beside the code that uses it)
 
 
-@njit(**_JIT)
+@njit(**_HOT)
 def _track_peaks(summary, base, x, y, t):
     """Running peaks of one point: signed x and y of largest magnitude, resultant, times."""
     if abs(x) > abs(summary[base]):
@@ -804,7 +842,7 @@ def _track_peaks(summary, base, x, y, t):
         summary[base + 5] = t
 
 
-@njit(**_JIT)
+@njit(**_STEP)
 def summarize_lane(x, aux, p, samples, crash_time, row, summary):
     """Advance one lane through samples (T, N_SAMPLE) and reduce its outputs into summary (N_SUMMARY,).
 
