@@ -47,7 +47,7 @@ _HOT: dict[str, Any] = dict(inline="always", **_JIT)
 # the sample step and the loops around it allocate nothing, so they are compiled without numba's
 # reference counting (numba's per-function `_nrt` option): every array they see is owned by a
 # caller for the whole call. With it, each inlined helper took and dropped a reference on each
-# array argument, a call and an atomic operation each, about 40 % of a Verlet step's time
+# array argument, a call and an atomic operation each, about half of a Verlet step's time
 # (docs/performance-log.md). A function compiled so must not create an array.
 _STEP: dict[str, Any] = dict(_nrt=False, **_JIT)
 
