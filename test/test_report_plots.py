@@ -13,7 +13,7 @@ import pytest
 from helpers import REPO
 from matplotlib.image import imread
 
-from occupant_ros.cli import report
+from occupant_ros.cli import report_plots
 from occupant_ros.evaluation import replay_recording
 
 BAGS = {name: REPO / "bags" / f"{name}.mcap" for name in
@@ -40,7 +40,7 @@ def test_every_text_is_inside_the_figure_and_legends_clear_the_axes(replays: dic
     from matplotlib.text import Text
 
     seen: list[str] = []
-    save = report._save_png
+    save = report_plots._save_png
 
     def checked_save(fig, path: Path) -> None:
         fig.canvas.draw()
@@ -71,21 +71,21 @@ def test_every_text_is_inside_the_figure_and_legends_clear_the_axes(replays: dic
         assert "corridor" in titles and "reconstructed from published figures" in titles, path.name
         save(fig, path)
 
-    monkeypatch.setattr(report, "_save_png", checked_save)
+    monkeypatch.setattr(report_plots, "_save_png", checked_save)
     # long labels, as sets from several files get (STEM:NAME), need a wider legend margin
     rec = replays["graz_combined_standard"]
     long = dataclasses.replace(rec, parameter_sets=[f"a_tuned_family_file:{s}" for s in rec.parameter_sets])
     for r in [*replays.values(), long]:
-        written = _in_fresh_thread(report.plot_recording, r, tmp_path)
+        written = _in_fresh_thread(report_plots.plot_recording, r, tmp_path)
         assert all(p.stat().st_size > 10_000 for p in written)
     assert len(seen) == 4 * 3  # overview, head, T1 of each
 
 
 def test_a_reused_figure_draws_the_next_recording_as_a_fresh_one(replays: dict, tmp_path: Path) -> None:
     first, second = replays["graz_combined_standard"], replays["safer_lateral_lane_change_standard"]
-    fresh = _in_fresh_thread(report.plot_recording, first, tmp_path / "fresh")  # dirs made below
-    reused = _in_fresh_thread(lambda: (report.plot_recording(second, tmp_path / "reused"),
-                                       report.plot_recording(first, tmp_path / "reused"))[1])
+    fresh = _in_fresh_thread(report_plots.plot_recording, first, tmp_path / "fresh")  # dirs made below
+    reused = _in_fresh_thread(lambda: (report_plots.plot_recording(second, tmp_path / "reused"),
+                                       report_plots.plot_recording(first, tmp_path / "reused"))[1])
     assert [p.name for p in fresh] == [p.name for p in reused]
     for a, b in zip(fresh, reused):
         assert np.array_equal(imread(a), imread(b)), a.name

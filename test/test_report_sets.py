@@ -12,7 +12,7 @@ import pytest
 import yaml
 from helpers import run_cli
 
-from occupant_ros.cli import report
+from occupant_ros.cli import report_plots
 from occupant_ros.config import choose_parameter_sets
 from occupant_ros.evaluation import AcceptanceRule, accept, replay_recording, standings
 from occupant_ros.evaluation.acceptance import Acceptance, GroupVerdict
@@ -45,7 +45,7 @@ def fourteen(tmp_path_factory: pytest.TempPathFactory):
 
 
 def test_every_set_has_its_colour_and_every_file_its_line_style(fourteen) -> None:
-    styles = report.set_styles(fourteen)
+    styles = report_plots.set_styles(fourteen)
     colours = [tuple(np.round(c, 6)) for c, _ in styles]
     assert len(set(colours)) == 14
     by_file: dict[Path, set] = {}
@@ -72,8 +72,8 @@ def test_the_legend_of_14_sets_fits_in_every_figure(fourteen, tmp_path: Path, mo
         assert all(s in labels for s in fourteen.parameter_sets), path.name
         checked.append(path.name)
 
-    monkeypatch.setattr(report, "_save_png", check)
-    worker = threading.Thread(target=report.plot_recording, args=(fourteen, tmp_path))
+    monkeypatch.setattr(report_plots, "_save_png", check)
+    worker = threading.Thread(target=report_plots.plot_recording, args=(fourteen, tmp_path))
     worker.start()
     worker.join()
     assert any(n.endswith("_overview.png") for n in checked) and len(checked) >= 3, checked
