@@ -137,6 +137,16 @@ def test_held_posture_is_the_muscle_only_equilibrium(rest: str) -> None:
         assert math.radians(2.0) < drift < math.radians(6.0)
 
 
+@pytest.mark.parametrize("k", [1e7, 1e9])
+@pytest.mark.parametrize("back", [104.0, 115.0])
+def test_a_very_stiff_torso_starts_at_its_posture(k: float, back: float) -> None:
+    # the Newton residual's rounding floor grows with the stiffness; the solve must still converge
+    cfg = load_model_config("double", "DD", overrides={"parameters.k_theta1": k, "parameters.k_phi": k,
+                                                        "seat.back_angle": back, "posture.theta1": back})
+    q = Stepper(cfg).initial_q[0]
+    assert abs(q[0] - cfg.posture.theta1) < 1e-6 and abs(q[1] - cfg.posture.phi) < 1e-6
+
+
 @pytest.mark.parametrize("ax, ay", [(-3.0, 0.0), (0.0, 2.0), (-2.0, -1.5)])
 def test_static_equilibrium_under_constant_acceleration_matches_analytic_balance(ax: float, ay: float) -> None:
     # single pendulum, springs only: k (q - q0) = m r d e/dq . (g_vec - a)

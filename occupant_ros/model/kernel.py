@@ -772,7 +772,10 @@ def static_equilibrium(p, q_start, tol, max_iter):
                 break
             lam *= 0.5
         if not improved:
-            return q, norm < tol
+            # no step lowers the residual: converged if the Newton step is already at the angle's
+            # rounding (very stiff springs put the residual's floating-point floor above tol)
+            tiny = abs(step[0]) + abs(step[1]) + abs(step[2]) < 1e-12 * (abs(q[0]) + abs(q[1]) + abs(q[2]))
+            return q, norm < tol or tiny
         for i in range(3):
             q[i] = qt[i]
             res[i] = res_t[i]
