@@ -13,6 +13,10 @@ from occupant_ros import cli
 from occupant_ros.recording import DatasetMetadata, Provenance, Subjects
 
 REPO = Path(__file__).resolve().parents[1]  # the repository root
+# shipped sets that do not return within 15 mm 2 s after 1.1 g braking (docs/validation/calibration.md): the
+# family's stiff end has an overdamped neck (DA c_theta2 / k_theta2 = 2.7 s, DB 1.5 s), its head creeps back;
+# the calibration does not weigh the return
+SLOW_TO_RETURN = {("double", "DA"), ("double", "DB")}
 
 
 def run_cli(argv: list[str]) -> tuple[int, str]:

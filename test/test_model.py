@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 import pytest
-from helpers import REPO
+from helpers import REPO, SLOW_TO_RETURN
 from scipy.optimize import brentq, fsolve
 
 from occupant_ros.config import load_model_config, load_parameter_sets
@@ -493,7 +493,9 @@ def test_every_shipped_set_returns_to_its_posture_within_2_s(model: str, manoeuv
     cfg = load_model_config(model=model)
     res = Stepper([cfg.with_parameters(ps) for ps in sets.values()]).run(manoeuvre(severity_g=1.1, length=7.0))
     end = 1.0 + 2.0 + 0.3  # onset + duration (+ braking's release ramp)
-    assert returns_to_posture(res, end).all(), dict(zip(sets, settle_time(res, end)))
+    late = {n for n, ok in zip(sets, returns_to_posture(res, end)) if not ok}
+    slow = {n for n in sets if (model, n) in SLOW_TO_RETURN}  # known, with the reason (helpers.py)
+    assert late == slow, dict(zip(sets, settle_time(res, end)))
 
 
 def test_docs_name_every_shipped_set_that_gravity_would_topple() -> None:

@@ -122,7 +122,9 @@ def test_stepping_through_lock_unlock_and_err_edges_equals_a_whole_run() -> None
     # the kept end-of-step acceleration must be dropped at every retractor and ERR change,
     # identically whether samples come one by one (live) or as a run (offline)
     s = braking(severity_g=0.8, onset=0.5, duration=0.6, length=3.0)
-    s[:, L.Sample.ERR] = ((s[:, L.Sample.T] >= 0.3) & (s[:, L.Sample.T] < 1.2)).astype(float)
+    # the ERR pulls from before the lock until after the release (an ERR that lets go while the
+    # retractor is locked and loaded leaves it locked: its belt is not slack again)
+    s[:, L.Sample.ERR] = ((s[:, L.Sample.T] >= 0.3) & (s[:, L.Sample.T] < 2.0)).astype(float)
     cfg = load_model_config(belt="err", overrides={"belt.unlock_hold": 0.1})
     whole = Stepper(cfg).run(s)
     locked = whole.locked[0]

@@ -23,14 +23,16 @@ BAG = REPO / "bags" / "safer_longitudinal_braking_standard.mcap"
 TUNING_BAG = REPO / "bags" / "safer_lateral_combined_standard.mcap"
 
 
-def sets_file(path: Path, rename: dict[str, str] | None = None, scale_k_phi: float = 1.0) -> Path:
-    """A copy of the bundled file with double sets renamed and k_phi scaled (inside the bounds)."""
+def sets_file(path: Path, rename: dict[str, str] | None = None, scale_k_phi: float = 1.0,
+              scale_k_theta1: float = 1.0) -> Path:
+    """A copy of the bundled file with double sets renamed and k_phi, k_theta1 scaled (inside the bounds)."""
     tree = yaml.safe_load((config_dir() / "parameter_sets.yaml").read_text())
     tree.pop("provenance", None)
     out = {}
     for name, values in tree["double"].items():
         v = dict(values)
         v["k_phi"] = min(v["k_phi"] * scale_k_phi, tree["bounds"]["double"]["k_phi"][1])
+        v["k_theta1"] = min(v["k_theta1"] * scale_k_theta1, tree["bounds"]["double"]["k_theta1"][1])
         out[(rename or {}).get(name, name)] = v
     tree["double"] = out
     path.write_text(yaml.safe_dump(tree, sort_keys=False))
@@ -113,7 +115,7 @@ def test_a_missing_sets_file_is_refused(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_replay_compares_two_files_in_one_run(tmp_path: Path) -> None:
     a = sets_file(tmp_path / "shipped.yaml")
-    b = sets_file(tmp_path / "tuned.yaml", scale_k_phi=0.6)
+    b = sets_file(tmp_path / "tuned.yaml", scale_k_theta1=0.8)  # a braking recording: the forward stiffness
     out = tmp_path / "r" / "pred.mcap"
     code, err = run_cli(["replay", str(BAG), "--report", str(tmp_path / "r"), "--parameter-sets", str(a),
                          "--parameter-sets", str(b), "--parameter-set", "shipped:DD", "--output-bag", str(out)])

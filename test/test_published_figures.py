@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import SLOW_TO_RETURN
 
 from occupant_ros.config import load_model_config, load_parameter_sets
 from occupant_ros.model import N_SAMPLE, Sample, Stepper, posture_stiffness, returns_to_posture
@@ -82,12 +83,6 @@ def test_every_shipped_set_holds_its_posture_with_seat_and_belt_off(model: str) 
         recovered = np.abs(res.q[0, -1] - q0).max()
         assert standing < np.radians(1.0), f"{name}: drifts {np.degrees(standing):.1f} deg standing"
         assert recovered < np.radians(1.0), f"{name}: {np.degrees(recovered):.1f} deg off 4.7 s after a push"
-
-
-# sets that do not return within 2 s after the 1.1 g braking manoeuvres (docs/validation/calibration.md): the
-# family's stiff end has an overdamped neck (DA c_theta2 / k_theta2 = 2.7 s, DB 1.5 s), its head creeps back
-# (within 15 mm after 4.1 s and 2.3 s); the calibration does not yet weigh the return
-SLOW_TO_RETURN = {("double", "DA"), ("double", "DB")}
 
 
 @pytest.mark.parametrize("model", ["single", "double"])

@@ -338,7 +338,7 @@ def test_an_unknown_body_preset_exits_2_with_one_line_before_any_work(name: str,
                          f"--body={name}", "--output", str(out)])
     lines = err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and lines[0].startswith("occupant tune: error: body:"), err
-    assert "is not a preset (AF05, AM50, AM95)" in lines[0] and not out.exists()
+    assert "is not a preset (AF05, AF50, AM50, AM95)" in lines[0] and not out.exists()
 
 
 def test_tuning_on_a_body_preset_simulates_the_recordings_on_that_body(short_bag: Path, tmp_path: Path,
