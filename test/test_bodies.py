@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import REPO, run_cli
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -172,7 +172,7 @@ def test_a_volunteer_group_is_the_middle_body_of_its_majority(male: int, female:
 def test_replay_sits_each_recording_at_its_seat_back_with_its_group_body_unless_told_otherwise() -> None:
     from occupant_ros.evaluation import recording_configs
     from occupant_ros.recording import open_recording
-    with open_recording(Path(__file__).resolve().parents[1] / "bags" / "safer_lateral_lane_change_standard.mcap") as r:
+    with open_recording(REPO / "bags" / "safer_lateral_lane_change_standard.mcap") as r:
         meta = r.metadata
     assert meta.seat_back_angle_deg == 115.0 and (meta.subjects.male, meta.subjects.female) == (9, 0)
     cfg, = recording_configs(meta, "double", ["DD"], "lhd", {}, has_err_topic=False)

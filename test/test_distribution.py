@@ -6,9 +6,9 @@ import ast
 import re
 import sys
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
+from helpers import REPO
 from packaging.requirements import Requirement
 from test_dependencies import _closure
 from test_packaging import _setup_kwargs
@@ -16,7 +16,6 @@ from test_packaging import _setup_kwargs
 import occupant_ros
 from occupant_ros.evaluation.corridor import CorridorError, arc_length_corridor
 
-REPO = Path(__file__).resolve().parents[1]
 GPL_DISTRIBUTIONS = {"arcgen-python"}
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import rclpy
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
+from helpers import REPO
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from ros_helpers import RELIABLE, ExecutorThread, imu_at, round_trip, wait_for
@@ -22,7 +23,6 @@ from occupant_ros.model import body_points, restraint_points
 from occupant_ros.node import OccupantNode
 from occupant_ros.recording import open_recording
 
-REPO = Path(__file__).resolve().parents[1]
 BAG = REPO / "bags" / "safer_longitudinal_braking_err.mcap"
 NAMESPACE = "/occupant"
 NOT_PREDICTIONS = {"/diagnostics", "/rosout", "/parameter_events"}

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from helpers import run_cli
+from helpers import REPO, run_cli
 
 from occupant_ros.cli import report_plots
 from occupant_ros.config import choose_parameter_sets
@@ -18,7 +18,6 @@ from occupant_ros.evaluation import AcceptanceRule, accept, replay_recording, st
 from occupant_ros.evaluation.acceptance import Acceptance, GroupVerdict
 from occupant_ros.paths import config_dir
 
-REPO = Path(__file__).resolve().parents[1]
 BAG = REPO / "bags" / "safer_lateral_lane_change_standard.mcap"
 BUNDLED = config_dir() / "parameter_sets.yaml"
 

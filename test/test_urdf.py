@@ -7,10 +7,10 @@ from __future__ import annotations
 import ast
 import math
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import REPO
 from test_launch import LAUNCH
 from test_packaging import _setup_kwargs
 
@@ -18,7 +18,6 @@ from occupant_ros.config import load_model_config
 from occupant_ros.model import body_points
 from occupant_ros.node.messages import JOINT_NAMES
 
-REPO = Path(__file__).resolve().parents[1]
 URDF = REPO / "urdf" / "occupant.urdf"
 ROOT = "occupant_base"  # the node's default position_frame_id
 
