@@ -55,10 +55,10 @@ def _table() -> tuple[dict[str, dict[str, float]], dict[str, str]]:
     return out, sexes
 
 
-def preset_overrides(name: str) -> dict[str, Any]:
-    """The model.yaml overrides of preset `name`; ConfigError naming the known presets otherwise."""
+def preset_overrides(name: object) -> dict[str, Any]:
+    """The model.yaml overrides of preset `name`; ConfigError naming the known presets for any other value."""
     table = presets()
-    if name not in table:
+    if not isinstance(name, str) or name not in table:
         raise ConfigError(f"body: {quote(name)} is not a preset ({quote_names(table)})")
     return dict(table[name])
 

@@ -65,6 +65,11 @@ def config_dir() -> Path:
     return _resolve(CONFIG_DIR_ENV, "config")
 
 
+def shipped_config_dir() -> Path:
+    """The config directory the package ships: config_dir() without $OCCUPANT_ROS_CONFIG_DIR."""
+    return next((p for p in _candidates("config") if p.is_dir()), SOURCE_ROOT / "config")
+
+
 def bags_dir() -> Path:
     """Bundled recordings: $OCCUPANT_ROS_BAGS_DIR, else the installed share/occupant_ros/bags, else source bags/."""
     return _resolve(BAGS_DIR_ENV, "bags")

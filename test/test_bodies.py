@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from occupant_ros.bodies import backrest_overrides, group_body, preset_overrides, presets
 from occupant_ros.config import load_model_config
-from occupant_ros.errors import ConfigError
+from occupant_ros.errors import ConfigError, quote
 from occupant_ros.model import Stepper
 from occupant_ros.model import manoeuvres as mv
 from occupant_ros.model.params import pack
@@ -139,6 +139,16 @@ def test_the_node_body_parameter_builds_the_preset_and_refuses_an_unknown_one() 
     with pytest.raises(ConfigError) as rule:
         preset_overrides("XL")
     assert str(refused.value) == str(rule.value) == "body: 'XL' is not a preset (AF05, AF50, AM50, AM95)"
+
+
+@given(st.one_of(st.none(), st.booleans(), st.integers(), st.floats(allow_nan=True), st.binary(max_size=6),
+                 st.lists(st.text(max_size=4), max_size=3), st.tuples(st.text(max_size=4)),
+                 st.dictionaries(st.text(max_size=4), st.integers(), max_size=2), st.sets(st.integers(), max_size=2)))
+def test_a_preset_name_that_is_not_a_string_is_refused_by_the_presets_rule(name: object) -> None:
+    with pytest.raises(ConfigError) as refused:
+        preset_overrides(name)
+    msg = str(refused.value)
+    assert msg.startswith(f"body: {quote(name)} is not a preset (AF05, AF50, AM50, AM95)") and "\n" not in msg
 
 
 # the female ERR figures (SAFER Longitudinal females, 81 / 81 mm): fitted on AF50 (in-sample), predicted on the

@@ -73,7 +73,7 @@ CASES = [
     (("manoeuvres", "braking_1g1", "back_angle"), "value", 30.0, "seat.back_angle"),  # beyond the seat's range
     (("manoeuvres", "braking_1g1", "back_angle"), "value", 155.0, "seat.back_angle"),
     (("manoeuvres", "braking_1g1_female", "body"), "value", "XL", "manoeuvres.braking_1g1_female.body"),
-    (("manoeuvres", "braking_1g1_female", "body"), "value", ["AF50"], "manoeuvres.braking_1g1_female.body.value"),
+    (("manoeuvres", "braking_1g1_female", "body"), "value", ["AF50"], "manoeuvres.braking_1g1_female.body: ['AF50']"),
     (("manoeuvres", "braking_1g1_female", "body"), "unit", "kg", "manoeuvres.braking_1g1_female.body.unit"),
     (("manoeuvres", "braking_1g1_female", "body"), "source", "", "manoeuvres.braking_1g1_female.body.source"),
     (("traces", "graz_combined_standard"), "weight", 0, "traces.graz_combined_standard.weight"),

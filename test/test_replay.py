@@ -16,16 +16,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from helpers import REPO, dataset_metadata, run_cli
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from mcap.reader import make_reader
 from mcap_ros2.writer import Writer as Ros2McapWriter
 
+from occupant_ros.bodies import backrest_overrides, preset_overrides
 from occupant_ros.config import load_model_config
-from occupant_ros.evaluation import OUTPUT_COLUMNS, recording_occupant, replay_recording
+from occupant_ros.evaluation import OUTPUT_COLUMNS, recording_configs, recording_occupant, replay_recording
 from occupant_ros.model import Stepper
-from occupant_ros.recording import RecordingWriter, open_recording
+from occupant_ros.paths import CONFIG_DIR_ENV, shipped_config_dir
+from occupant_ros.recording import RecordingWriter, Subjects, open_recording
 from occupant_ros.recording import convention as cv
 from occupant_ros.recording.convention import DatasetMetadata
 
@@ -260,6 +263,55 @@ def test_output_bag_that_is_a_directory_is_refused_before_any_work(bag: Path, tm
                             str(tmp_path / "out.mcap")])
     assert code == 2 and len(stderr.strip().splitlines()) == 1 and "is a directory" in stderr
     assert not (tmp_path / "r").exists()
+
+
+# --------------------------------------------------------------------------- the recording's occupant, the user's model.yaml
+WOMEN = dataset_metadata(subjects=Subjects(0, 5))  # a 112 deg seat back and a female group: AF50
+BACK = {"seat.back_angle": 100.0, "posture.theta1": 100.0}
+BODY = {"body.stature": 1.6, "body.mass": 60.0}
+
+
+def config_dir_with(tmp_path: Path, values: dict[str, float]) -> Path:
+    """A copy of the shipped config directory whose model.yaml holds `values` (dotted key -> value in its unit)."""
+    mine = Path(shutil.copytree(shipped_config_dir(), tmp_path / "config"))
+    tree = yaml.safe_load((mine / "model.yaml").read_text())
+    for key, v in values.items():
+        section, leaf = key.split(".")
+        tree[section][leaf]["value"] = v
+    (mine / "model.yaml").write_text(yaml.safe_dump(tree, sort_keys=False))
+    return mine
+
+
+@pytest.mark.parametrize("chosen", [{}, BACK, BODY, {**BACK, **BODY}], ids=["shipped", "back", "body", "both"])
+def test_a_seat_back_or_body_of_the_users_model_yaml_wins_over_the_recordings(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chosen: dict[str, float]) -> None:
+    if chosen:
+        monkeypatch.setenv(CONFIG_DIR_ENV, str(config_dir_with(tmp_path, chosen)))
+    cfg, = recording_configs(WOMEN, "double", ["DD"], "lhd", {}, has_err_topic=False)
+    back = chosen.get("seat.back_angle", 112.0)  # the shipped model.yaml's 104 deg gives way to the recording's
+    assert (math.degrees(cfg.seat.back_angle), math.degrees(cfg.posture.theta1)) == pytest.approx((back, back))
+    body = {} if "body.stature" in chosen else preset_overrides("AF50")  # {}: the model.yaml's own
+    assert cfg.body_scale == load_model_config("double", overrides=body).body_scale
+    assert cfg.body_scale != load_model_config("double", overrides=preset_overrides("AM50" if body else "AF50")).body_scale
+    # --body and --set still win over both
+    cfg, = recording_configs(WOMEN, "double", ["DD"], "lhd", {**backrest_overrides(108.0), **preset_overrides("AM95")},
+                             has_err_topic=False)
+    assert math.degrees(cfg.seat.back_angle) == pytest.approx(108.0)
+    assert cfg.body_scale == load_model_config("double", overrides=preset_overrides("AM95")).body_scale
+
+
+def test_replay_and_the_tuning_recordings_keep_the_seat_back_of_the_users_model_yaml(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from occupant_ros.tuning import load_recording
+    path = write_recording(tmp_path / "women.mcap", metadata=WOMEN)
+    mine = config_dir_with(tmp_path, BACK)
+    assert math.degrees(load_recording(path).configs["double"].seat.back_angle) == pytest.approx(112.0)
+    # a model file given by path (occupant calibrate --from DIR)
+    assert math.degrees(load_recording(path, model_yaml=mine / "model.yaml").configs["double"].seat.back_angle) \
+        == pytest.approx(100.0)
+    assert replay_recording(path, "double", ["DD"]).configured_back_angle_deg == pytest.approx(112.0)
+    monkeypatch.setenv(CONFIG_DIR_ENV, str(mine))  # the config directory the user points the package at
+    assert replay_recording(path, "double", ["DD"]).configured_back_angle_deg == pytest.approx(100.0)
 
 
 # --------------------------------------------------------------------------- bad input

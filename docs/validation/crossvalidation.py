@@ -79,7 +79,7 @@ def score(base: Path, study: str, targets) -> dict[str, dict[str, float]]:
                 if f.fit:
                     row[f"{name} error [%]"] = 100.0 * (float(sc.figures[name][0]) - f.value) / f.value
         for key, rec in problem.recordings.items():
-            sim, _ = run_recording(rec, problem.recording_base[key], model, [(restraint, values)])
+            sim, _ = run_recording(rec, model, [(restraint, values)])
             bounds = corridor_bounds(rec)
             t = rec.grid
             start = float(t[0]) + WINDOW_BEFORE_ONSET_S  # the manoeuvre onset

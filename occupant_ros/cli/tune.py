@@ -22,7 +22,6 @@ from ..tuning import (
     tune,
     write_parameter_sets,
 )
-from ..tuning.calibration import recording_base
 from .options import add_body_option, add_model_option, add_parameter_sets_option, body_overrides
 
 
@@ -65,11 +64,9 @@ def run(args: argparse.Namespace) -> int:
     base_tree = read_base(base_path)
     if sets_file is None:
         bounds = search_bounds(base_tree, args.model)
-    recordings = [load_recording(p) for p in args.bags]
+    recordings = [load_recording(p, body) for p in args.bags]  # each simulated on --body's preset
     if body:
         log(f"body {args.body}: " + ", ".join(f"{k} {v:g}" for k, v in sorted(body.items())))
-        for rec in recordings:  # each recording's configuration, rebuilt with the preset's keys
-            rec.configs = {m: recording_base(rec, m, None, body) for m in rec.configs}
     result = tune(recordings, args.model, args.target, settings, args.seed, bounds, log=log)
     if prefix is not None:
         for ts in result.sets:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -11,6 +12,7 @@ import numpy as np
 from ..bodies import backrest_overrides, group_body, preset_overrides
 from ..config import SetChoice, choose_parameter_sets, load_model_config
 from ..model import ModelConfig
+from ..paths import shipped_config_dir
 from ..recording import DatasetMetadata
 from ..recording import convention as cv
 
@@ -47,20 +49,27 @@ def as_choices(sets: Sequence[str | SetChoice]) -> list[SetChoice]:
     return [s if isinstance(s, SetChoice) else SetChoice(s, s, None) for s in sets]
 
 
-def recording_occupant(meta: DatasetMetadata) -> dict[str, Any]:
-    """The occupant a recording implies: its seat-back angle (the torso starting against it) and the body
-    standing for its volunteer group (bodies.group_body), as model.yaml overrides."""
-    return {**backrest_overrides(meta.seat_back_angle_deg),
-            **preset_overrides(group_body(meta.subjects.male, meta.subjects.female))}
+def recording_occupant(meta: DatasetMetadata, model_yaml: Path | None = None) -> dict[str, Any]:
+    """The occupant a recording implies, as model.yaml overrides: its seat-back angle (the torso starting
+    against it) and the body standing for its volunteer group (bodies.group_body) -- each unless the model
+    file (`model_yaml`, default config_dir()'s) chooses its own: a seat back (seat.back_angle,
+    posture.theta1) or body (body.stature, body.mass) other than the shipped model.yaml's."""
+    mine, shipped = (load_model_config(model_yaml=f) for f in (model_yaml, shipped_config_dir() / "model.yaml"))
+    over: dict[str, Any] = {}
+    if (mine.seat.back_angle, mine.posture.theta1) == (shipped.seat.back_angle, shipped.posture.theta1):
+        over.update(backrest_overrides(meta.seat_back_angle_deg))
+    if mine.body_scale == shipped.body_scale:
+        over.update(preset_overrides(group_body(meta.subjects.male, meta.subjects.female)))
+    return over
 
 
-def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str, Any]:
+def recording_overrides(meta: DatasetMetadata, has_err_topic: bool, model_yaml: Path | None = None) -> dict[str, Any]:
     """Config overrides the recording's metadata implies: the sensor position, the ERR force and timing,
     and the occupant (recording_occupant)."""
     over: dict[str, Any] = {
         "vehicle.sensor_to_hip_x": float(meta.sensor_to_hip_m[0]),
         "vehicle.sensor_to_hip_y": float(meta.sensor_to_hip_m[1]),
-        **recording_occupant(meta),
+        **recording_occupant(meta, model_yaml),
     }
     if meta.err_settings is not None:
         over["err.peak_force"] = float(meta.err_settings.force_N)
@@ -72,8 +81,8 @@ def recording_overrides(meta: DatasetMetadata, has_err_topic: bool) -> dict[str,
 
 def recording_configs(meta: DatasetMetadata, model: str, sets: Sequence[str | SetChoice], drive: str,
                       overrides: dict[str, Any], has_err_topic: bool) -> list[ModelConfig]:
-    """One config per set: belt, seat back and occupant from the recording (recording_overrides); `overrides`
-    (--body, --set) win over the recording's."""
+    """One config per set: belt, seat back and occupant from the recording (recording_overrides, a seat back
+    or body the model file chooses kept); `overrides` (--body, --set) win over the recording's."""
     over = {**recording_overrides(meta, has_err_topic), **overrides}
     return [
         load_model_config(model=model, parameter_set=c.name, occupant=meta.occupant, belt=meta.belt,

@@ -68,11 +68,11 @@ def value(where: str, name: str, v: Any) -> Any:
         if not lo <= x <= hi:
             raise ConfigError(f"{where}: {quote(x)} is outside [{lo:g}, {hi:g}] {FACTORS[name][0]}")
         return x
+    occupants.check_name(where, name, v)  # body and sex: their own rules, for a value of any type
     if not isinstance(v, str) or not v:
         raise ConfigError(f"{where}: expected a name, got {quote(v)}")
     if name in CHOICES and v not in CHOICES[name]:
         raise ConfigError(f"{where}: {quote(v)} is not one of {', '.join(CHOICES[name])}")
-    occupants.check_name(where, name, v)
     return v
 
 

@@ -45,8 +45,8 @@ RANGES = {"stature": _range("body.stature"), "mass": _range("body.mass"), "bmi":
           **{name: _range(key) for name, key in POSTURE_FACTORS.items()}}
 
 
-def check_name(where: str, name: str, v: str) -> None:
-    """A body preset or sex name (ConfigError naming the known ones)."""
+def check_name(where: str, name: str, v: object) -> None:
+    """A body preset or sex name, any other value refused (ConfigError naming the known ones)."""
     if name == "body":
         try:
             preset_overrides(v)  # the presets' own rule and message

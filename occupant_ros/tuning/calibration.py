@@ -367,22 +367,8 @@ def _resample(t_src, values, t_dst):
     return values[:, idx] * (1.0 - w) + values[:, idx + 1] * w
 
 
-def recording_base(r: TuningRecording, model: str, model_yaml: Path | None, model_overrides: dict) -> ModelConfig:
-    """A recording's base configuration: its occupant unless model_overrides say otherwise (--body, --set),
-    its sensor position and ERR always."""
-    c = r.configs[model]
-    ov = {**r.occupant, **model_overrides}
-    ov["vehicle.sensor_to_hip_x"], ov["vehicle.sensor_to_hip_y"] = c.sensor_to_hip
-    if c.belt_kind == "err":
-        ov["err.peak_force"] = c.err.peak_force
-        ov["err.activation_time"] = None if math.isnan(c.err.activation_time) else c.err.activation_time
-    return load_model_config(c.model, occupant=c.occupant, belt=c.belt_kind, drive=c.drive, overrides=ov,
-                             model_yaml=model_yaml)
-
-
-def run_recording(rec: TuningRecording, base: ModelConfig, model: str, families,
-                  ) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    cfgs = _configs(base, model, families)
+def run_recording(rec: TuningRecording, model: str, families) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    cfgs = _configs(rec.configs[model], model, families)
     st, ok = batched_stepper(cfgs)
     L, n = len(cfgs), rec.grid.size
     out = {ch: np.full((L, n), np.nan) for ch in ("head_x", "head_y", "t1_x", "t1_y", "belt_force")}
@@ -438,23 +424,19 @@ class Problem:
     """Everything to score families of one model against a set of targets."""
 
     def __init__(self, targets: Targets, model: str, model_yaml: Path | None = None,
-                 model_overrides: dict | None = None, recordings: dict[str, TuningRecording] | None = None,
-                 dt: float | None = None) -> None:
+                 model_overrides: dict | None = None, dt: float | None = None) -> None:
         """model_yaml/model_overrides: the base configuration every lane starts from (default: the
-        shipped model.yaml); recordings: already loaded trace recordings by target name; dt: integration
-        step and built-in input sampling [s] (None: the configuration's numerics.dt, inputs at 1 kHz)."""
+        shipped model.yaml); dt: integration step and built-in input sampling [s] (None: the
+        configuration's numerics.dt, inputs at 1 kHz)."""
         self.targets, self.model = targets, model
         self.model_overrides = dict(model_overrides or {})
         if dt is not None:
             self.model_overrides["numerics.dt"] = dt
         self.scenarios = _scenarios(targets, model, self.model_overrides, model_yaml, dt)
         self.severity = _severity_scenarios(targets, model, self.model_overrides, model_yaml, dt)
-        recs = recordings or {}
-        self.recordings = {k: recs[k] if k in recs else load_recording(t.file) for k, t in targets.traces.items()}
         # each recording's lanes: its occupant, belt, sensor position and ERR, on the base configuration
-        self.recording_base = {k: recording_base(r, model, model_yaml, self.model_overrides)
-                               for k, r in self.recordings.items()}
-        bases = [sc.base for sc in self.scenarios.values()] + list(self.recording_base.values())
+        self.recordings = {k: load_recording(t.file, self.model_overrides, model_yaml) for k, t in targets.traces.items()}
+        bases = [sc.base for sc in self.scenarios.values()] + [r.configs[model] for r in self.recordings.values()]
         if not bases:
             raise CalibrationError("no target to calibrate against (no figure, no trace)")
         self.base_config = bases[0]  # any lane's configuration: the family's posture and bounds
@@ -511,7 +493,7 @@ class Problem:
         tsum = 0.0
         tr_total = np.zeros(P)
         for key, rec in self.recordings.items():
-            sim, rok = run_recording(rec, self.recording_base[key], self.model, families)
+            sim, rok = run_recording(rec, self.model, families)
             ok &= rok
             J = np.full((P, FAMILY_SIZE), np.inf)
             for j in range(FAMILY_SIZE):

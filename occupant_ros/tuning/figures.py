@@ -76,7 +76,7 @@ def lateral_iso(model: str, targets: Targets, base: Path | None = None) -> dict[
     for label, stem in LATERAL_ISO_BAGS.items():
         key = keys[stem]
         rec = problem.recordings[key]
-        sim, _ = run_recording(rec, problem.recording_base[key], model, [(restraint, values)])
+        sim, _ = run_recording(rec, model, [(restraint, values)])
         win = rec.grid >= rec.grid[0] + WINDOW_BEFORE_ONSET_S
         ref = rec.mean["head_y"][win]
         out[label] = float(np.median([iso18571(rec.grid[win], ref, y[win]).overall for y in sim["head_y"]]))

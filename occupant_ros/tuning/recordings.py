@@ -13,7 +13,7 @@ import numpy as np
 
 from ..config import MODELS, load_model_config
 from ..errors import RecordingError, TuningError
-from ..evaluation import interpolate, recording_occupant, recording_overrides, reference_channels
+from ..evaluation import interpolate, recording_overrides, reference_channels
 from ..model import ModelConfig
 from ..recording import convention as cv
 from ..recording import open_recording, read_reference_channels, read_vehicle_samples
@@ -30,8 +30,7 @@ class TuningRecording:
 
     path: Path
     sha256: str
-    configs: dict[str, ModelConfig]  # model -> recording's belt/occupant/sensor position, default set
-    occupant: dict[str, Any]  # the recording's seat back and body as model.yaml overrides (recording_occupant)
+    configs: dict[str, ModelConfig]  # model -> the recording's inputs (recording_overrides), the load's overrides
     samples: np.ndarray  # (T, 6), t relative to the first IMU stamp
     grid: np.ndarray  # (n,) uniform objective grid [s], onset - 0.5 s .. end of the references
     mean: dict[str, np.ndarray]  # channel -> (n,) corridor mean on the grid
@@ -64,8 +63,10 @@ def _on_grid(t: np.ndarray, v: np.ndarray, grid: np.ndarray) -> np.ndarray | Non
     return interpolate(t, v[None], grid)[0]
 
 
-def load_recording(path: Path) -> TuningRecording:
-    """Read a recording's vehicle samples and reference channels (RecordingError/TuningError if unusable)."""
+def load_recording(path: Path, overrides: dict[str, Any] | None = None, model_yaml: Path | None = None,
+                   ) -> TuningRecording:
+    """Read a recording's vehicle samples and reference channels (RecordingError/TuningError if unusable); its
+    configs are on `model_yaml` (default: config_dir()'s), `overrides` (--body, --set) winning over the recording's."""
     path = Path(path)
     with open_recording(path) as rec:
         meta = rec.metadata
@@ -128,11 +129,8 @@ def load_recording(path: Path) -> TuningRecording:
             volunteers[vid] = on
     if not mean and not volunteers:
         raise TuningError(f"{path}: the reference channels hold no finite values over the tuning window")
-    overrides = recording_overrides(meta, has_err_topic=topics.get(cv.ERR_TOPIC) == cv.BOOL_TYPE)
-    model_cfgs = {m: load_model_config(model=m, occupant=meta.occupant, belt=meta.belt, overrides=overrides)
-                  for m in MODELS}
-    return TuningRecording(
-        path=path, sha256=_sha256(path), configs=model_cfgs, occupant=recording_occupant(meta), samples=samples,
-        grid=grid,
-        mean=mean, inner=inner, outer=outer, volunteers=volunteers, missing=missing,
-    )
+    over = {**recording_overrides(meta, topics.get(cv.ERR_TOPIC) == cv.BOOL_TYPE, model_yaml), **(overrides or {})}
+    configs = {m: load_model_config(model=m, occupant=meta.occupant, belt=meta.belt, overrides=over,
+                                    model_yaml=model_yaml) for m in MODELS}
+    return TuningRecording(path=path, sha256=_sha256(path), configs=configs, samples=samples, grid=grid,
+                           mean=mean, inner=inner, outer=outer, volunteers=volunteers, missing=missing)

@@ -217,10 +217,8 @@ def _manoeuvre(name: str, node: Any) -> Manoeuvre:
             raise TargetsError(f"{where}.body.unit: must be '-', got {quote(leaf['unit'])}")
         _source(f"{where}.body.source", leaf["source"])
         body = leaf["value"]
-        if not isinstance(body, str):
-            raise TargetsError(f"{where}.body.value: expected a preset name, got {quote(body)}")
         try:
-            preset_overrides(body)
+            preset_overrides(body)  # the presets' own rule, a non-str value included
         except ConfigError as exc:
             raise TargetsError(f"{where}.{exc}") from None
     m = Manoeuvre(
