@@ -193,8 +193,9 @@ BAD_FACTORS = st.one_of(
     st.tuples(st.just("lean"), st.one_of(st.floats(150.001, 1e4), st.floats(-1e4, 39.999), st.just(math.nan))),
     st.tuples(st.just("lean_side"), st.one_of(st.floats(135.001, 1e4), st.floats(-1e4, 44.999))),
     st.tuples(st.just("head_angle"), st.one_of(st.floats(150.001, 1e4), st.floats(-1e4, 29.999), st.just("up"))),
-    st.tuples(st.just("body"), st.text(min_size=1, max_size=8).filter(
-        lambda s: s not in ("AF05", "AF50", "AM50", "AM95"))),
+    st.tuples(st.just("body"), st.one_of(st.text(min_size=1, max_size=8).filter(
+        lambda s: s not in ("AF05", "AF50", "AM50", "AM95")), st.integers(), st.booleans(), st.none(),
+        st.lists(st.sampled_from(["AF05", "AM50"]), min_size=1, max_size=2))),
     st.tuples(st.just("sex"), st.text(max_size=8).filter(lambda s: s not in ("female", "male"))),
 )
 
@@ -217,6 +218,7 @@ def test_bad_occupant_factors_are_one_line_exit_2_before_any_work(bad, section, 
 @pytest.mark.parametrize("tree,needle", [
     ({"fixed": {"stature": 2.1, "mass": 40.0}}, "body mass index of 9.1"),
     ({"grid": {"stature": [1.3, 2.0], "bmi": [13.0, 60.0]}}, "body.mass"),
+    ({"fixed": {"body": 5}}, "body: 5 is not a preset (AF05, AF50, AM50, AM95)"),  # the presets' own rule
     ({"fixed": {"body": "AF05", "stature": 1.6}}, "body sets stature and mass"),
     ({"fixed": {"body": "AF05", "sex": "male"}}, "own sex"),
     ({"fixed": {"mass": 70.0, "bmi": 22.0, "stature": 1.7}}, "mass and bmi"),
