@@ -64,8 +64,9 @@ def test_every_text_is_inside_the_figure_and_legends_clear_the_axes(replays: dic
             inside(text.get_window_extent(renderer), repr(text.get_text()))
         axes_right = max(ax.get_window_extent(renderer).x1 for ax in fig.axes if ax.get_visible())
         for ax in fig.axes:
-            if ax.legend_ is not None:
-                assert ax.legend_.get_window_extent(renderer).x0 > axes_right - 0.5, f"{path.name}: legend over axes"
+            legend = ax.get_legend()
+            if legend is not None:
+                assert legend.get_window_extent(renderer).x0 > axes_right - 0.5, f"{path.name}: legend over axes"
         titles = " ".join(ax.get_title() for ax in fig.axes)
         seen.append(path.name)
         assert "corridor" in titles and "reconstructed from published figures" in titles, path.name

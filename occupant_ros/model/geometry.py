@@ -107,8 +107,8 @@ def envelope(rows: np.ndarray, column: int, upper: bool) -> tuple[float, float, 
     """The family envelope (occupant_ros.topics.ENVELOPE_TOPICS): per component of rows[:, column:column + 3]
     the smallest (upper: largest) over the lanes (rows), the first of equal ones kept (as Python's min and
     max). A component that is NaN in any lane (a diverged set has no value) is NaN: an envelope without that
-    set would claim a smaller spread than the family's. The node's compiled outputs and `replay --output-bag`
-    both call it."""
+    set would claim a smaller spread than the family's. The node's compiled outputs, its forecast's envelope
+    and `replay --output-bag` all call it."""
     x, y, z = rows[0, column], rows[0, column + 1], rows[0, column + 2]
     for i in range(1, rows.shape[0]):
         x = _bound(x, rows[i, column], upper)

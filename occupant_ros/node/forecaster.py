@@ -32,7 +32,7 @@ from sensor_msgs.msg import TimeReference
 from std_msgs.msg import Float64
 
 from ..errors import OccupantError, one_line
-from ..model import ForecastResult, Profile, Stepper
+from ..model import ForecastResult, Profile, Stepper, envelope
 from ..model import layout as L
 from .conversion import NS_PER_S
 from .input_thread import name_os_thread
@@ -102,6 +102,13 @@ class _Request:
     settings: NodeSettings
 
 
+def spread(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(median, min, max) over the sets (rows) of each of the three columns of rows (N, 3); min and max are
+    the family envelope's one rule (model.envelope: NaN in any set gives NaN), as the live outputs'."""
+    rows = np.ascontiguousarray(rows, dtype=np.float64)
+    return np.median(rows, axis=0), np.array(envelope(rows, 0, False)), np.array(envelope(rows, 0, True))
+
+
 def summary(res: ForecastResult) -> dict[str, np.ndarray]:
     """What the node publishes of one forecast (one profile): per body the median, min and max over the
     sets (per component) of the displacement at the evaluation time without the ERR, the head's median
@@ -110,16 +117,14 @@ def summary(res: ForecastResult) -> dict[str, np.ndarray]:
     median of its time [s, the stepper's time axis]."""
     out: dict[str, np.ndarray] = {}
     for body in BODIES:
-        d = getattr(res, body)[:, 0, 0, :]  # (N, 3): profile 0, variant no_err
-        out[body] = np.median(d, axis=0)
-        out[f"{body}/min"], out[f"{body}/max"] = d.min(axis=0), d.max(axis=0)
+        # (N, 3): profile 0, variant no_err
+        out[body], out[f"{body}/min"], out[f"{body}/max"] = spread(getattr(res, body)[:, 0, 0, :])
     out["err/head"] = np.median(res.head[:, 0, 1, :], axis=0)
     out["err_benefit"] = np.median(res.err_benefit()[:, 0], axis=0)
-    for body in BODIES:
-        pk = getattr(res, f"{body}_peak")[:, 0, 0]  # (N,)
+    peaks = np.stack([getattr(res, f"{body}_peak")[:, 0, 0] for body in BODIES], axis=1)  # (N, bodies)
+    for body, med, lo, hi in zip(BODIES, *spread(peaks), strict=True):
         at = getattr(res, f"{body}_peak_time")[:, 0, 0]
-        out[f"peak/{body}"] = np.median(pk)
-        out[f"peak/{body}/min"], out[f"peak/{body}/max"] = pk.min(), pk.max()
+        out[f"peak/{body}"], out[f"peak/{body}/min"], out[f"peak/{body}/max"] = med, lo, hi
         # a lane whose excursion stays 0 has no peak time: the last sample's
         out[f"peak/{body}/time"] = np.median(np.where(np.isnan(at), res.t0, at))
     return out
