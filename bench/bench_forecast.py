@@ -18,6 +18,7 @@ import time
 
 from occupant_ros.config import choose_parameter_sets, load_model_config
 from occupant_ros.model import Profile, Stepper
+from occupant_ros.model import forecast as forecast_module
 from occupant_ros.model.manoeuvres import combined
 
 TARGETS_S = {1: 0.005, 10: 0.010}
@@ -29,16 +30,44 @@ def _profiles(count: int) -> list[Profile]:
     return ([Profile.hold()] + ramps)[:count]
 
 
-def _median_s(fn, repeats: int) -> tuple[float, float]:
-    """(median wall time, median CPU time of this thread) [s]: on a loaded machine the CPU time is
-    closer to what one idle core would take (it leaves out the time other processes had the core)."""
+def _median_s(fn, repeats: int) -> tuple[float, float, float]:
+    """(median wall time, median and smallest CPU time of this thread) [s]: on a loaded machine the CPU
+    time is closer to what one idle core would take (it leaves out the time other processes had the
+    core), and its smallest the closest."""
     wall, cpu = [], []
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.thread_time()
         fn()
         cpu.append(time.thread_time() - c0)
         wall.append(time.perf_counter() - t0)
-    return statistics.median(wall), statistics.median(cpu)
+    return statistics.median(wall), statistics.median(cpu), min(cpu)
+
+
+def _split(st: Stepper, profiles: list[Profile], horizon: float, repeats: int) -> None:
+    """How much of one Stepper.forecast call is its compiled runs (forecast_lanes: the sample steps
+    and their reduction) and how much the rest (checks, the profiles' inputs, the result); CPU of
+    this thread, the compiled call timed from inside the real one."""
+    compiled = forecast_module.forecast_lanes
+    inside: list[float] = []
+
+    def timed(*args):
+        c0 = time.thread_time()
+        compiled(*args)
+        inside.append(time.thread_time() - c0)
+
+    forecast_module.forecast_lanes = timed
+    try:
+        whole = []
+        for _ in range(repeats):
+            c0 = time.thread_time()
+            st.forecast(profiles, horizon)
+            whole.append(time.thread_time() - c0)
+    finally:
+        forecast_module.forecast_lanes = compiled
+    rest = [w - c for w, c in zip(whole, inside)]
+    print(f"one profile at the model step, CPU median / smallest: the call {statistics.median(whole) * 1e3:.2f} / "
+          f"{min(whole) * 1e3:.2f} ms, its compiled runs {statistics.median(inside) * 1e3:.2f} / "
+          f"{min(inside) * 1e3:.2f} ms, the rest {statistics.median(rest) * 1e3:.3f} / {min(rest) * 1e3:.3f} ms")
 
 
 def main() -> None:
@@ -60,8 +89,8 @@ def main() -> None:
         st.run(tail)
 
     plain()
-    _, t_warm = _median_s(lambda: (st.reset(), st.run(warmup)), args.repeats)
-    _, cpu = _median_s(plain, args.repeats)
+    _, t_warm, _ = _median_s(lambda: (st.reset(), st.run(warmup)), args.repeats)
+    _, cpu, _ = _median_s(plain, args.repeats)
     plain_per = (cpu - t_warm) / (len(configs) * len(tail))
     print(f"same run: Stepper.run of the family over the same {args.horizon:g} s at the model step: CPU "
           f"{(cpu - t_warm) * 1e3:.1f} ms ({plain_per * 1e9:.0f} ns per lane-step): one variant of one profile")
@@ -71,13 +100,16 @@ def main() -> None:
     for step in (dt, 0.01):
         for count, target in TARGETS_S.items():
             profiles = _profiles(count)
-            med, cpu = _median_s(lambda pr=profiles, h=step: st.forecast(pr, args.horizon, step_s=h), args.repeats)
+            med, cpu, cpu_min = _median_s(lambda pr=profiles, h=step: st.forecast(pr, args.horizon, step_s=h),
+                                          args.repeats)
             per = cpu / (len(configs) * count * 2 * round(args.horizon / dt))
             at = "at the model step" if step == dt else f"samples every {step * 1e3:g} ms (model step {dt * 1e3:g} ms)"
             print(f"family of {len(configs)} x 2 variants, {count} profile{'s' if count > 1 else ''}, "
-                  f"{args.horizon:g} s horizon, {at}: {med * 1e3:.1f} ms (CPU {cpu * 1e3:.1f} ms, "
+                  f"{args.horizon:g} s horizon, {at}: {med * 1e3:.1f} ms (CPU {cpu * 1e3:.1f} ms, smallest "
+                  f"{cpu_min * 1e3:.1f} ms, "
                   f"{per * 1e9:.0f} ns per lane-step, {per / plain_per:.2f}x Stepper.run's) | "
                   f"target {target * 1e3:g} ms: {cpu / target:.2f} of target (CPU)")
+    _split(st, _profiles(1), args.horizon, args.repeats)
 
 if __name__ == "__main__":
     main()

@@ -11,8 +11,9 @@ and right-hand drive, standard belt and ERR (by time and by the input signal, on
 Verlet and RK4, 1 kHz, 333 Hz and 100 Hz input, the per-component lock sensor, braking, lane
 changes and both combined from model/manoeuvres.py (with the yaw acceleration given or
 derived), a diverging case, batches (serial and parallel loops), the live path
-(Stepper.step_rows per sample), Stepper.summarize and Stepper.forecast with and without ttc_s.
-Usage: python bench/kernel_identity.py --save FILE | --compare FILE
+(Stepper.step_rows per sample), Stepper.summarize and Stepper.forecast (from several states, every
+profile kind, collision times, forecast steps and variants; `--forecasts-only` runs just these).
+Usage: python bench/kernel_identity.py [--forecasts-only] --save FILE | --compare FILE
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import occupant_ros
 from occupant_ros.config import choose_parameter_sets, load_model_config
 from occupant_ros.model import Profile, Stepper
 from occupant_ros.model import layout as L
+from occupant_ros.model.forecast import VARIANTS
 from occupant_ros.model.manoeuvres import braking, combined, lane_change
 
 
@@ -93,6 +95,15 @@ def outputs() -> dict[str, np.ndarray]:
     return res
 
 
+def forecast_outputs() -> dict[str, np.ndarray]:
+    """The Stepper.forecast cases alone, by name."""
+    res: dict[str, np.ndarray] = {}
+    fam = Stepper([load_model_config(parameter_set=c.name, belt="err")
+                   for c in choose_parameter_sets("double", family=True)])
+    _forecasts(res, fam, _inputs(1000.0))
+    return res
+
+
 def _extras(res: dict[str, np.ndarray], cases: dict[str, np.ndarray]) -> None:
     """Divergence, batches, the live path, summaries and forecasts."""
     cfg = load_model_config(belt="err", overrides={"err.activation_time": 0.8})
@@ -121,16 +132,34 @@ def _extras(res: dict[str, np.ndarray], cases: dict[str, np.ndarray]) -> None:
     crash = np.array([1.2, np.nan, 2.0, 0.0005, 1.7005])
     for parallel in (False, True):
         _record(res, f"summarize/parallel_{parallel}", fam.summarize(runs, bounds, lane, crash, parallel=parallel))
-    # forecasts from mid-manoeuvre, every profile kind, with and without a collision time
-    fam.reset()
-    fam.run(cases["braking_1.1g"][:700])
+    _forecasts(res, fam, cases)
+
+
+FORECAST_FIELDS = ("head", "t1", "chest", "belt_force", "locked", "head_peak", "head_peak_time", "t1_peak",
+                   "t1_peak_time", "chest_peak", "chest_peak_time", "belt_force_peak", "belt_force_peak_time",
+                   "lock_time", "diverged", "samples")
+
+
+def _forecasts(res: dict[str, np.ndarray], fam: Stepper, cases: dict[str, np.ndarray]) -> None:
+    """Stepper.forecast of a family and of one set from several states (before the manoeuvre, braking,
+    the belt locked, a lane change), every profile kind, collision times from one step to the horizon,
+    the model step and 10 ms forecast samples, both variants and each alone; every field."""
+    one = Stepper(load_model_config(model="single", belt="err", overrides={"err.activation_time": 0.9}))
     profiles = [Profile.hold(), Profile.ramp(9.0, 30.0), Profile.ramp(5.0, 80.0, delay=0.2),
-                Profile.series([0.0, 0.5, 1.5], [-2.0, -8.0, -9.0], [0.0, 1.0, -1.0], [0.0, 0.1, -0.05])]
-    for ttc in (None, 0.9):
-        f = fam.forecast(profiles, 1.5, ttc_s=ttc)
-        for field in ("head", "t1", "chest", "belt_force", "locked", "head_peak", "head_peak_time", "t1_peak",
-                      "chest_peak", "belt_force_peak", "lock_time", "diverged"):
-            _record(res, f"forecast/ttc_{ttc}/{field}", getattr(f, field))
+                Profile.series([0.0, 0.5, 1.5], [-2.0, -8.0, -9.0], [0.0, 1.0, -1.0], [0.0, 0.1, -0.05]),
+                Profile.series([0.1, 0.4], [-3.0, -6.0], [2.0, 0.5], [0.05, 0.0], yaw_acc=[0.1, -0.2])]
+    for sname, st in (("family", fam), ("single", one)):
+        for case, stop in (("braking_1.1g", 250), ("braking_1.1g", 700), ("braking_1.1g", 1400),
+                           ("lane_change_0.5g", 900), ("combined_0.7g", 1100)):
+            st.reset()
+            st.run(cases[case][:stop])
+            for ttc, step, variants in ((None, None, VARIANTS), (0.9, None, VARIANTS), (0.001, None, ("err",)),
+                                        (0.4537, 0.01, VARIANTS), (1.5, 0.01, ("no_err",))):
+                f = st.forecast(profiles, 1.5, ttc_s=ttc, step_s=step, variants=variants)
+                key = f"forecast/{sname}/{case}@{stop}/ttc_{ttc}_step_{step}_{'+'.join(variants)}"
+                res[f"{key}/t"] = np.array([f.t0, f.t_eval, f.horizon])
+                for field in FORECAST_FIELDS:
+                    _record(res, f"{key}/{field}", getattr(f, field))
 
 
 def _differences(saved: dict[str, np.ndarray], now: dict[str, np.ndarray]) -> list[str]:
@@ -151,9 +180,11 @@ def main() -> int:
     g = ap.add_mutually_exclusive_group(required=True)
     g.add_argument("--save", type=Path, help="write this code's outputs here (.npz)")
     g.add_argument("--compare", type=Path, help="compare this code's outputs with a saved .npz")
+    ap.add_argument("--forecasts-only", action="store_true",
+                    help="only the Stepper.forecast cases (seconds instead of minutes)")
     a = ap.parse_args()
     print(f"code: {Path(occupant_ros.__file__).parent}")
-    now = outputs()
+    now = forecast_outputs() if a.forecasts_only else outputs()
     values = sum(v.size for v in now.values())
     if a.save:
         np.savez_compressed(a.save, **now)
