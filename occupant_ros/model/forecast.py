@@ -223,6 +223,9 @@ _ERR_SIGNAL = {"no_err": math.nan, "err": 1.0}
 (_HEAD, _T1, _CHEST, _BELT, _LOCKED, _HEAD_PK, _HEAD_PK_T, _T1_PK, _T1_PK_T, _CHEST_PK, _CHEST_PK_T, _BELT_PK,
  _BELT_PK_T, _LOCK_T, _DIVERGED) = (0, 3, 6, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20)
 _N_FIELDS = 21
+# the last sample as the lanes keep it (aux columns) and as a sample row (the same quantities)
+_LAST_AUX = np.array([Aux.PREV_T, Aux.PREV_AX, Aux.PREV_AY, Aux.PREV_YAW_RATE, Aux.PREV_YAW_ACC], dtype=np.intp)
+_LAST_SAMPLE = np.array([Sample.T, Sample.AX, Sample.AY, Sample.YAW_RATE, Sample.YAW_ACC], dtype=np.intp)
 
 
 def forecast_times(t0: float, horizon: float, step: float, ttc: float) -> tuple[np.ndarray, int]:
@@ -231,8 +234,9 @@ def forecast_times(t0: float, horizon: float, step: float, ttc: float) -> tuple[
     n = max(1, int(math.ceil(horizon / step - 1e-9)))
     rel = np.arange(1, n + 1) * step
     rel[-1] = horizon
-    rel = np.union1d(rel[np.abs(rel - ttc) > 1e-6 * step], [ttc])
+    rel = rel[np.abs(rel - ttc) > 1e-6 * step]  # increasing, none equal to ttc: ttc goes in between
     k = int(np.searchsorted(rel, ttc))
+    rel = np.concatenate((rel[:k], [ttc], rel[k:]))
     t = t0 + rel
     if not (t[0] > t0 and np.all(np.diff(t) > 0.0)):
         raise ForecastError(f"the forecast step ({step:g} s) is below the time resolution at t = {t0:g} s")
@@ -266,12 +270,11 @@ def run_forecast(x: np.ndarray, aux: np.ndarray, p: np.ndarray, profiles: Sequen
                             f"{MAX_PROFILE_SAMPLES} forecast samples: shorten the horizon or use fewer profiles")
     if aux[0, Aux.STARTED] == 0.0:
         raise ForecastError("no sample yet: a forecast starts from the last sample")
-    last_cols = [int(c) for c in (Aux.PREV_T, Aux.PREV_AX, Aux.PREV_AY, Aux.PREV_YAW_RATE, Aux.PREV_YAW_ACC)]
-    last_rows = aux[:, last_cols]
-    if not np.array_equal(last_rows, np.broadcast_to(last_rows[0], last_rows.shape)):
+    last_rows = aux[:, _LAST_AUX]
+    if not (last_rows == last_rows[0]).all():  # a NaN is unequal too
         raise ForecastError("the lanes were stepped with different samples: a forecast needs one shared last sample")
     last = np.full(N_SAMPLE, math.nan)
-    last[[Sample.T, Sample.AX, Sample.AY, Sample.YAW_RATE, Sample.YAW_ACC]] = last_rows[0]
+    last[_LAST_SAMPLE] = last_rows[0]
     t0 = float(last[Sample.T])
     rel, k_eval = forecast_times(t0, horizon, step, ttc)
     samples = np.empty((len(profiles), len(rel), N_SAMPLE))
