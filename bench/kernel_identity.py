@@ -143,12 +143,16 @@ FORECAST_FIELDS = ("head", "t1", "chest", "belt_force", "locked", "head_peak", "
 def _forecasts(res: dict[str, np.ndarray], fam: Stepper, cases: dict[str, np.ndarray]) -> None:
     """Stepper.forecast of a family and of one set from several states (before the manoeuvre, braking,
     the belt locked, a lane change), every profile kind, collision times from one step to the horizon,
-    the model step and 10 ms forecast samples, both variants and each alone; every field."""
+    the model step and 10 ms forecast samples, both variants and each alone; every field. Also a family
+    with the standard belt and lanes of both belts."""
     one = Stepper(load_model_config(model="single", belt="err", overrides={"err.activation_time": 0.9}))
+    sets = [c.name for c in choose_parameter_sets("double", family=True)]
+    standard = Stepper([load_model_config(parameter_set=s) for s in sets])  # no ERR: the ERR input unread
+    mixed = Stepper([load_model_config(parameter_set=sets[0], belt=b) for b in ("standard", "err", "standard")])
     profiles = [Profile.hold(), Profile.ramp(9.0, 30.0), Profile.ramp(5.0, 80.0, delay=0.2),
                 Profile.series([0.0, 0.5, 1.5], [-2.0, -8.0, -9.0], [0.0, 1.0, -1.0], [0.0, 0.1, -0.05]),
                 Profile.series([0.1, 0.4], [-3.0, -6.0], [2.0, 0.5], [0.05, 0.0], yaw_acc=[0.1, -0.2])]
-    for sname, st in (("family", fam), ("single", one)):
+    for sname, st in (("family", fam), ("single", one), ("standard_belt", standard), ("mixed_belts", mixed)):
         for case, stop in (("braking_1.1g", 250), ("braking_1.1g", 700), ("braking_1.1g", 1400),
                            ("lane_change_0.5g", 900), ("combined_0.7g", 1100)):
             st.reset()

@@ -132,12 +132,14 @@ def test_firing_the_err_before_braking_holds_the_head_back(family):
     assert np.all(fc.locked[:, 0, :])
 
 
-def test_without_an_err_the_variants_agree():
-    st_ = Stepper(load_model_config(model="double", belt="standard"))
+def test_without_an_err_the_variants_agree_and_each_is_its_full_run():
+    cfg = load_model_config(model="double", belt="standard")
+    st_ = Stepper(cfg)
     st_.run(_prefix(0.3))
     fc = st_.forecast([Profile.hold()], horizon_s=0.3)
     assert np.array_equal(fc.head[:, :, 0], fc.head[:, :, 1])
     assert np.array_equal(fc.err_benefit(), np.zeros((1, 1)))
+    _check_against_full_run(fc, Stepper(cfg), _prefix(0.3))  # the err variant too, with its ERR input 1.0
 
 
 def test_the_compiled_forecast_releases_the_gil():

@@ -21,7 +21,7 @@ from numba import njit
 
 from ..errors import InputError, quote
 from .kernel import advance_lane
-from .layout import N_AUX, N_OUT, N_SAMPLE, N_STATE, Aux, Out, Sample
+from .layout import N_AUX, N_OUT, N_SAMPLE, N_STATE, Aux, Out, Param, Sample
 
 # what one request may hold: profiles x forecast samples (48 bytes each: at most 48 MB of samples)
 MAX_PROFILE_SAMPLES = 1_000_000
@@ -349,6 +349,7 @@ def forecast_lane(x, aux, p, samples, err, k_eval, sample, row, res):
 def forecast_lanes(x, aux, p, samples, err, k_eval, out):
     """Every lane i (x (N, N_STATE), aux (N, N_AUX), p (N or 1, N_PARAM)) x profile j (samples (P, T, N_SAMPLE))
     x variant v (err (V,): the ERR input column) into out[i, j, v]; x and aux are copied per run, not changed.
+    A lane without an ERR (Param.ERR_ON 0) does not read the ERR input: its variants are one run, made once.
     Releases the GIL: a caller may run it on a thread of its own."""
     xs = np.empty(N_STATE)
     auxs = np.empty(N_AUX)
@@ -356,8 +357,12 @@ def forecast_lanes(x, aux, p, samples, err, k_eval, out):
     row = np.empty(N_OUT)
     for i in range(x.shape[0]):
         pi = 0 if p.shape[0] == 1 else i
+        one_run = p[pi, Param.ERR_ON] == 0.0
         for j in range(samples.shape[0]):
             for v in range(err.shape[0]):
+                if one_run and v > 0:
+                    out[i, j, v, :] = out[i, j, 0, :]
+                    continue
                 xs[:] = x[i]
                 auxs[:] = aux[i]
                 forecast_lane(xs, auxs, p[pi], samples[j], err[v], k_eval, sample, row, out[i, j, v])
