@@ -6,6 +6,8 @@ Targets (one core): 1 profile x 7 sets x 2 variants over 1.5 s <= 5 ms; 10 profi
 compares with a plain Stepper.run of the family.
 Each case runs at the model step (one input sample per integration step, the targets' case) and
 with forecast samples every 10 ms (the integration step stays the model step; fewer output rows).
+Then the same family with the standard belt (the node's default; without an ERR both variants are
+one run), and one forecast split into its compiled runs and the Python around them.
 Usage: python bench/bench_forecast.py [--repeats N] [--horizon S]
 """
 
@@ -41,6 +43,17 @@ def _median_s(fn, repeats: int) -> tuple[float, float, float]:
         cpu.append(time.thread_time() - c0)
         wall.append(time.perf_counter() - t0)
     return statistics.median(wall), statistics.median(cpu), min(cpu)
+
+
+def _standard_belt(warmup, horizon: float, repeats: int) -> None:
+    """The node's default belt: without an ERR the two variants are one run."""
+    st = Stepper([load_model_config(model="double", parameter_set=c.name, belt="standard")
+                  for c in choose_parameter_sets("double", family=True)])
+    st.run(warmup)
+    st.forecast(_profiles(1), horizon)
+    med, cpu, cpu_min = _median_s(lambda: st.forecast(_profiles(1), horizon), repeats)
+    print(f"family of {st.n} x 2 variants, standard belt (no ERR: one run for both), 1 profile, {horizon:g} s horizon, "
+          f"at the model step: {med * 1e3:.1f} ms (CPU {cpu * 1e3:.1f} ms, smallest {cpu_min * 1e3:.1f} ms)")
 
 
 def _split(st: Stepper, profiles: list[Profile], horizon: float, repeats: int) -> None:
@@ -109,6 +122,7 @@ def main() -> None:
                   f"{cpu_min * 1e3:.1f} ms, "
                   f"{per * 1e9:.0f} ns per lane-step, {per / plain_per:.2f}x Stepper.run's) | "
                   f"target {target * 1e3:g} ms: {cpu / target:.2f} of target (CPU)")
+    _standard_belt(warmup, args.horizon, args.repeats)
     _split(st, _profiles(1), args.horizon, args.repeats)
 
 if __name__ == "__main__":

@@ -26,15 +26,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _model() -> None:
-    """Stepper.run (simulate, replay, tune) over one set and over each model's family."""
-    from ..model import Stepper
+    """Stepper.run (simulate, replay, tune) and Stepper.forecast (forecast, the node's forecast thread)
+    over one set and over each model's family; the family envelope (the node's forecast, replay's bag)."""
+    from ..model import Profile, Stepper, envelope
     from ..model.manoeuvres import combined
 
     samples = combined(length=0.5, rate=200.0)
     for model in MODELS:
         sets = list(load_parameter_sets()[model])
         for names in (sets[:1], sets):
-            Stepper([load_model_config(model, parameter_set=n) for n in names]).run(samples)
+            stepper = Stepper([load_model_config(model, parameter_set=n) for n in names])
+            stepper.run(samples)
+            stepper.forecast([Profile.hold()], 0.01)
+    envelope(np.zeros((2, 3)), 0, True)
 
 
 def _sweep() -> None:

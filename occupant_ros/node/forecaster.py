@@ -102,11 +102,9 @@ class _Request:
     settings: NodeSettings
 
 
-def spread(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(median, min, max) over the sets (rows) of each of the three columns of rows (N, 3); min and max are
-    the family envelope's one rule (model.envelope: NaN in any set gives NaN), as the live outputs'."""
-    rows = np.ascontiguousarray(rows, dtype=np.float64)
-    return np.median(rows, axis=0), np.array(envelope(rows, 0, False)), np.array(envelope(rows, 0, True))
+# the columns of the table `summary` reduces over the sets: per body (BODIES) its displacement without the
+# ERR; the head's with the ERR fired now; the head-excursion reduction; per body its peak excursion and time
+_DISPLACEMENT, _ERR_HEAD, _BENEFIT, _PEAK, _PEAK_TIME, _N_COLUMNS = 0, 9, 12, 13, 16, 19
 
 
 def summary(res: ForecastResult) -> dict[str, np.ndarray]:
@@ -114,19 +112,26 @@ def summary(res: ForecastResult) -> dict[str, np.ndarray]:
     sets (per component) of the displacement at the evaluation time without the ERR, the head's median
     with the ERR fired now, the median over the sets of the head-excursion reduction [m]; and per body
     the median, min and max over the sets of the peak horizontal excursion over the horizon [m] and the
-    median of its time [s, the stepper's time axis]."""
-    out: dict[str, np.ndarray] = {}
-    for body in BODIES:
-        # (N, 3): profile 0, variant no_err
-        out[body], out[f"{body}/min"], out[f"{body}/max"] = spread(getattr(res, body)[:, 0, 0, :])
-    out["err/head"] = np.median(res.head[:, 0, 1, :], axis=0)
-    out["err_benefit"] = np.median(res.err_benefit()[:, 0], axis=0)
-    peaks = np.stack([getattr(res, f"{body}_peak")[:, 0, 0] for body in BODIES], axis=1)  # (N, bodies)
-    for body, med, lo, hi in zip(BODIES, *spread(peaks), strict=True):
+    median of its time [s, the stepper's time axis]. Medians are numpy's, each column on its own; min and
+    max the family envelope's one rule (model.envelope: NaN in any set gives NaN), as the live outputs'."""
+    table = np.empty((res.head.shape[0], _N_COLUMNS))
+    for k, body in enumerate(BODIES):
+        table[:, _DISPLACEMENT + 3 * k:_DISPLACEMENT + 3 * k + 3] = getattr(res, body)[:, 0, 0, :]  # no_err
+        table[:, _PEAK + k] = getattr(res, f"{body}_peak")[:, 0, 0]
         at = getattr(res, f"{body}_peak_time")[:, 0, 0]
-        out[f"peak/{body}"], out[f"peak/{body}/min"], out[f"peak/{body}/max"] = med, lo, hi
         # a lane whose excursion stays 0 has no peak time: the last sample's
-        out[f"peak/{body}/time"] = np.median(np.where(np.isnan(at), res.t0, at))
+        table[:, _PEAK_TIME + k] = np.where(np.isnan(at), res.t0, at)
+    table[:, _ERR_HEAD:_ERR_HEAD + 3] = res.head[:, 0, 1, :]
+    table[:, _BENEFIT] = res.err_benefit()[:, 0]
+    median = np.median(table, axis=0)
+    out: dict[str, np.ndarray] = {"err/head": median[_ERR_HEAD:_ERR_HEAD + 3], "err_benefit": median[_BENEFIT]}
+    peak_min, peak_max = envelope(table, _PEAK, False), envelope(table, _PEAK, True)
+    for k, body in enumerate(BODIES):
+        c = _DISPLACEMENT + 3 * k
+        out[body] = median[c:c + 3]
+        out[f"{body}/min"], out[f"{body}/max"] = np.array(envelope(table, c, False)), np.array(envelope(table, c, True))
+        out[f"peak/{body}"], out[f"peak/{body}/time"] = median[_PEAK + k], median[_PEAK_TIME + k]
+        out[f"peak/{body}/min"], out[f"peak/{body}/max"] = np.float64(peak_min[k]), np.float64(peak_max[k])
     return out
 
 
