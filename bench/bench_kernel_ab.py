@@ -1,8 +1,9 @@
 """The compiled sample loop of this tree against another tree's, in one process: same-run ratios.
 
 On a shared machine two bench runs minutes apart differ by more than a kernel change moves
-them; this loads the other tree's model kernel (``--base DIR``: a checkout or an export of
-another commit, e.g. `git worktree add /tmp/base main`) beside this one, runs the same packed
+them; this loads the other tree's sample loop (``--base DIR``: a checkout or an export of
+another commit, e.g. `git worktree add /tmp/base main`; the module of its occupant_ros/model
+that defines `run_lanes_serial`, and what it imports) beside this one, runs the same packed
 arrays through both `run_lanes_serial` loops alternately, and prints the CPU time of each
 (this thread's, a low quantile of the rounds), their ratio and whether the output rows are
 bit for bit the same. Cases: bench_model's 4 s manoeuvre (Verlet and RK4) and the 7-set
@@ -13,7 +14,7 @@ Usage: python bench/bench_kernel_ab.py --base DIR [--rounds N]
 from __future__ import annotations
 
 import argparse
-import importlib.util
+import importlib
 import os
 import sys
 import time
@@ -23,24 +24,20 @@ from types import ModuleType
 import numpy as np
 
 from occupant_ros.config import choose_parameter_sets, load_model_config
-from occupant_ros.model import Stepper, kernel
+from occupant_ros.model import Stepper, _loop
 from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import combined
 
 
-def load_kernel(tree: Path) -> ModuleType:
-    """The kernel module of another tree, as package `_ab_model` (its layout beside it)."""
+def load_loop(tree: Path) -> ModuleType:
+    """The module of another tree that defines run_lanes_serial, in package `_ab_model` (its model
+    directory, whose modules its relative imports load beside it; the package's __init__ is not run)."""
     model = tree / "occupant_ros" / "model"
     pkg = ModuleType("_ab_model")
     pkg.__path__ = [str(model)]
     sys.modules["_ab_model"] = pkg
-    for name in ("layout", "kernel"):
-        spec = importlib.util.spec_from_file_location(f"_ab_model.{name}", model / f"{name}.py")
-        assert spec is not None and spec.loader is not None
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules["_ab_model.kernel"]
+    stem = next(f.stem for f in sorted(model.glob("*.py")) if "\ndef run_lanes_serial(" in f.read_text())
+    return importlib.import_module(f"_ab_model.{stem}")
 
 
 def rows(mod: ModuleType, st: Stepper, s: np.ndarray) -> np.ndarray:
@@ -52,13 +49,13 @@ def rows(mod: ModuleType, st: Stepper, s: np.ndarray) -> np.ndarray:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--base", type=Path, help="the other tree (its occupant_ros/model/kernel.py is loaded)")
+    ap.add_argument("--base", type=Path, help="the other tree (its occupant_ros/model sample loop is loaded)")
     ap.add_argument("--rounds", type=int, default=40)
     a = ap.parse_args()
     if a.base is None:
         print("bench_kernel_ab.py: no --base tree given: nothing compared")
         return 0  # `make bench` runs every script without arguments
-    base = load_kernel(a.base.resolve())
+    base = load_loop(a.base.resolve())
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}; base {a.base}")
     one = np.ascontiguousarray(combined(length=4.0, rate=1000.0)[None])
     family = [load_model_config(model="double", parameter_set=c.name, belt="err")
@@ -72,10 +69,10 @@ def main() -> int:
          np.ascontiguousarray(combined(severity_g=0.5, onset=0.2, duration=2.0, length=2.1)[None])),
     ]
     for name, st, s in cases:
-        same = np.array_equal(rows(kernel, st, s), rows(base, st, s), equal_nan=True)
+        same = np.array_equal(rows(_loop, st, s), rows(base, st, s), equal_nan=True)
         times: dict[str, list[int]] = {"this": [], "base": []}
         for _ in range(a.rounds):
-            for label, mod in (("this", kernel), ("base", base)):
+            for label, mod in (("this", _loop), ("base", base)):
                 c0 = time.thread_time_ns()
                 rows(mod, st, s)
                 times[label].append(time.thread_time_ns() - c0)

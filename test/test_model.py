@@ -13,9 +13,9 @@ from scipy.optimize import brentq, fsolve
 from occupant_ros.config import load_model_config, load_parameter_sets
 from occupant_ros.model import (
     Stepper,
+    _loop,
     body_points,
     gravity_stiffness,
-    kernel,
     posture_stiffness,
     restraint_points,
     returns_to_posture,
@@ -84,7 +84,7 @@ def _energy_drift(model: str, neck: str, method: str, dt: float) -> float:
     e0, _ = _energy(p, xs[0])
     drift, kin_max = 0.0, 0.0
     for tk in t:  # one sample at a time, so the state can be read after each
-        kernel.run_lanes_serial(xs, aux, p[None], _samples(np.array([tk]))[None], out)
+        _loop.run_lanes_serial(xs, aux, p[None], _samples(np.array([tk]))[None], out)
         e, kin = _energy(p, xs[0])
         drift = max(drift, abs(e - e0))
         kin_max = max(kin_max, kin)
@@ -324,18 +324,16 @@ def test_batch_lanes_equal_separate_runs() -> None:
 
 @pytest.mark.slow
 def test_many_lanes_parallel_equals_serial(monkeypatch: pytest.MonkeyPatch) -> None:
-    from occupant_ros.model import kernel
-
-    assert kernel.run_lanes_parallel.targetoptions["parallel"]  # compiled with prange, not a serial fallback
+    assert _loop.run_lanes_parallel.targetoptions["parallel"]  # compiled with prange, not a serial fallback
     calls = {"parallel": 0, "serial": 0}
     for name in calls:
-        compiled = getattr(kernel, f"run_lanes_{name}")
+        compiled = getattr(_loop, f"run_lanes_{name}")
 
         def counted(*args, _compiled=compiled, _name=name):
             calls[_name] += 1
             return _compiled(*args)
 
-        monkeypatch.setattr(kernel, f"run_lanes_{name}", counted)
+        monkeypatch.setattr(_loop, f"run_lanes_{name}", counted)
     cfg = load_model_config()
     inputs = np.stack([braking(severity_g=s, length=2.0) for s in np.linspace(0.3, 1.2, 40)])
     stepper = Stepper(cfg, lanes=40)  # construction warms the loop up: count the run alone

@@ -18,7 +18,7 @@ from helpers import REPO
 
 from occupant_ros.config import load_model_config
 from occupant_ros.evaluation.inputs import recording_overrides
-from occupant_ros.model import Stepper, kernel
+from occupant_ros.model import Stepper, _integration, _loop
 from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import GENERATORS, braking, combined
 from occupant_ros.model.params import pack
@@ -96,7 +96,7 @@ def _run_kernel(p: np.ndarray, x: np.ndarray, samples: np.ndarray) -> np.ndarray
     aux[:, L.Aux.ERR_ON] = p[L.Param.ERR_T_ACT]
     aux[:, L.Aux.ERR_OFF] = math.nan
     out = np.empty((1, len(samples), L.N_OUT))
-    kernel.run_lanes_serial(x[None].copy(), aux, p[None], samples[None], out)
+    _loop.run_lanes_serial(x[None].copy(), aux, p[None], samples[None], out)
     return out[0]
 
 
@@ -154,7 +154,7 @@ def test_lock_fraction_is_where_the_interpolated_acceleration_crosses_the_limit(
     crossings = 0
     for _ in range(500):
         a0, a1 = rng.uniform(-1.5 * limit, 1.5 * limit, 2), rng.uniform(-1.5 * limit, 1.5 * limit, 2)
-        frac = kernel.acc_lock_fraction(p, (a0[0], a0[1], 0.0, 0.0), (a1[0], a1[1], 0.0, 0.0))
+        frac = _integration.acc_lock_fraction(p, (a0[0], a0[1], 0.0, 0.0), (a1[0], a1[1], 0.0, 0.0))
         if trips(*a0) or not trips(*a1):
             assert frac == 1.0
             continue

@@ -23,7 +23,7 @@ import pytest
 import sympy as sp
 
 from occupant_ros.config import load_model_config
-from occupant_ros.model import kernel, posture_stiffness
+from occupant_ros.model import _dynamics, _integration, posture_stiffness
 from occupant_ros.model import layout as L
 from occupant_ros.model.layout import Param as P
 from occupant_ros.model.params import pack
@@ -179,7 +179,7 @@ def _nuisance(rng: np.random.Generator) -> tuple[float, ...]:
 def _kernel(q, qd, frame, p, tension: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     mm = np.full((3, 3), np.nan)
     rhs = np.full(3, np.nan)
-    kernel.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs)
+    _dynamics.mass_matrix_and_forces(q, qd, frame, p, tension, mm, rhs)
     return mm, rhs
 
 
@@ -485,7 +485,7 @@ def test_retractor_lock_reads_the_acceleration_as_configured(sensing):
         ax, ay = rng.uniform(-1.6 * limit, 1.6 * limit, 2)
         aux = np.zeros(L.N_AUX)
         aux[L.Aux.ERR_ON] = aux[L.Aux.ERR_OFF] = math.nan
-        kernel.update_retractor(x, 0.0, 1e-3, (ax, ay, 0.0, 0.0), p, aux)
+        _integration.update_retractor(x, 0.0, 1e-3, (ax, ay, 0.0, 0.0), p, aux)
         per_component = -ax > limit or abs(ay) > limit
         resultant = math.hypot(ax, ay) > limit
         expected = resultant if sensing == "resultant" else per_component

@@ -2,7 +2,7 @@
 
 A forecast copies every lane's state, runs each candidate vehicle-motion
 profile over a horizon through the same compiled sample step as
-:meth:`Stepper.step` (:func:`kernel.advance_lane`), once with the ERR left as
+:meth:`Stepper.step` (:func:`_loop.advance_lane`), once with the ERR left as
 it is and once with the ERR fired at the first forecast sample, and reduces
 each run to the numbers a restraint controller asks for: displacement at the
 evaluation (collision) time, the peak over the horizon and its time, belt
@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError, quote
-from .kernel import advance_lane
+from ._loop import advance_lane
 from .layout import N_AUX, N_OUT, N_SAMPLE, N_STATE, Aux, Out, Sample
 
 # what one request may hold: profiles x forecast samples (48 bytes each: at most 48 MB of samples)

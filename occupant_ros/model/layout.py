@@ -216,7 +216,7 @@ BELT_TABLE_ELONGATIONS = slice(int(Param.BELT_TABLE_ELONGATION), int(Param.BELT_
 BELT_TABLE_FORCES = slice(int(Param.BELT_TABLE_FORCE), int(Param.BELT_TABLE_FORCE) + BELT_TABLE_MAX)
 
 
-# --- per-run summary row (kernel.run_summaries), reduced inside the sample loop --
+# --- per-run summary row (_summaries.run_summaries_*), reduced inside the sample loop
 class Summary(_Slots):
     """Per tracked point (head, chest, T1): the peak x and y displacement (the
     signed value of largest magnitude) and the peak horizontal resultant

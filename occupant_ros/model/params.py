@@ -25,7 +25,7 @@ LockSensing = Literal["per_component", "resultant"]
 MuscleRest = Literal["hold", "initial"]
 MUSCLE_RESTS: tuple[MuscleRest, ...] = ("hold", "initial")
 NECK_REFERENCES: tuple[NeckReference, ...] = ("vehicle", "torso")
-# verlet: velocity Verlet, one force evaluation per step; rk4: classical Runge-Kutta, four (kernel.py)
+# verlet: velocity Verlet, one force evaluation per step; rk4: classical Runge-Kutta, four (_integration.py)
 IntegrationMethod = Literal["verlet", "rk4"]
 INTEGRATION_METHODS: tuple[IntegrationMethod, ...] = ("verlet", "rk4")
 LOCK_SENSINGS: tuple[LockSensing, ...] = ("per_component", "resultant")

@@ -2,7 +2,7 @@
 
 The live node calls :meth:`Stepper.step` per message; offline tools call
 :meth:`Stepper.run` over a whole manoeuvre. Both go through the same compiled
-sample loop (:func:`kernel.run_lanes_serial` / ``_parallel``, which share
+sample loop (:func:`_loop.run_lanes_serial` / ``_parallel``, which share
 ``advance_lane``), so the same input stream gives the same numbers.
 """
 
@@ -16,13 +16,17 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError, OccupantError, quote
-from . import kernel, validity
+from . import _loop, _statics, _summaries, validity
 from . import layout as L
 from .forecast import VARIANTS, ForecastResult, Profile, run_forecast
 from .params import ModelConfig, pack, unit_vector
 
 # lanes from which spreading over the cores pays for the thread start-up
 _PARALLEL_FROM = 32
+# the compiled functions that building a Stepper and stepping one of fewer than _PARALLEL_FROM lanes
+# call from Python (the rest are compiled into these): what a warm-up compiles and a cold-cache check reads
+COMPILED_CALLS = (_statics.static_residual, _statics.static_equilibrium, _statics.stable_step,
+                  _loop.run_lanes_serial)
 
 
 class EquilibriumError(OccupantError):
@@ -109,14 +113,14 @@ def hold_rest_posture(p: np.ndarray) -> np.ndarray:
     springs[P.TORSO_TORQUE_LIMIT] = math.inf  # the linear part; the limit is checked below
     free[L.STIFFNESS] = 0.0
     g = np.empty(3)
-    kernel.static_residual(q0, free, g)
+    _statics.static_residual(q0, free, g)
     base, col = np.empty(3), np.empty(3)
-    kernel.static_residual(q0, springs, base)
+    _statics.static_residual(q0, springs, base)
     k = np.empty((3, 3))
     for j in range(3):  # the springs are linear: a unit step gives each column exactly
         q = q0.copy()
         q[j] += 1.0
-        kernel.static_residual(q, springs, col)
+        _statics.static_residual(q, springs, col)
         k[:, j] = base - col
     active = [0, 1, 2] if p[P.NDOF] == 3.0 else [0, 1]
     offset = np.zeros(3)
@@ -142,7 +146,7 @@ def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             p[L.REST_POSTURE] = hold_rest_posture(p)
         except np.linalg.LinAlgError:
             raise EquilibriumError("the muscle springs cannot hold the initial posture (zero stiffness)") from None
-    q, ok = kernel.static_equilibrium(p, posture, 1e-9, 100)
+    q, ok = _statics.static_equilibrium(p, posture, 1e-9, 100)
     if not ok or not np.all(np.isfinite(q)) or abs(q[0] - posture[0]) > 0.5:
         raise EquilibriumError(
             "no static equilibrium against the seat near the initial posture "
@@ -153,7 +157,7 @@ def initial_state(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p[L.HEAD0] = p[L.Param.HEAD_A] * e1 + p[L.Param.HEAD_B] * e2
     p[L.T1_0] = p[L.Param.T1_DISTANCE] * e1
     p[L.STERNUM0] = p[L.Param.STERNUM_DISTANCE] * e1
-    p[L.Param.STABLE_STEP] = kernel.stable_step(p, q)
+    p[L.Param.STABLE_STEP] = _statics.stable_step(p, q)
     x = np.zeros(L.N_STATE)
     x[L.Q_STATE] = q
     return x, p
@@ -190,7 +194,7 @@ class Stepper:
         # step_rows' views of these, and its sample loop, chosen once
         self._sample_row, self._one_rows = self._one_sample[0, 0], self._one_out[:, 0]
         self._loop = (self._x, self._aux, self._p, self._one_sample, self._one_out)  # step_shared's handle
-        self._run_one = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
+        self._run_one = _loop.run_lanes_parallel if self.n >= _PARALLEL_FROM else _loop.run_lanes_serial
         # load (or compile) the sample loop now, not on the first live sample:
         # numba's first call per process costs ~0.1 s, a burst of late messages
         self.reset()
@@ -286,7 +290,7 @@ class Stepper:
         return out
 
     def _run(self, s: np.ndarray, out: np.ndarray) -> None:
-        run = kernel.run_lanes_parallel if self.n >= _PARALLEL_FROM else kernel.run_lanes_serial
+        run = _loop.run_lanes_parallel if self.n >= _PARALLEL_FROM else _loop.run_lanes_serial
         run(self._x, self._aux, self._p, s, out)
 
     def _check(self, s: np.ndarray) -> None:
@@ -363,7 +367,7 @@ class Stepper:
         p = np.ascontiguousarray(np.broadcast_to(self._p, (self.n, L.N_PARAM)))
         aux0 = np.ascontiguousarray(_initial_aux(p))
         out = np.empty((runs, L.N_SUMMARY))
-        run = kernel.run_summaries_parallel if parallel else kernel.run_summaries_serial
+        run = _summaries.run_summaries_parallel if parallel else _summaries.run_summaries_serial
         run(x0, aux0, p, ln, s, b, crash, out)
         return out
 
@@ -412,7 +416,7 @@ def step_shared(loop, t, ax, ay, yaw_rate, yaw_acc, err, max_sample_gap):  # typ
     refusal = take_shared(loop, t, ax, ay, yaw_rate, yaw_acc, err, max_sample_gap)
     if refusal == 0:
         x, aux, p, sample, out = loop
-        kernel.run_lanes_serial(x, aux, p, sample, out)
+        _loop.run_lanes_serial(x, aux, p, sample, out)
     return refusal
 
 

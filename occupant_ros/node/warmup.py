@@ -11,15 +11,14 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..config import load_parameter_sets
-from ..model import kernel
+from ..model.stepper import COMPILED_CALLS
 from . import conversion, live, sample_path
 from . import parameters as P
 from .messages import LaneGeometry
 
 # the compiled calls the node makes from Python, building its Stepper and per message (the rest are
 # compiled into these)
-ENTRY_POINTS = (kernel.static_residual, kernel.static_equilibrium, kernel.stable_step, kernel.run_lanes_serial,
-                live.sample_bytes, live.sample_fields, live.integrate, sample_path.fill_outputs,
+ENTRY_POINTS = (*COMPILED_CALLS, live.sample_bytes, live.sample_fields, live.integrate, sample_path.fill_outputs,
                 conversion.imu_sample, conversion.accel_sample)
 
 
