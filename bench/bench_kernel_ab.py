@@ -16,7 +16,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 from types import ModuleType
@@ -29,10 +31,13 @@ from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import combined
 
 
-def load_loop(tree: Path) -> ModuleType:
-    """The module of another tree that defines run_lanes_serial, in package `_ab_model` (its model
-    directory, whose modules its relative imports load beside it; the package's __init__ is not run)."""
-    model = tree / "occupant_ros" / "model"
+def load_loop(tree: Path, scratch: Path) -> ModuleType:
+    """The module of another tree that defines run_lanes_serial, in package `_ab_model`: a copy of its
+    model directory in scratch, whose modules its relative imports load beside it (the package's
+    __init__ is not run). A copy, so that numba neither reads the other tree's cache (compiled under
+    that tree's module names) nor writes into it: the other loop compiles here, on the first call."""
+    model = scratch / "model"
+    shutil.copytree(tree / "occupant_ros" / "model", model, ignore=shutil.ignore_patterns("__pycache__"))
     pkg = ModuleType("_ab_model")
     pkg.__path__ = [str(model)]
     sys.modules["_ab_model"] = pkg
@@ -55,7 +60,8 @@ def main() -> int:
     if a.base is None:
         print("bench_kernel_ab.py: no --base tree given: nothing compared")
         return 0  # `make bench` runs every script without arguments
-    base = load_loop(a.base.resolve())
+    scratch = tempfile.TemporaryDirectory(prefix="bench_kernel_ab_")
+    base = load_loop(a.base.resolve(), Path(scratch.name))
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}; base {a.base}")
     one = np.ascontiguousarray(combined(length=4.0, rate=1000.0)[None])
     family = [load_model_config(model="double", parameter_set=c.name, belt="err")
