@@ -12,7 +12,7 @@ TESTS ?= test
 # their own ROS_DOMAIN_ID (test/conftest.py); DDS never leaves loopback.
 ROS_ENV := AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 
-.PHONY: venv lint test check fuzz demo bench clean colcon-test
+.PHONY: venv lint test check fuzz demo bench clean colcon-test numba-cache
 
 venv: $(STAMP)
 
@@ -26,18 +26,31 @@ $(STAMP): requirements.txt requirements-dev.txt setup.py setup.cfg package.xml |
 	$(VPY) -m pip install --quiet --no-deps -e .
 	# compile the kernels into numba's cache now, not in the first node, sweep or test (docs/node.md)
 	$(ROS_ENV) $(VENV)/bin/occupant warmup
+	$(NUMBA_HASH_CMD) > $(NUMBA_HASH)
 	touch $@
+
+# numba checks a cached function against its own file only: a compiled function keeps an old copy of
+# one it calls in another module after that module changes. So when any source that uses numba
+# changes (by content), the package's numba cache is rebuilt before the tests run.
+NUMBA_HASH := $(VENV)/.numba-sources
+NUMBA_HASH_CMD = grep -rlZ --include='*.py' numba occupant_ros | sort -z | xargs -0 cat | sha256sum
+numba-cache: venv
+	@if [ "$$($(NUMBA_HASH_CMD))" != "$$(cat $(NUMBA_HASH) 2>/dev/null)" ]; then \
+		echo "make: a compiled source changed: rebuilding numba's cache (occupant warmup)"; \
+		find occupant_ros -name '*.nbi' -delete -o -name '*.nbc' -delete; \
+		$(ROS_ENV) $(VENV)/bin/occupant warmup && $(NUMBA_HASH_CMD) > $(NUMBA_HASH); \
+	fi
 
 # pytest exits 5 when it collected nothing: that is a failure here, not a pass.
 # hypothesis runs its derandomized "ci" profile here (test/conftest.py): the same examples every run
-test: venv lint
+test: venv lint numba-cache
 	@rc=0; $(ROS_ENV) OCCUPANT_HYPOTHESIS_PROFILE=ci $(VPY) -m pytest $(TESTS) $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests (exit 5) - treating as failure" >&2; fi; \
 	exit $$rc
 
 # The quick lane before a commit: everything but the tests marked slow (setup.cfg), a few minutes on
 # a warm numba cache; `make test` (what CI runs) still runs them all.
-check: venv lint
+check: venv lint numba-cache
 	@rc=0; $(ROS_ENV) OCCUPANT_HYPOTHESIS_PROFILE=ci $(VPY) -m pytest $(TESTS) $(PYTEST_ARGS) -m "not slow" || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make check: pytest collected no tests (exit 5) - treating as failure" >&2; fi; \
 	exit $$rc
