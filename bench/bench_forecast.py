@@ -20,7 +20,7 @@ import time
 
 from occupant_ros.config import choose_parameter_sets, load_model_config
 from occupant_ros.model import Profile, Stepper
-from occupant_ros.model import forecast as forecast_module
+from occupant_ros.model import _forecast as forecast_module
 from occupant_ros.model.manoeuvres import combined
 
 TARGETS_S = {1: 0.005, 10: 0.010}

@@ -261,7 +261,7 @@ def relay_only(mode: str, ns: str) -> None:
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import Imu
 
-    from occupant_ros.node.occupant_node import INPUT_QOS, OUTPUT_QOS
+    from occupant_ros.node._occupant_node import INPUT_QOS, OUTPUT_QOS
 
     rclpy.init()
     node = rclpy.create_node("bench_relay", namespace=ns)
@@ -386,7 +386,7 @@ def run_case(label: str, family: list[str], n_msgs: int, rate_hz: float, marker_
     from rclpy.executors import SingleThreadedExecutor
     from ros_helpers import ExecutorThread
 
-    from occupant_ros.node.input_thread import InputThread
+    from occupant_ros.node._input_thread import InputThread
 
     ns = "bench_" + (f"relay_{relay}" if relay else "family" if family else "single")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")]))

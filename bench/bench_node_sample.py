@@ -37,8 +37,8 @@ def per_sample(family: list[str], n: int, rounds: int) -> list[float]:
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import Imu
 
-    from occupant_ros.node.gate import RESTART_SERVICE
-    from occupant_ros.node.occupant_node import OccupantNode
+    from occupant_ros.node._gate import RESTART_SERVICE
+    from occupant_ros.node._occupant_node import OccupantNode
 
     ctx = rclpy.Context()
     args = ["bench", "--ros-args", "-p", "marker_rate:=30.0"]

@@ -64,7 +64,7 @@ class _Quiet:
 
 def bare_kernel(p: Plan, start: int, stop: int, chunk: int = 500) -> tuple[float, float]:
     """Seconds of Stepper.summarize alone over cases [start, stop), and CPU seconds of generating them (apart)."""
-    from occupant_ros.sweep.plan import _stepper
+    from occupant_ros.sweep._plan import _stepper
 
     st = _stepper(p.settings, tuple(p.settings.variants({})))
     total = 0.0

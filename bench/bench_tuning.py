@@ -16,7 +16,7 @@ import yaml
 
 from occupant_ros.paths import config_dir
 from occupant_ros.tuning import load_recording, search_bounds, tune
-from occupant_ros.tuning.swarm import SwarmSettings
+from occupant_ros.tuning._swarm import SwarmSettings
 
 BAG = Path(__file__).resolve().parents[1] / "bags" / "safer_lateral_combined_standard.mcap"
 TARGET_S = 60.0

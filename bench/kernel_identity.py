@@ -29,7 +29,7 @@ import occupant_ros
 from occupant_ros.config import choose_parameter_sets, load_model_config
 from occupant_ros.model import Profile, Stepper
 from occupant_ros.model import layout as L
-from occupant_ros.model.forecast import VARIANTS
+from occupant_ros.model._forecast import VARIANTS
 from occupant_ros.model.manoeuvres import braking, combined, lane_change
 
 

@@ -1,5 +1,5 @@
 # Parameters of occupant_node and occupant_lifecycle_node (ros2 run occupant_ros occupant_node --ros-args --params-file <this file>).
-# Values here are the node's defaults (test/test_node_io.py checks they match occupant_ros.node.parameters.default_values()).
+# Values here are the node's defaults (test/test_node_io.py checks they match occupant_ros.node._parameters.default_values()).
 # Model constants come from config/model.yaml; only the node-level choices are set here.
 # Keyed /** so the values apply under any namespace and node name (-r __ns:=/car, -r __node:=...).
 /**:

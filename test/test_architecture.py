@@ -35,9 +35,9 @@ ALLOWED = {
             "__init__"},
 }
 # modules allowed more than their area: `occupant warmup` compiles the node's path too
-EXTRA_ALLOWED = {"occupant_ros.cli.warmup": {"node"}}
+EXTRA_ALLOWED = {"occupant_ros.cli._warmup": {"node"}}
 # the only places that may import rclpy or ROS message packages
-ROS_USERS = ("node", "cli/play.py")
+ROS_USERS = ("node", "cli/_play.py")
 ROS_ROOTS = {"rclpy", "rcl_interfaces", "builtin_interfaces", "std_msgs", "sensor_msgs", "geometry_msgs",
              "visualization_msgs", "diagnostic_msgs", "std_srvs", "lifecycle_msgs", "launch", "launch_ros"}
 
@@ -186,3 +186,16 @@ def test_docs_architecture_lists_every_module():
     missing = sorted(p.relative_to(PACKAGE).as_posix() for p in MODULES.values()
                      if p.name not in {"__init__.py", "__main__.py"} and p.name not in words)
     assert not missing, f"docs/architecture.md's layout does not list {missing}"
+
+
+def test_another_area_imports_only_public_modules():
+    """An underscore module is its subpackage's own: other areas import the subpackage or a public module."""
+    bad = []
+    for module, path in MODULES.items():
+        own = _area(module)
+        for imp in _imports(module, path):
+            parts = imp.split(".")
+            if (len(parts) > 2 and parts[0] == "occupant_ros" and parts[1] != own
+                    and parts[2].startswith("_") and ".".join(parts[:3]) in MODULES):
+                bad.append(f"{module} -> {imp}")
+    assert not bad, f"private modules imported from another area: {sorted(set(bad))}"

@@ -129,7 +129,7 @@ def test_any_body_is_a_configuration_or_one_line_refusal(stature: float, mass: f
 
 
 def test_the_node_body_parameter_builds_the_preset_and_refuses_an_unknown_one() -> None:
-    from occupant_ros.node import parameters as P
+    from occupant_ros.node import _parameters as P
     s = P.settings_from_values({"body": "AM95"})
     (cfg,) = P.build_configs(s)
     assert cfg == load_model_config("double", parameter_set="DD", overrides=preset_overrides("AM95"))
@@ -161,7 +161,7 @@ FEMALE_ERR_UNMET = {("AF50", "single", "t1"), ("AF50", "double", "t1"), ("AF05",
 @pytest.mark.slow
 @pytest.mark.parametrize("model", ["single", "double"])
 def test_the_female_bodies_against_the_female_err_figures(model: str) -> None:
-    from occupant_ros.tuning.figures import family_figures
+    from occupant_ros.tuning._figures import family_figures
     from occupant_ros.tuning.targets import load_targets
     targets = load_targets()
     figs = {b: family_figures(targets, model, overrides=preset_overrides(b)) for b in ("AF05", "AF50")}

@@ -13,9 +13,9 @@ from occupant_ros.cli import main
 from occupant_ros.config import PARAMETER_KEYS, parse_model_yaml, parse_parameter_sets
 from occupant_ros.paths import config_dir
 from occupant_ros.tuning import calibration
+from occupant_ros.tuning._figures import configured_family
 from occupant_ros.tuning.calibrated_files import CalibratedFilesError, edit_model_yaml
 from occupant_ros.tuning.calibration import SEARCH_DT, Problem, family_values, make_layout
-from occupant_ros.tuning.figures import configured_family
 from occupant_ros.tuning.targets import load_targets
 
 THESIS = config_dir() / "thesis_protocol"

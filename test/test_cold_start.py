@@ -20,7 +20,7 @@ from test_node_process import node_env
 from test_sweep import quiet, small_plan
 
 from occupant_ros.cli import main as occupant
-from occupant_ros.node.occupant_node import COMPILING
+from occupant_ros.node._occupant_node import COMPILING
 from occupant_ros.sweep import execute
 
 

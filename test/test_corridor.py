@@ -236,7 +236,7 @@ def test_a_disk_filling_up_while_the_corridor_is_written_gives_one_line_and_no_o
     runs = [write_runs(tmp / f"r{i}.mcap", {f"P{i}": d}) for i, d in enumerate((-1.0, 1.0))]
     out = tmp / "REF.mcap"
     out.write_bytes(b"the previous reference")
-    with mock.patch("occupant_ros.recording.writer.AtomicFile", FullDiskAfter(budget)):
+    with mock.patch("occupant_ros.recording._writer.AtomicFile", FullDiskAfter(budget)):
         code, err = run_cli(["corridor", *map(str, runs), "--output", str(out)])
     if code == 0:  # the budget held the whole file
         return

@@ -10,7 +10,7 @@ from helpers import run_cli
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from occupant_ros.cli.csvio import read_samples
+from occupant_ros.cli._csvio import read_samples
 from occupant_ros.config import parse_override
 from occupant_ros.errors import ConfigError, InputError, one_line, quote
 from occupant_ros.outputs import TEMP_PREFIX
@@ -156,7 +156,7 @@ def test_generated_set_values_give_one_capped_line_or_a_config(key: str, value: 
 
 # --------------------------------------------------------------------------- record length
 def test_the_record_length_bound_is_the_documented_number() -> None:
-    from occupant_ros.cli.csvio import MAX_LINE_CHARS
+    from occupant_ros.cli._csvio import MAX_LINE_CHARS
 
     assert MAX_LINE_CHARS == 1 << 20  # docs/security.md
 
@@ -196,7 +196,7 @@ def test_a_record_longer_than_the_bound_is_refused_naming_its_line(tmp_path: Pat
 _READ_IN_A_CHILD = """
 import resource, sys
 from pathlib import Path
-from occupant_ros.cli.csvio import read_samples
+from occupant_ros.cli._csvio import read_samples
 from occupant_ros.errors import InputError
 print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
 try:

@@ -14,7 +14,7 @@ from occupant_ros.config import choose_parameter_sets, load_model_config
 from occupant_ros.errors import InputError
 from occupant_ros.model import VARIANTS, ForecastError, Profile, Stepper
 from occupant_ros.model import layout as L
-from occupant_ros.model.forecast import forecast_lanes
+from occupant_ros.model._forecast import forecast_lanes
 from occupant_ros.model.manoeuvres import braking, combined
 
 FAMILY = [load_model_config(model="double", parameter_set=c.name, belt="err")

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from occupant_ros.cli import main
-from occupant_ros.cli.csvio import read_samples
+from occupant_ros.cli._csvio import read_samples
 from occupant_ros.config import (
     SCHEMA,
     _read_yaml,

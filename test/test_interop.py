@@ -22,8 +22,8 @@ from helpers import REPO
 
 from occupant_ros.cli import main as cli_main
 from occupant_ros.recording import convention as cv
+from occupant_ros.recording._writer import RecordingWriter
 from occupant_ros.recording.reader import open_recording
-from occupant_ros.recording.writer import RecordingWriter
 
 # a test dependency from PyPI (requirements-dev.txt); a colcon workspace may lack it (no rosdep key)
 AnyReader = pytest.importorskip("rosbags.highlevel", reason="rosbags is not installed").AnyReader

@@ -19,7 +19,7 @@ from test_node import BASE_SEC, NS, head_by_stamp, ros, values  # noqa: F401 (ro
 from occupant_ros.config import load_model_config
 from occupant_ros.errors import ConfigError
 from occupant_ros.model import Profile, Stepper
-from occupant_ros.node import parameters as P
+from occupant_ros.node import _parameters as P
 
 pytestmark = pytest.mark.ros
 

@@ -19,7 +19,7 @@ from rclpy.executors import SingleThreadedExecutor
 from ros_helpers import RELIABLE, ExecutorThread, wait_for
 from std_msgs.msg import Int32
 
-from occupant_ros.node.input_thread import InputThread
+from occupant_ros.node._input_thread import InputThread
 
 pytestmark = pytest.mark.ros
 
@@ -170,7 +170,7 @@ def test_idle_runs_under_the_lock_between_samples_and_without_input(ros: Any) ->
 
 def test_idle_still_runs_when_the_queue_never_empties(ros: Any) -> None:
     """A sustained overload: 500 messages already queued are handled with idle() between them."""
-    from occupant_ros.node.input_thread import IDLE_AT_LEAST_EVERY
+    from occupant_ros.node._input_thread import IDLE_AT_LEAST_EVERY
 
     events: list[str] = []
     gate = threading.Event()

@@ -21,8 +21,12 @@ from visualization_msgs.msg import MarkerArray
 from occupant_ros import config as C
 from occupant_ros.errors import ConfigError, one_line
 from occupant_ros.model import Out, Sample, Stepper
-from occupant_ros.node import conversion, diagnostics, gate, live, messages
-from occupant_ros.node import parameters as P
+from occupant_ros.node import _conversion as conversion
+from occupant_ros.node import _diagnostics as diagnostics
+from occupant_ros.node import _gate as gate
+from occupant_ros.node import _live as live
+from occupant_ros.node import _messages as messages
+from occupant_ros.node import _parameters as P
 from occupant_ros.paths import config_dir
 
 G = 9.81
@@ -365,7 +369,7 @@ def test_structural_change_lists_names():
 
 # --------------------------------------------------------------------------- lost input
 def test_loss_from_sequence_numbers_counts_the_missing_ones():
-    from occupant_ros.node.loss import LossCounter
+    from occupant_ros.node._loss import LossCounter
 
     c = LossCounter(max_gap_ns=100_000_000)
     ms = 1_000_000
@@ -380,7 +384,7 @@ def test_loss_from_sequence_numbers_counts_the_missing_ones():
 
 
 def test_loss_from_stamps_without_sequence_numbers():
-    from occupant_ros.node.loss import LossCounter
+    from occupant_ros.node._loss import LossCounter
 
     c = LossCounter(max_gap_ns=100_000_000)
     ms = 1_000_000
@@ -419,7 +423,7 @@ def test_generated_command_lines_are_run_help_or_one_line_exit_2(args):
     import contextlib
     import io
 
-    from occupant_ros.node.occupant_node import USAGE, parse_command_line
+    from occupant_ros.node._occupant_node import USAGE, parse_command_line
 
     out_buf, err_buf = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out_buf), contextlib.redirect_stderr(err_buf):

@@ -167,7 +167,7 @@ def test_process_braking_equals_offline_and_parameters_work(node_process, tmp_pa
 @pytest.mark.slow
 def test_a_reset_storm_logs_a_bounded_number_of_lines_and_counts_every_reset(node_process):
     """Stamps alternating by 2 s reset the model on every message: the log is throttled, the counts are not."""
-    from occupant_ros.node.occupant_node import LOG_THROTTLE_S
+    from occupant_ros.node._occupant_node import LOG_THROTTLE_S
 
     p = node_process("-r", "__ns:=/storm", "-p", "marker_rate:=0")
     n = 2000

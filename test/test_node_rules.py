@@ -20,10 +20,10 @@ from test_node_serialized import big_endian_imu
 
 from occupant_ros.config import load_model_config
 from occupant_ros.model import Stepper
-from occupant_ros.node import conversion as C
-from occupant_ros.node import gate as G
-from occupant_ros.node import live
-from occupant_ros.node.loss import SETTLE_MESSAGES, LossCounter
+from occupant_ros.node import _conversion as C
+from occupant_ros.node import _gate as G
+from occupant_ros.node import _live as live
+from occupant_ros.node._loss import SETTLE_MESSAGES, LossCounter
 
 NS = C.NS_PER_S
 MS = 1_000_000

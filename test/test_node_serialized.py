@@ -29,7 +29,10 @@ from visualization_msgs.msg import MarkerArray
 from occupant_ros.config import load_model_config, load_parameter_sets
 from occupant_ros.model import Out, body_points
 from occupant_ros.model.layout import N_OUT
-from occupant_ros.node import conversion, messages, sample_path, serialized
+from occupant_ros.node import _conversion as conversion
+from occupant_ros.node import _messages as messages
+from occupant_ros.node import _sample_path as sample_path
+from occupant_ros.node import _serialized as serialized
 
 INT32 = st.integers(-(2**31), 2**31 - 1)
 UINT32 = st.integers(0, 2**32 - 1)
@@ -400,7 +403,7 @@ import ctypes, sys
 from rclpy.serialization import serialize_message
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from occupant_ros.config import load_model_config
-from occupant_ros.node import messages, serialized
+from occupant_ros.node import _messages as messages, _serialized as serialized
 
 fill = int(sys.argv[1])
 libc = ctypes.CDLL(None)

@@ -23,8 +23,8 @@ from test_node import BASE_SEC, NS, ros, values  # noqa: F401 (ros: its fixture)
 
 from occupant_ros.config import load_model_config
 from occupant_ros.model import Profile, Stepper
-from occupant_ros.node import parameters as P
-from occupant_ros.node.forecaster import Ttc, ttc_at, ttc_of
+from occupant_ros.node import _parameters as P
+from occupant_ros.node._forecaster import Ttc, ttc_at, ttc_of
 
 pytestmark = pytest.mark.ros
 

@@ -17,7 +17,7 @@ import pytest
 from helpers import REPO
 
 from occupant_ros.config import load_model_config
-from occupant_ros.evaluation.inputs import recording_overrides
+from occupant_ros.evaluation._inputs import recording_overrides
 from occupant_ros.model import Stepper, _integration, _loop
 from occupant_ros.model import layout as L
 from occupant_ros.model.manoeuvres import GENERATORS, braking, combined

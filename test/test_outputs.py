@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from helpers import REPO, dataset_metadata, run_cli
 
-from occupant_ros.cli import report
+from occupant_ros.cli import _report as report
 from occupant_ros.errors import OutputError, RecordingError
 from occupant_ros.outputs import TEMP_PREFIX, AtomicFile, atomic_output, check_output_path, remove_stale_temporaries
 from occupant_ros.paths import bags_dir
@@ -257,7 +257,7 @@ def test_check_output_path_accepts_new_and_regular_files(tmp_path: Path) -> None
 def test_a_full_disk_is_one_line_and_keeps_the_old_output(tmp_path: Path, csv_in: Path, monkeypatch) -> None:
     import errno
 
-    from occupant_ros.cli import simulate
+    from occupant_ros.cli import _simulate as simulate
 
     def full(*_args, **_kw):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))

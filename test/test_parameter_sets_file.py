@@ -162,7 +162,7 @@ def test_tune_refuses_a_bad_prefix(tmp_path: Path, prefix: str) -> None:
 
 # --------------------------------------------------------------------------- node
 def test_node_parameter_points_at_a_sets_file(tmp_path: Path) -> None:
-    from occupant_ros.node import parameters as P
+    from occupant_ros.node import _parameters as P
 
     f = sets_file(tmp_path / "soft.yaml", scale_k_phi=0.5)
     s = P.settings_from_values({"parameter_sets_file": str(f)})
@@ -205,7 +205,7 @@ def _in_thread(call) -> threading.Thread:
 
 @pytest.mark.parametrize("kind", ["fifo", "directory", "socket", "link to a fifo", "device"])
 def test_a_sets_file_that_is_not_a_regular_file_is_refused_before_it_is_read(tmp_path: Path, kind: str) -> None:
-    from occupant_ros.node import parameters as P
+    from occupant_ros.node import _parameters as P
 
     path = _special(kind, tmp_path)
     outcomes: list[str] = []

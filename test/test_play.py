@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from mcap.writer import Writer as McapWriter
 from ros_helpers import ExecutorThread
 
-from occupant_ros.cli.play import PlayError, message_class, parse_remap
+from occupant_ros.cli._play import PlayError, message_class, parse_remap
 from occupant_ros.recording import DatasetMetadata, Provenance, RecordingWriter, Subjects
 from occupant_ros.recording import convention as cv
 
@@ -132,8 +132,8 @@ def test_play_leaves_out_a_topic_whose_type_is_not_installed_unless_named(tmp_pa
     import rclpy
 
     from occupant_ros import topics
-    from occupant_ros.cli.play import RecordingPlayer
-    from occupant_ros.evaluation.prediction_bag import sensor_frame
+    from occupant_ros.cli._play import RecordingPlayer
+    from occupant_ros.evaluation._prediction_bag import sensor_frame
 
     try:
         message_class(topics.TF_MESSAGE)
@@ -158,7 +158,7 @@ def test_play_leaves_out_a_topic_whose_type_is_not_installed_unless_named(tmp_pa
 def test_play_does_not_republish_a_payload_that_does_not_decode(tmp_path: Path, context) -> None:
     import rclpy
 
-    from occupant_ros.cli.play import RecordingPlayer
+    from occupant_ros.cli._play import RecordingPlayer
 
     path = _hostile_bag(tmp_path / "garbled.mcap", cv.BOOL_TYPE, [BOOL_TRUE, b"\x00\x01", BOOL_TRUE])
     node = rclpy.create_node("play_test_garbled", context=context)
@@ -211,7 +211,7 @@ def test_publishers_use_the_recorded_offer_or_the_overrides(bag: Path, tmp_path:
     import rclpy
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
-    from occupant_ros.cli.play import DEFAULT_QOS_DEPTH, RecordingPlayer, load_qos_overrides
+    from occupant_ros.cli._play import DEFAULT_QOS_DEPTH, RecordingPlayer, load_qos_overrides
 
     best_effort = cv.offered_qos_profiles_yaml([dict(cv.OFFERED_QOS, reliability="best_effort",
                                                      durability="transient_local")])
@@ -264,7 +264,7 @@ def test_remaps_are_not_global_ros_arguments(bag: Path, monkeypatch: pytest.Monk
 def test_clock_only_when_asked(bag: Path, context) -> None:
     import rclpy
 
-    from occupant_ros.cli.play import RecordingPlayer
+    from occupant_ros.cli._play import RecordingPlayer
 
     def publishers(node: object) -> set[str]:
         return {name for name, _ in node.get_publisher_names_and_types_by_node(node.get_name(), "/")}
@@ -286,7 +286,7 @@ def test_play_delivers_every_message_in_order_with_clock(bag: Path, context) -> 
     from sensor_msgs.msg import Imu
     from std_msgs.msg import Bool
 
-    from occupant_ros.cli.play import RecordingPlayer
+    from occupant_ros.cli._play import RecordingPlayer
 
     sub_node = rclpy.create_node("play_test_subscriber", context=context)
     player_node = rclpy.create_node("play_test_player", context=context)
@@ -333,7 +333,7 @@ def test_start_offset_skips_the_beginning(bag: Path, context) -> None:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import Imu
 
-    from occupant_ros.cli.play import RecordingPlayer
+    from occupant_ros.cli._play import RecordingPlayer
 
     sub_node = rclpy.create_node("play_test_offset_sub", context=context)
     got: list[float] = []
@@ -378,7 +378,7 @@ def test_generated_type_names_give_a_class_or_one_line(name: str) -> None:
 
 @given(qos=_yaml_text, type_hash=st.text(max_size=80))
 def test_generated_channel_metadata_gives_a_profile_or_one_line(qos: str, type_hash: str) -> None:
-    from occupant_ros.cli.play import topic_class, topic_qos
+    from occupant_ros.cli._play import topic_class, topic_qos
     from occupant_ros.recording import TopicInfo
 
     info = TopicInfo("/vehicle/err_command", cv.BOOL_TYPE, "cdr", "ros2msg",
@@ -405,7 +405,7 @@ _override_files = st.one_of(_yaml_text, st.dictionaries(st.text(max_size=12), _p
 def test_generated_qos_override_files_give_profiles_or_one_line(text: str) -> None:
     import tempfile
 
-    from occupant_ros.cli.play import load_qos_overrides
+    from occupant_ros.cli._play import load_qos_overrides
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "overrides.yaml"
@@ -425,7 +425,7 @@ def test_loop_replays_until_stopped_with_the_delay_before_each_pass(tmp_path: Pa
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import Imu
 
-    from occupant_ros.cli.play import RecordingPlayer
+    from occupant_ros.cli._play import RecordingPlayer
 
     path = tmp_path / "short.mcap"
     with RecordingWriter(path, replace(_metadata(), onset_s=0.0)) as w:

@@ -72,7 +72,7 @@ def test_gravity_stiffness_at_a_forward_posture_is_taken_there() -> None:
 # -- the node's posture parameters: the same keys, units and ranges as `--set` ---------------------
 
 def test_the_node_posture_parameters_set_the_model_yaml_posture() -> None:
-    from occupant_ros.node import parameters as P
+    from occupant_ros.node import _parameters as P
     s = P.settings_from_values({"posture_theta1": 60, "posture_phi": 95.0, "posture_theta2": 70.0})
     (cfg,) = P.build_configs(s)
     ref = load_model_config("double", parameter_set="DD", overrides={
@@ -89,7 +89,7 @@ def test_the_node_posture_parameters_set_the_model_yaml_posture() -> None:
                        st.text(max_size=5), st.booleans(), st.none()))
 def test_any_node_posture_value_is_taken_or_refused_in_one_line(name: str, value: object) -> None:
     from occupant_ros.errors import ConfigError
-    from occupant_ros.node import parameters as P
+    from occupant_ros.node import _parameters as P
     try:
         s = P.settings_from_values({name: value})
     except ConfigError as exc:

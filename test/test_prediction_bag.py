@@ -195,7 +195,7 @@ def test_the_foxglove_layout_shows_what_a_bundled_bags_prediction_holds(tmp_path
 def test_a_diverged_lanes_envelope_is_nan_where_the_lane_has_no_value(tmp_path: Path, monkeypatch) -> None:
     """The envelope's one rule (model.envelope, as the node's compiled outputs): NaN in a component where a
     set has no value, else the smallest and largest over the sets; the diverged set's own topics are NaN."""
-    from occupant_ros.evaluation import replay as replay_module
+    from occupant_ros.evaluation import _replay as replay_module
     from occupant_ros.model import Stepper
 
     class DivergingStepper(Stepper):

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from occupant_ros.errors import OccupantError, TuningError
-from occupant_ros.tuning.swarm import Swarm, SwarmSettings, constriction_factor, minimise
+from occupant_ros.tuning._swarm import Swarm, SwarmSettings, constriction_factor, minimise
 
 
 def booth(x: np.ndarray) -> np.ndarray:

@@ -18,8 +18,8 @@ from helpers import SLOW_TO_RETURN
 from occupant_ros.config import load_model_config, load_parameter_sets
 from occupant_ros.model import N_SAMPLE, Sample, Stepper, posture_stiffness, returns_to_posture
 from occupant_ros.paths import config_dir
+from occupant_ros.tuning._figures import family_figures, lateral_iso, requirements
 from occupant_ros.tuning.calibration import manoeuvre_end, manoeuvre_samples
-from occupant_ros.tuning.figures import family_figures, lateral_iso, requirements
 from occupant_ros.tuning.targets import load_targets
 
 # (model, requirement text) -> why it is not met (docs/validation/calibration.md)

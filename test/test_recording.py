@@ -575,7 +575,7 @@ def _play_scan(path: Path) -> None:
     """Everything `occupant play` reads before and while publishing, without a ROS context."""
     from rclpy.serialization import deserialize_message
 
-    from occupant_ros.cli.play import topic_class, topic_qos
+    from occupant_ros.cli._play import topic_class, topic_qos
     from occupant_ros.recording import open_mcap
 
     with open_mcap(path) as source:

@@ -524,7 +524,7 @@ def test_a_disk_filling_up_while_the_output_bag_is_written_gives_one_line_and_ke
     tmp = tmp_path_factory.mktemp("full")
     out = tmp / "pred.mcap"
     out.write_bytes(b"the previous prediction")
-    with mock.patch("occupant_ros.recording.writer.AtomicFile", FullDiskAfter(budget)):
+    with mock.patch("occupant_ros.recording._writer.AtomicFile", FullDiskAfter(budget)):
         code, stderr = run_cli(["replay", str(bag), "--report", str(tmp / "r"), "--parameter-set", "DD",
                                 "--output-bag", str(out)])
     if code == 0:  # the budget held the whole file

@@ -154,7 +154,7 @@ def _unescaped(text: str) -> list[str]:
 
 @given(value=st.text(max_size=300))
 def test_any_text_becomes_one_line_of_literal_markdown(value: str) -> None:
-    from occupant_ros.cli.report_markdown import md_code, md_text
+    from occupant_ros.cli._report_markdown import md_code, md_text
 
     text = md_text(value)
     assert "\n" not in text and "\r" not in text and not _unescaped(text)

@@ -13,7 +13,7 @@ import pytest
 from helpers import REPO
 from matplotlib.image import imread
 
-from occupant_ros.cli import report_plots
+from occupant_ros.cli import _report_plots as report_plots
 from occupant_ros.evaluation import replay_recording
 
 BAGS = {name: REPO / "bags" / f"{name}.mcap" for name in

@@ -12,10 +12,10 @@ import pytest
 import yaml
 from helpers import REPO, run_cli
 
-from occupant_ros.cli import report_plots
+from occupant_ros.cli import _report_plots as report_plots
 from occupant_ros.config import choose_parameter_sets
 from occupant_ros.evaluation import AcceptanceRule, accept, replay_recording, standings
-from occupant_ros.evaluation.acceptance import Acceptance, GroupVerdict
+from occupant_ros.evaluation._acceptance import Acceptance, GroupVerdict
 from occupant_ros.paths import config_dir
 
 BAG = REPO / "bags" / "safer_lateral_lane_change_standard.mcap"

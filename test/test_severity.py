@@ -12,8 +12,8 @@ import pytest
 from helpers import REPO
 
 from occupant_ros.config import load_model_config
+from occupant_ros.tuning._severity import lock_interval, severity_curve
 from occupant_ros.tuning.calibration import SEVERITY_RULES
-from occupant_ros.tuning.severity import lock_interval, severity_curve
 from occupant_ros.tuning.targets import load_targets
 
 TARGETS = load_targets()

@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from occupant_ros.cli import main
-from occupant_ros.cli.csvio import read_samples
+from occupant_ros.cli._csvio import read_samples
 from occupant_ros.config import load_model_config
 from occupant_ros.errors import ConfigError
 from occupant_ros.model import SAMPLE_FIELDS, SUMMARY_FIELDS, Sample, SampleError, Stepper, Summary
@@ -696,7 +696,7 @@ def test_a_duplicate_case_id_late_in_a_large_case_table_is_found_in_one_pass(tmp
 @given(partition=st.integers(1, 5000), length=st.floats(1.0, 3600.0), rate=st.floats(100.0, 1e5))
 def test_a_design_whose_partition_exceeds_the_memory_bound_is_refused_before_any_work(tmp_path_factory, partition,
                                                                                      length, rate):
-    from occupant_ros.sweep.plan import MAX_PARTITION_SAMPLE_BYTES
+    from occupant_ros.sweep._plan import MAX_PARTITION_SAMPLE_BYTES
 
     if length * rate > 1e7:  # the design's own bound on one case: another refusal
         length = 0.999 * 1e7 / rate  # (1e7 / rate itself can round to just above it)
@@ -736,7 +736,7 @@ def _footer_start(data: bytes) -> int:
 @given(where=st.floats(0.0, 1.0, exclude_max=True), flip=st.integers(1, 255))
 def test_a_partition_damaged_in_the_middle_is_recomputed_and_merge_names_it(tmp_path_factory, where, flip):
     from occupant_ros.errors import OutputError
-    from occupant_ros.sweep.results import merge, partition_path, schema
+    from occupant_ros.sweep._results import merge, partition_path, schema
 
     out = tmp_path_factory.mktemp("damaged") / "out"
     plan = small_plan(2)

@@ -13,8 +13,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from occupant_ros.model.manoeuvres import braking, lane_change
-from occupant_ros.sweep.factors import RANGES
-from occupant_ros.sweep.occupants import BODY_FACTORS
+from occupant_ros.sweep._factors import RANGES
+from occupant_ros.sweep._occupants import BODY_FACTORS
 
 SUMMARY = ("head_excursion", "head_x_peak", "head_y_peak", "t1_x_peak", "belt_force_peak")
 
@@ -140,7 +140,7 @@ def test_a_case_table_with_occupants_gives_the_same_results_on_workers(tmp_path:
 
     from test_sweep import same_bits
 
-    from occupant_ros.cli.csvio import read_samples
+    from occupant_ros.cli._csvio import read_samples
     from occupant_ros.sweep import Plan, Progress, execute, make_settings, open_cases
 
     cases = _cases(tmp_path / "cases")

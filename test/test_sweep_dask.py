@@ -181,7 +181,7 @@ def test_a_worker_killed_mid_sweep_loses_and_duplicates_nothing(tmp_path, embedd
 def test_csv_cases_on_a_cluster_are_read_by_the_workers_with_the_same_results(tmp_path, cluster):
     from test_sweep import _cases, _csv
 
-    from occupant_ros.cli.csvio import read_samples
+    from occupant_ros.cli._csvio import read_samples
     from occupant_ros.sweep import open_cases
 
     d = tmp_path / "cases"

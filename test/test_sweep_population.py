@@ -17,8 +17,8 @@ from hypothesis import strategies as st
 from occupant_ros.bodies import preset_overrides, preset_sex
 from occupant_ros.errors import ConfigError
 from occupant_ros.sweep import DesignSource, Plan, Progress, execute, make_settings, parse_design
-from occupant_ros.sweep.population import parse_populations, population
-from occupant_ros.sweep.results import POPULATION_FILE
+from occupant_ros.sweep._population import parse_populations, population
+from occupant_ros.sweep._results import POPULATION_FILE
 
 # two manoeuvre cases x six drawn occupants (both sexes), short and coarse
 DRAWN = {"seed": 1, "length": 1.2, "rate": 500.0,

@@ -20,9 +20,9 @@ from occupant_ros.errors import InputError
 from occupant_ros.model import Sample
 from occupant_ros.model.manoeuvres import braking
 from occupant_ros.paths import config_dir
-from occupant_ros.sweep.results import METADATA_KEY
+from occupant_ros.sweep._results import METADATA_KEY
 
-ex = importlib.import_module("occupant_ros.sweep.execute")  # the module (the package exports a function of that name)
+ex = importlib.import_module("occupant_ros.sweep._execute")  # the module (the package exports a function of that name)
 DESIGN = {"seed": 2, "length": 0.6, "rate": 200.0,
           "fixed": {"manoeuvre": "combined", "onset": 0.1, "duration": 0.4, "occupant": "driver"},
           "grid": {"severity_g": [0.6, 1.2]},

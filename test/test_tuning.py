@@ -20,7 +20,7 @@ from occupant_ros.errors import TuningError
 from occupant_ros.paths import config_dir
 from occupant_ros.recording import RecordingWriter, open_recording, read_reference_channels, read_vehicle_samples
 from occupant_ros.recording import convention as cv
-from occupant_ros.tuning.objective import (
+from occupant_ros.tuning._objective import (
     CHANNELS,
     SPECTRUM,
     THESIS_WEIGHTS,
@@ -29,7 +29,7 @@ from occupant_ros.tuning.objective import (
     renormalised_weights,
     spectrum,
 )
-from occupant_ros.tuning.swarm import SwarmSettings
+from occupant_ros.tuning._swarm import SwarmSettings
 
 BAGS = REPO / "bags"
 TUNING_BAG = BAGS / "safer_lateral_combined_standard.mcap"
@@ -320,7 +320,7 @@ def test_shipped_family_is_ordered_stiff_to_compliant_in_a_combined_manoeuvre(mo
 
 def test_a_value_shared_in_the_provenance_is_written_twice_not_as_an_alias() -> None:
     from occupant_ros.loading import parse_yaml
-    from occupant_ros.tuning.sets_file import render_parameter_sets
+    from occupant_ros.tuning._sets_file import render_parameter_sets
 
     shared = {"lo": [1.0, 2.0]}
     text = render_parameter_sets({"status": "tuned", "provenance": {"single": shared, "double": shared}})
@@ -346,7 +346,7 @@ def test_tuning_on_a_body_preset_simulates_the_recordings_on_that_body(short_bag
     from helpers import run_cli
 
     from occupant_ros.bodies import preset_overrides
-    from occupant_ros.cli import tune as tune_cli
+    from occupant_ros.cli import _tune as tune_cli
     from occupant_ros.config import load_model_config
 
     seen: list[tuning.TuningRecording] = []

@@ -16,7 +16,7 @@ from test_packaging import _setup_kwargs
 
 from occupant_ros.config import load_model_config
 from occupant_ros.model import body_points
-from occupant_ros.node.messages import JOINT_NAMES
+from occupant_ros.node._messages import JOINT_NAMES
 
 URDF = REPO / "urdf" / "occupant.urdf"
 ROOT = "occupant_base"  # the node's default position_frame_id

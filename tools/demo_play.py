@@ -3,7 +3,7 @@
 
 Starts occupant_node as a subprocess (imu:=/vehicle/imu, err_command:=/vehicle/err_command,
 the recording's occupant/belt/sensor_to_hip as parameters), plays the recording
-in-process with occupant_ros.cli.play.RecordingPlayer, collects what the node publishes,
+in-process with occupant_ros.cli._play.RecordingPlayer, collects what the node publishes,
 runs the offline replay on the same file, and prints both side by side.
 Exit 0 when they agree within the tolerances below, 1 when not, 2 on a setup error.
 
@@ -144,7 +144,7 @@ def _play_through_node(bag: Path, node_proc: subprocess.Popen,
     from ros_helpers import ExecutorThread, wait_for, warm_up
     from sensor_msgs.msg import Imu
 
-    from occupant_ros.cli.play import RecordingPlayer
+    from occupant_ros.cli._play import RecordingPlayer
     from occupant_ros.errors import OccupantError
 
     context = rclpy.Context()

@@ -28,7 +28,7 @@ except ImportError:  # run from a source checkout without PYTHONPATH
     from occupant_ros.recording import convention as cv
 from occupant_ros.errors import OccupantError
 from occupant_ros.loading import read_yaml
-from occupant_ros.recording.writer import RecordingWriter
+from occupant_ros.recording._writer import RecordingWriter
 
 GENERATOR_VERSION = "1.0"
 TABLE_FORMAT_VERSION = 1

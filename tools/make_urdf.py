@@ -6,7 +6,7 @@ Joints (the names of ~/joint_states): occupant_phi (about x: the plane of the ro
 occupant_theta1 (about z in that plane: the torso rod, hip to T1) and occupant_theta2 (the head
 rod, T1 to the head's centre of gravity, as an angle from +x like theta1: a mimic joint undoes
 theta1 at T1 first). So the rods point along e(theta, phi) = (cos theta, sin theta cos phi,
-sin theta sin phi), the model's rod directions (occupant_ros/model/geometry.py).
+sin theta sin phi), the model's rod directions (occupant_ros/model/_geometry.py).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ def urdf() -> str:
     hip = (float(cfg.sensor_to_hip[0]), float(cfg.sensor_to_hip[1]), 0.0)
     links = ["occupant_base", "occupant_hip", "occupant_plane", "occupant_torso", "occupant_sternum", "occupant_t1",
              "occupant_neck", "occupant_head_rod", "occupant_head"]
-    # the head drawn as the markers draw it (occupant_ros/node/messages.py: 0.16 m across, assumed)
+    # the head drawn as the markers draw it (occupant_ros/node/_messages.py: 0.16 m across, assumed)
     head_sphere = ('  <link name="occupant_head">\n    <visual>\n      <geometry><sphere radius="0.08"/></geometry>\n'
                    '    </visual>\n  </link>\n')
     body = "".join(f'  <link name="{n}"/>\n' for n in links[:-1]) + head_sphere

@@ -18,8 +18,8 @@ import numpy as np
 from occupant_ros.bodies import preset_overrides, presets
 from occupant_ros.config import load_model_config, load_parameter_sets
 from occupant_ros.model import Stepper
+from occupant_ros.tuning._figures import family_figures
 from occupant_ros.tuning.calibration import manoeuvre_samples
-from occupant_ros.tuning.figures import family_figures
 from occupant_ros.tuning.targets import load_targets
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -26,9 +26,9 @@ import numpy as np
 from occupant_ros.evaluation import reference_channels
 from occupant_ros.evaluation.metrics import MetricsError, corridor_share, iso18571
 from occupant_ros.recording import open_recording, read_reference_channels, read_vehicle_samples
+from occupant_ros.tuning._figures import configured_family
+from occupant_ros.tuning._objective import WINDOW_BEFORE_ONSET_S
 from occupant_ros.tuning.calibration import Problem, run_recording
-from occupant_ros.tuning.figures import configured_family
-from occupant_ros.tuning.objective import WINDOW_BEFORE_ONSET_S
 from occupant_ros.tuning.targets import load_targets
 
 ROOT = Path(__file__).resolve().parents[2]

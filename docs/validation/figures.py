@@ -1,6 +1,6 @@
 """Model vs published: every figure of config/calibration_targets.yaml, and the shipped-family requirements.
 
-Computes everything with the model now (occupant_ros.tuning.figures), for the
+Computes everything with the model now (occupant_ros.tuning._figures), for the
 shipped families (config/) and the thesis-protocol families
 (config/thesis_protocol/), prints the tables and writes docs/validation/figures.md.
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from occupant_ros.tuning.figures import family_figures, figures_table, lateral_iso, requirements
+from occupant_ros.tuning._figures import family_figures, figures_table, lateral_iso, requirements
 from occupant_ros.tuning.targets import load_targets
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from occupant_ros.cli import forecast as cli_forecast
+from occupant_ros.cli import _forecast as cli_forecast
 from occupant_ros.evaluation.forecasting import ForecastStudy
 
 ROOT = Path(__file__).resolve().parents[2]

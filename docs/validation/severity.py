@@ -3,7 +3,7 @@
 Peak forward head, T1 and chest excursion of every shipped set (config/) against braking
 severity 0.1-1.2 g (passenger, driver, passenger with ERR) and peak lateral excursion against
 lateral severity for the lane change, computed with the model now
-(occupant_ros.tuning.severity). test/test_severity.py checks the requirements stated here.
+(occupant_ros.tuning._severity). test/test_severity.py checks the requirements stated here.
 
 Run: PYTHONPATH=. python docs/validation/severity.py
 """
@@ -18,8 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from occupant_ros.config import load_model_config
+from occupant_ros.tuning._severity import POINTS, lock_interval, severity_curve
 from occupant_ros.tuning.calibration import SEVERITY_RULES
-from occupant_ros.tuning.severity import POINTS, lock_interval, severity_curve
 from occupant_ros.tuning.targets import load_targets
 
 ROOT = Path(__file__).resolve().parents[2]

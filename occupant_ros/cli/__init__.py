@@ -17,16 +17,16 @@ from ..errors import LINE_LIMIT, OccupantError, one_line, shorten
 __all__ = ["COMMANDS", "main"]
 
 COMMANDS = {
-    "simulate": ("occupant_ros.cli.simulate", "simulate a CSV manoeuvre"),
-    "replay": ("occupant_ros.cli.replay", "replay MCAP volunteer recordings and score the model"),
-    "play": ("occupant_ros.cli.play", "publish a recording on live ROS topics"),
-    "tune": ("occupant_ros.cli.tune", "tune parameter sets by particle swarm optimisation"),
-    "calibrate": ("occupant_ros.cli.calibrate", "calibrate both families and the restraint against published figures"),
-    "sweep": ("occupant_ros.cli.sweep", "screen many cases: summaries, flags, on this machine or a Dask cluster"),
-    "corridor": ("occupant_ros.cli.corridor", "build a reference recording (corridors) from a lab's own runs"),
-    "forecast": ("occupant_ros.cli.forecast", "forecast the head excursion at impact at every decision time, "
+    "simulate": ("occupant_ros.cli._simulate", "simulate a CSV manoeuvre"),
+    "replay": ("occupant_ros.cli._replay", "replay MCAP volunteer recordings and score the model"),
+    "play": ("occupant_ros.cli._play", "publish a recording on live ROS topics"),
+    "tune": ("occupant_ros.cli._tune", "tune parameter sets by particle swarm optimisation"),
+    "calibrate": ("occupant_ros.cli._calibrate", "calibrate both families and the restraint against published figures"),
+    "sweep": ("occupant_ros.cli._sweep", "screen many cases: summaries, flags, on this machine or a Dask cluster"),
+    "corridor": ("occupant_ros.cli._corridor", "build a reference recording (corridors) from a lab's own runs"),
+    "forecast": ("occupant_ros.cli._forecast", "forecast the head excursion at impact at every decision time, "
                  "against the full run, and the ERR decision table"),
-    "warmup": ("occupant_ros.cli.warmup", "compile the model's kernels into numba's cache (images, Dask workers)"),
+    "warmup": ("occupant_ros.cli._warmup", "compile the model's kernels into numba's cache (images, Dask workers)"),
 }
 
 

@@ -46,7 +46,7 @@ from ..tuning.calibration import (
 )
 from ..tuning.search import FAMILY_LETTERS, MODEL_PREFIX
 from ..tuning.targets import STUDIES, load_targets
-from .options import add_body_option, body_overrides
+from ._options import add_body_option, body_overrides
 
 CALIBRATION_BASE_DIR = "calibration_base"  # under the config directory
 OPTION_SOURCE = {

@@ -17,7 +17,7 @@ from ..outputs import check_output_path
 from ..recording import RecordingWriter, open_recording, read_reference_channels
 from ..recording import convention as cv
 from ..recording.reader import stamp_seconds
-from .csvio import BoundedLines
+from ._csvio import BoundedLines
 
 _AXES = "xyz"
 TRAJECTORY_STEP_S = 0.001  # stamp spacing of the points of an arc-length corridor (orders them; not time)

@@ -21,8 +21,8 @@ from ..evaluation.forecasting import ForecastStudy, forecast_study, onset_time
 from ..model import Profile, Sample
 from ..model.manoeuvres import GENERATORS
 from ..outputs import atomic_output, check_output_path
-from . import options
-from .csvio import read_samples
+from . import _options as options
+from ._csvio import read_samples
 
 # decision times start this long before the onset by default [s]: the ERR must fire about 0.2 s
 # before the deceleration to help, so the table covers firing it then

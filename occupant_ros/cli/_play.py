@@ -31,7 +31,7 @@ from mcap.well_known import MessageEncoding, SchemaEncoding
 from ..errors import QUOTE_LIMIT, RecordingError, one_line, quote
 from ..loading import parse_yaml, read_yaml
 from ..recording import DEFAULT_LIMITS, SizeLimits, TopicInfo, open_mcap
-from .options import add_size_limit_options, size_limits_from_args
+from ._options import add_size_limit_options, size_limits_from_args
 
 CLOCK_TOPIC = "/clock"
 DEFAULT_QOS_DEPTH = 1000  # KEEP_LAST depth of every publisher: a 1 kHz stream is not dropped

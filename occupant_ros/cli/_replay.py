@@ -14,7 +14,7 @@ from ..config import choose_parameter_sets, load_model_config
 from ..errors import OccupantError, OutputError, one_line
 from ..evaluation import Acceptance, RecordingReplay, accept, replay_recording
 from ..outputs import check_output_path
-from .options import (
+from ._options import (
     add_drive_option,
     add_model_option,
     add_override_option,
@@ -50,7 +50,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from . import report  # matplotlib only when replay runs
+    from . import _report as report  # matplotlib only when replay runs
 
     # Bad options fail once, before any recording is read.
     sets = choose_parameter_sets(args.model, args.parameter_sets, args.parameter_set, args.family)

@@ -14,11 +14,11 @@ from ..errors import OutputError
 from ..evaluation import Acceptance, RecordingReplay
 from ..evaluation.metrics_file import BACK_ANGLE_NOTE, metrics_document, metrics_json
 from ..outputs import check_output_path, write_text_atomic
-from .report_details import arc_markdown, recording_markdown
-from .report_first_page import first_page
-from .report_markdown import md_code, md_text
-from .report_plots import plot_recording
-from .report_provenance import provenance_markdown
+from ._report_details import arc_markdown, recording_markdown
+from ._report_first_page import first_page
+from ._report_markdown import md_code, md_text
+from ._report_plots import plot_recording
+from ._report_provenance import provenance_markdown
 
 REFERENCE_BANNER = (
     "**Reference data: reconstructed from published figures — values marked assumed are not measured.**"

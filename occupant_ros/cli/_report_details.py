@@ -8,7 +8,7 @@ from urllib.parse import quote
 
 from ..evaluation import RecordingReplay
 from ..evaluation.metrics_file import assumed_reference_keys
-from .report_markdown import fmt, md_code, md_text
+from ._report_markdown import fmt, md_code, md_text
 
 
 def recording_markdown(rec: RecordingReplay, plots: list[Path]) -> list[str]:

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..evaluation import Acceptance, RecordingReplay, SetStanding, standings
 from ..evaluation.rating import GRADES, grade
-from .report_markdown import anchor, fmt, md_text
+from ._report_markdown import anchor, fmt, md_text
 
 
 def _plot_links(rec: RecordingReplay, plots: list[Path]) -> str:

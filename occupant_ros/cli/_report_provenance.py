@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..evaluation import RecordingReplay
-from .report_markdown import fence, md_code, md_text
+from ._report_markdown import fence, md_code, md_text
 
 
 def provenance_markdown(prov: dict[str, Any], results: list[RecordingReplay]) -> list[str]:

@@ -15,8 +15,8 @@ from ..model import Sample, Stepper
 from ..model.manoeuvres import GENERATORS
 from ..model.validity import err_trigger
 from ..outputs import atomic_output, check_output_path
-from .csvio import OUTPUT_COLUMNS, read_samples, write_rows
-from .options import add_model_options, config_from_args
+from ._csvio import OUTPUT_COLUMNS, read_samples, write_rows
+from ._options import add_model_options, config_from_args
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

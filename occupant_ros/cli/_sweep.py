@@ -17,8 +17,8 @@ from pathlib import Path
 from ..config import BELTS, DEFAULT_BELT, DEFAULT_DRIVE, DEFAULT_OCCUPANT, DRIVES, OCCUPANTS
 from ..errors import InputError
 from ..outputs import atomic_output
-from .csvio import OUTPUT_COLUMNS, read_samples, write_rows
-from .options import add_model_option, add_override_option, add_parameter_sets_option, overrides_from_args
+from ._csvio import OUTPUT_COLUMNS, read_samples, write_rows
+from ._options import add_model_option, add_override_option, add_parameter_sets_option, overrides_from_args
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -22,7 +22,7 @@ from ..tuning import (
     tune,
     write_parameter_sets,
 )
-from .options import add_body_option, add_model_option, add_parameter_sets_option, body_overrides
+from ._options import add_body_option, add_model_option, add_parameter_sets_option, body_overrides
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,7 +1,7 @@
 """Offline evaluation: a recording as model inputs, the model run over it, and its scores (ISO/TS 18571)."""
 
-from .acceptance import Acceptance, AcceptanceRule, accept
-from .inputs import (
+from ._acceptance import Acceptance, AcceptanceRule, accept
+from ._inputs import (
     OUTPUT_COLUMNS,
     ReferenceChannel,
     parameter_set_names,
@@ -10,10 +10,10 @@ from .inputs import (
     recording_overrides,
     reference_channels,
 )
+from ._ranking import SetStanding, identical_sets, standings
+from ._replay import RecordingReplay, StreamingResampler, interpolate, replay_recording
 from .metrics import ChannelMetrics, MetricsError, compare_channel, corridor_share, iso18571
-from .ranking import SetStanding, identical_sets, standings
 from .rating import IsoRating
-from .replay import RecordingReplay, StreamingResampler, interpolate, replay_recording
 
 __all__ = [
     "OUTPUT_COLUMNS", "Acceptance", "AcceptanceRule", "SetStanding", "accept", "identical_sets", "standings",

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from ._replay import RecordingReplay
 from .metrics import MetricsError, iso18571
-from .replay import RecordingReplay
 
 DIVERGED = "diverged"
 

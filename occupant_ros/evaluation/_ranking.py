@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from ..config import parameter_set_values
+from ._replay import RecordingReplay
 from .rating import grade
-from .replay import RecordingReplay
 
 
 @dataclass

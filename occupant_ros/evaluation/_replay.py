@@ -33,10 +33,10 @@ from ..recording import (
     read_vehicle_samples,
 )
 from ..recording import convention as cv
+from ._inputs import OUTPUT_COLUMNS, ReferenceChannel, as_choices, recording_configs, reference_channels
+from ._prediction_bag import PredictionBag
 from .arc_length import ArcMetrics, ArcReference, arc_references, model_path, score_path
-from .inputs import OUTPUT_COLUMNS, ReferenceChannel, as_choices, recording_configs, reference_channels
 from .metrics import ChannelMetrics, MetricsError, compare_channel
-from .prediction_bag import PredictionBag
 
 CHUNK_SAMPLES = 1000
 # Model values on a uniform grid over the reference span, for plots and peaks:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..recording import convention as cv
-from .inputs import OUTPUT_COLUMNS
+from ._inputs import OUTPUT_COLUMNS
 
 PARTS = ("mean", "inner", "outer")
 

@@ -1,7 +1,7 @@
 """Reference corridors from a lab's own runs: mean ± SD, 16/84 % quantiles, ARCGen arc-length corridors.
 
 Functional core over arrays; reading runs and writing the reference recording is
-occupant_ros.cli.corridor's job.
+occupant_ros.cli._corridor's job.
 """
 
 from __future__ import annotations

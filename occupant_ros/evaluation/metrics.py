@@ -2,7 +2,7 @@
 
 Pure numpy, and the project's ISO/TS 18571 rating (occupant_ros.evaluation.rating,
 numba). Every function takes plain arrays on one time base; resampling the model onto
-the reference time base is the caller's job (occupant_ros.evaluation.replay); the ISO
+the reference time base is the caller's job (occupant_ros.evaluation._replay); the ISO
 rating resamples both curves to 10 kHz itself, as the standard asks.
 """
 

@@ -18,10 +18,10 @@ from .. import __version__
 from ..config import PARAMETER_KEYS, PARAMETER_UNITS, parameter_set_values
 from ..model import ModelConfig
 from ..paths import config_dir
-from .acceptance import Acceptance
-from .ranking import standings
+from ._acceptance import Acceptance
+from ._ranking import standings
+from ._replay import RecordingReplay
 from .rating import RATE_HZ
-from .replay import RecordingReplay
 
 BACK_ANGLE_NOTE = (
     "The model sits at each recording's seat-back angle (its metadata), the torso starting against the "

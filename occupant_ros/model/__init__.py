@@ -1,10 +1,10 @@
 """Occupant model core: numpy/numba only, no ROS, no files, no plots."""
 
-from .forecast import VARIANTS, ForecastError, ForecastResult, Profile
-from .geometry import BodyPoints, RestraintPoints, belt_pull, belt_pulls, body_points, envelope, restraint_points
+from ._forecast import VARIANTS, ForecastError, ForecastResult, Profile
+from ._geometry import BodyPoints, RestraintPoints, belt_pull, belt_pulls, body_points, envelope, restraint_points
+from ._stability import PostureStiffness, gravity_stiffness, posture_stiffness, returns_to_posture, settle_time
 from .layout import N_SAMPLE, N_SUMMARY, SAMPLE_FIELDS, SUMMARY_FIELDS, Out, Sample, Summary
 from .params import BodyScale, ModelConfig, ParameterSet
-from .stability import PostureStiffness, gravity_stiffness, posture_stiffness, returns_to_posture, settle_time
 from .stepper import EquilibriumError, SampleError, SimulationResult, StepOutput, Stepper
 
 __all__ = [

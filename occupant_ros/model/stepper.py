@@ -18,7 +18,7 @@ from numba import njit
 from ..errors import InputError, OccupantError, quote
 from . import _loop, _statics, _summaries, validity
 from . import layout as L
-from .forecast import VARIANTS, ForecastResult, Profile, run_forecast
+from ._forecast import VARIANTS, ForecastResult, Profile, run_forecast
 from .params import ModelConfig, pack, unit_vector
 
 # lanes from which spreading over the cores pays for the thread start-up

@@ -18,10 +18,10 @@ from std_srvs.srv import Trigger
 import occupant_ros.topics as topics
 
 from ..model import Stepper
-from . import live
-from . import parameters as P
-from .forecaster import Forecaster
-from .publishing import OUTPUT_QOS, Outputs
+from . import _live as live
+from . import _parameters as P
+from ._forecaster import Forecaster
+from ._publishing import OUTPUT_QOS, Outputs
 
 
 def sets_file_text(identity: tuple[str, str]) -> str:

@@ -25,7 +25,7 @@ from numba.extending import intrinsic
 from sensor_msgs.msg import Imu
 
 from ..errors import InputError
-from . import serialized as cdr
+from . import _serialized as cdr
 
 NS_PER_S = 1_000_000_000
 # the node's rules compile with these options (numba's on-disk cache; numpy's error model: no exceptions)

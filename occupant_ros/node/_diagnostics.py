@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
-from .conversion import NS_PER_S, REJECT_REASONS
-from .gate import RESTART_DIVERGED, RESTART_REASONS
-from .live import Window
+from ._conversion import NS_PER_S, REJECT_REASONS
+from ._gate import RESTART_DIVERGED, RESTART_REASONS
+from ._live import Window
 
 
 @dataclass(frozen=True)

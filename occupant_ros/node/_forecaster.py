@@ -34,9 +34,9 @@ from std_msgs.msg import Float64
 from ..errors import OccupantError, one_line
 from ..model import ForecastResult, Profile, Stepper, envelope
 from ..model import layout as L
-from .conversion import NS_PER_S
-from .input_thread import name_os_thread
-from .parameters import NodeSettings
+from ._conversion import NS_PER_S
+from ._input_thread import name_os_thread
+from ._parameters import NodeSettings
 
 BODIES = ("head", "t1", "chest")
 # latencies kept between two diagnostics reports: 2 s at the highest forecast rate

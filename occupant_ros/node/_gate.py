@@ -11,7 +11,7 @@ import enum
 
 import numpy as np
 
-from .conversion import NS_PER_S, compiled
+from ._conversion import NS_PER_S, compiled
 
 # reasons the model restarts from the initial posture (diagnostics keys "resets.<reason>")
 RESTART_GAP = "input_gap"

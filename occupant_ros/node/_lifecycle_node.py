@@ -27,8 +27,8 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
 from ..errors import ConfigError, one_line, quote
-from .entry import USAGE, run
-from .occupant_node import LOG_THROTTLE_S, NODE_NAME, OccupantCore
+from ._entry import USAGE, run
+from ._occupant_node import LOG_THROTTLE_S, NODE_NAME, OccupantCore
 
 EXECUTABLE = "occupant_lifecycle_node"
 

@@ -30,9 +30,10 @@ from sensor_msgs.msg import Imu
 
 from ..model import Out, Stepper
 from ..model.stepper import shared_rows, step_shared
-from . import conversion, loss
-from . import gate as G
-from .conversion import (
+from . import _conversion as conversion
+from . import _gate as G
+from . import _loss as loss
+from ._conversion import (
     MODEL_REFUSED,
     NOT_INCREASING,
     NS_PER_S,
@@ -41,8 +42,8 @@ from .conversion import (
     MessageRejected,
     compiled,
 )
-from .gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, Gate
-from .sample_path import N_GEOMETRY, fill_outputs
+from ._gate import RESTART_DIVERGED, RESTART_PARAMETERS, RESTART_REASONS, Gate
+from ._sample_path import N_GEOMETRY, fill_outputs
 
 INPUT_IMU, INPUT_ACCEL = 0, 1
 # outcomes of one message: published (outputs filled), diverged (integrated, not published), rejected

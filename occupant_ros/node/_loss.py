@@ -31,7 +31,7 @@ import enum
 
 import numpy as np
 
-from .conversion import compiled
+from ._conversion import compiled
 
 # a stamp gap above this many nominal periods counts the missing samples
 GAP_PERIODS = 1.5

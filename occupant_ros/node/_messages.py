@@ -15,7 +15,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 import occupant_ros.topics as topics
 
 from ..model import ModelConfig, Stepper, body_points, restraint_points
-from . import serialized
+from . import _serialized as serialized
 
 JOINT_NAMES = topics.JOINT_NAMES
 

@@ -35,13 +35,17 @@ import occupant_ros.topics as topics
 
 from ..errors import ConfigError, OccupantError, one_line
 from ..model import Out, Stepper
-from . import conversion, diagnostics, gate, live, serialized
-from . import parameters as P
-from .configured import Configured, sets_file_text
-from .entry import COMPILING, USAGE, parse_command_line, run
-from .forecaster import Forecaster
-from .input_thread import InputThread
-from .publishing import OUTPUT_QOS
+from . import _conversion as conversion
+from . import _diagnostics as diagnostics
+from . import _gate as gate
+from . import _live as live
+from . import _parameters as P
+from . import _serialized as serialized
+from ._configured import Configured, sets_file_text
+from ._entry import COMPILING, USAGE, parse_command_line, run
+from ._forecaster import Forecaster
+from ._input_thread import InputThread
+from ._publishing import OUTPUT_QOS
 
 NODE_NAME = topics.NODE_NAME
 # Inputs: best effort like any sensor stream, but 1000 deep = 1 s at 1 kHz, so a

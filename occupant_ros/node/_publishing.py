@@ -21,8 +21,13 @@ from visualization_msgs.msg import MarkerArray
 import occupant_ros.topics as topics
 
 from ..model import Out, Stepper
-from . import conversion, live, messages, sample_path, serialized, warmup
-from . import parameters as P
+from . import _conversion as conversion
+from . import _live as live
+from . import _messages as messages
+from . import _parameters as P
+from . import _sample_path as sample_path
+from . import _serialized as serialized
+from . import warmup
 
 # Outputs: reliable, 1000 deep, so a reliable subscriber (recorder, test) gets every sample.
 OUTPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,

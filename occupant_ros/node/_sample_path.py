@@ -24,7 +24,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from ..model import Out, belt_pull, envelope
-from .conversion import compiled
+from ._conversion import compiled
 
 
 class Fill(enum.IntEnum):

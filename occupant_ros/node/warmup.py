@@ -12,9 +12,11 @@ from dataclasses import replace
 
 from ..config import load_parameter_sets
 from ..model.stepper import COMPILED_CALLS
-from . import conversion, live, sample_path
-from . import parameters as P
-from .messages import LaneGeometry
+from . import _conversion as conversion
+from . import _live as live
+from . import _parameters as P
+from . import _sample_path as sample_path
+from ._messages import LaneGeometry
 
 # the compiled calls the node makes from Python, building its Stepper and per message (the rest are
 # compiled into these)

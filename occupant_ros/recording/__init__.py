@@ -1,7 +1,8 @@
 """Volunteer and prediction recordings: MCAP files with ROS 2 CDR messages (docs/recording-convention.md)."""
 
+from occupant_ros.recording._limits import CHUNK_BYTES, DEFAULT_LIMITS, MESSAGE_BYTES, SizeExceeded, SizeLimits
+from occupant_ros.recording._writer import RecordingWriter
 from occupant_ros.recording.convention import DatasetMetadata, ErrSettings, Provenance, Subjects
-from occupant_ros.recording.limits import CHUNK_BYTES, DEFAULT_LIMITS, MESSAGE_BYTES, SizeLimits
 from occupant_ros.recording.reader import (
     McapFile,
     Recording,
@@ -12,7 +13,6 @@ from occupant_ros.recording.reader import (
     read_vehicle_samples,
     verify_integrity,
 )
-from occupant_ros.recording.writer import RecordingWriter
 
 __all__ = [
     "CHUNK_BYTES",
@@ -24,6 +24,7 @@ __all__ = [
     "Provenance",
     "Recording",
     "RecordingWriter",
+    "SizeExceeded",
     "SizeLimits",
     "Subjects",
     "TopicInfo",

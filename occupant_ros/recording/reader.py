@@ -31,7 +31,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from occupant_ros.errors import QUOTE_LIMIT, RecordingError, one_line
 from occupant_ros.recording import convention as cv
-from occupant_ros.recording.limits import DEFAULT_LIMITS, SizeExceeded, SizeLimits, check_sizes
+from occupant_ros.recording._limits import DEFAULT_LIMITS, SizeExceeded, SizeLimits, check_sizes
 
 _MAGIC = b"\x89MCAP0\r\n"
 _FOOTER_SIZE = 1 + 8 + 8 + 8 + 4  # opcode, length, summary_start, summary_offset_start, summary_crc

@@ -10,11 +10,19 @@ execute.py  embedded / Dask execution, resume, progress
 results.py  result schema, atomic partition files, merge, flags, summary and histogram
 """
 
-from .cases import Case, CaseTable, DirectorySource, LongTableSource, check_table_occupants, open_cases, read_case_table
-from .design import Design, DesignSource, load_design, parse_design
-from .execute import Outcome, Progress, execute, prepare, trajectories
-from .occupants import check_against as check_occupants
-from .plan import Plan, RunSettings, Variant, make_settings, run_partition
+from ._cases import (
+    Case,
+    CaseTable,
+    DirectorySource,
+    LongTableSource,
+    check_table_occupants,
+    open_cases,
+    read_case_table,
+)
+from ._design import Design, DesignSource, load_design, parse_design
+from ._execute import Outcome, Progress, execute, prepare, trajectories
+from ._occupants import check_against as check_occupants
+from ._plan import Plan, RunSettings, Variant, make_settings, run_partition
 
 __all__ = [
     "Case", "CaseTable", "DirectorySource", "LongTableSource", "open_cases", "read_case_table", "check_table_occupants",

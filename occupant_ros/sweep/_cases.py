@@ -32,7 +32,8 @@ import numpy as np
 from ..errors import QUOTE_LIMIT, ConfigError, InputError, OccupantError, one_line, quote, quote_names, shorten
 from ..model import N_SAMPLE, SAMPLE_FIELDS, Sample
 from ..model.validity import samples_problem
-from . import factors, occupants
+from . import _factors as factors
+from . import _occupants as occupants
 
 # per-case fields that fix one dimension of the variants for that case
 FIXED_FIELDS = ("parameter_set", "occupant", "belt", "drive")
@@ -109,7 +110,7 @@ class CaseBlock:
     max_step: float | None = None
     _err_signal: np.ndarray | None = field(default=None, repr=False)
     # per case, the model.yaml (key, value) pairs it sets on top of the sweep's (a design's occupant
-    # factors, sweep/occupants.py); None: no case sets any
+    # factors, sweep/_occupants.py); None: no case sets any
     overrides: Sequence[tuple[tuple[str, float], ...]] | None = None
 
     def __len__(self) -> int:
@@ -264,7 +265,7 @@ def read_case_table(path: Path) -> CaseTable:
 def _occupant_columns(path: Path, ids: Sequence[str], given: Mapping[str, list], meta: dict[str, dict[str, Any]],
                       meta_columns: dict[str, str]) -> dict[str, tuple[tuple[str, float], ...]]:
     """A case table's occupant columns (`given`: name -> values by row) checked by the design factors'
-    rules (sweep/factors.py, sweep/occupants.py); their values and the derived body (stature, mass and
+    rules (sweep/_factors.py, sweep/_occupants.py); their values and the derived body (stature, mass and
     sex of a preset, the mass of a bmi) added to meta and meta_columns; per case id, its overrides."""
     if not given:
         return {}

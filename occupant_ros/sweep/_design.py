@@ -44,9 +44,9 @@ from ..errors import ConfigError, quote
 from ..loading import read_yaml
 from ..model.manoeuvres import GENERATORS, KINDS, time_axis
 from ..model.manoeuvres import fill as fill_manoeuvres
-from . import occupants
-from .cases import BUFFERS, FIXED_FIELDS, Case, CaseBlock
-from .factors import FACTORS, number, value
+from . import _occupants as occupants
+from ._cases import BUFFERS, FIXED_FIELDS, Case, CaseBlock
+from ._factors import FACTORS, number, value
 
 TOP_KEYS = ("seed", "length", "rate", "fixed", "grid", "random")
 MAX_CASES = 10**9

@@ -22,8 +22,8 @@ from .. import __version__
 from ..errors import QUOTE_LIMIT, InputError, OccupantError, one_line, quote
 from ..loading import parse_json, read_text
 from ..outputs import write_text_atomic
-from .plan import Plan, compute_partition, run_partition
-from .results import Totals, merge, partition_done, results_table, schema, write_partition, write_summary
+from ._plan import Plan, compute_partition, run_partition
+from ._results import Totals, merge, partition_done, results_table, schema, write_partition, write_summary
 
 MANIFEST = "sweep.json"
 
@@ -290,7 +290,7 @@ def _run_dask(plan: Plan, todo: list[int], client, finished) -> None:
 def trajectories(plan: Plan, rows: list[dict]):
     """(row, SimulationResult) of chosen result rows, re-run with Stepper.run (the same sample step)."""
     from ..model import Stepper
-    from .plan import Variant
+    from ._plan import Variant
 
     for row in rows:
         k = int(row["case_index"])

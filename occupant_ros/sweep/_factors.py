@@ -12,7 +12,7 @@ from typing import Any
 from ..config import BELTS, DRIVES, OCCUPANTS
 from ..errors import ConfigError, quote
 from ..model.manoeuvres import GENERATORS
-from . import occupants
+from . import _occupants as occupants
 
 # factor -> (unit, kind): "float" factors need finite numbers; "choice" factors strings
 FACTORS: dict[str, tuple[str, str]] = {

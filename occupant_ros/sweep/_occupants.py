@@ -21,7 +21,7 @@ import numpy as np
 from ..bodies import SEXES, backrest_overrides, preset_overrides, preset_sex
 from ..config import BMI_RANGE, SCHEMA
 from ..errors import ConfigError, InputError, OccupantError, quote
-from .population import population
+from ._population import population
 
 # the initial posture (docs/model.md, "Initial posture"): factor -> its model.yaml key [deg]; `lean` is the
 # torso's angle from +X (a forward lean away from the backrest), `lean_side` its azimuth (below 90: towards +Y),

@@ -23,7 +23,7 @@ from ..config import BELTS, DRIVES, MODELS, OCCUPANTS, load_model_config, load_p
 from ..errors import QUOTE_LIMIT, ConfigError, one_line, quote, quote_names
 from ..model import N_SAMPLE, N_SUMMARY, SUMMARY_FIELDS, ModelConfig, Sample, Stepper, validity
 from ..paths import config_dir
-from .cases import FIXED_FIELDS, CaseBatch, CaseBlock, CaseSource
+from ._cases import FIXED_FIELDS, CaseBatch, CaseBlock, CaseSource
 
 CHOICES = {"occupant": OCCUPANTS, "belt": BELTS, "drive": DRIVES}
 
@@ -218,7 +218,7 @@ class Plan:
 
     def describe(self) -> dict[str, Any]:
         """The manifest (sweep.json, results.parquet's metadata): what was run, with which code, units."""
-        from .results import units
+        from ._results import units
 
         s = self.settings
         meta = tuple(sorted(self.source.meta_columns.items()))
@@ -256,7 +256,7 @@ def run_partition(part: Partition, parallel: bool = False, block: CaseBlock | No
     block: the partition's cases if already loaded (part.batch.load_block()); its
     samples go back to the pool (CaseBlock.release) once the kernel is done with them.
     """
-    from .results import results_table
+    from ._results import results_table
 
     return results_table(part, *compute_partition(part, parallel, block))
 

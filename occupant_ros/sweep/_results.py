@@ -19,7 +19,7 @@ from ..errors import QUOTE_LIMIT, OutputError, one_line
 from ..model import SUMMARY_FIELDS, Summary
 from ..model.validity import err_trigger
 from ..outputs import atomic_output, write_text_atomic
-from .occupants import BODY_FACTORS
+from ._occupants import BODY_FACTORS
 
 ID_COLUMNS = ("case_index", "case_id", "parameter_set", "occupant", "belt", "drive", "variant", "model")
 
@@ -199,7 +199,7 @@ class Totals:
             self.population.add(table)
 
 
-# a design's occupant factors (sweep/occupants.py): the population; every other column of a row is its case
+# a design's occupant factors (sweep/_occupants.py): the population; every other column of a row is its case
 OCCUPANT_COLUMNS = BODY_FACTORS  # who sits there: not a grouping column of the population summary
 POPULATION_FILE = "population.csv"
 POPULATION_COLUMNS = ("first_case_id", "runs", "failed", "head_excursion_p5", "head_excursion_p50",

@@ -1,8 +1,10 @@
 """Tuning parameter sets by particle swarm optimisation [thesis §3.4]: search, swarm, objective, output file."""
 
-from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate
-from .recordings import TuningRecording, load_recording
-from .result import TunedSet, TuningResult
+from ._objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate
+from ._recordings import TuningRecording, load_recording
+from ._result import TunedSet, TuningResult
+from ._sets_file import merged_tree, read_base, render_parameter_sets, write_parameter_sets
+from ._swarm import Swarm, SwarmSettings
 from .search import (
     FAMILY_SIZE,
     TARGETS,
@@ -14,8 +16,6 @@ from .search import (
     simulate_on_grid,
     tune,
 )
-from .sets_file import merged_tree, read_base, render_parameter_sets, write_parameter_sets
-from .swarm import Swarm, SwarmSettings
 
 __all__ = [
     "CHANNELS", "FAMILY_SIZE", "TARGETS", "THESIS_WEIGHTS", "ObjectiveValue",

@@ -17,8 +17,8 @@ import numpy as np
 from ..config import load_model_config, load_parameter_sets, parameter_set_values
 from ..evaluation.metrics import iso18571
 from ..paths import config_dir
+from ._objective import WINDOW_BEFORE_ONSET_S
 from .calibration import FamilyScore, Problem, configured_restraint, run_recording
-from .objective import WINDOW_BEFORE_ONSET_S
 from .targets import Targets
 
 # lateral datasets whose family-median ISO/TS 18571 rating of head_y must not drop by more than

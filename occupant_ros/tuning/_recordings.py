@@ -17,7 +17,7 @@ from ..evaluation import interpolate, recording_overrides, reference_channels
 from ..model import ModelConfig
 from ..recording import convention as cv
 from ..recording import open_recording, read_reference_channels, read_vehicle_samples
-from .objective import CHANNELS, WINDOW_BEFORE_ONSET_S
+from ._objective import CHANNELS, WINDOW_BEFORE_ONSET_S
 
 # Sign weight of the corridor spread: tanh(mean / (this x peak |mean|)) -> 0 where the mean is ~0.
 SIGN_SOFTNESS = 0.05

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .recordings import TuningRecording
-from .swarm import SwarmSettings
+from ._recordings import TuningRecording
+from ._swarm import SwarmSettings
 
 
 @dataclass

@@ -20,8 +20,8 @@ from ..config import MODELS, parse_parameter_sets
 from ..errors import OutputError, TuningError
 from ..loading import parse_yaml, read_yaml
 from ..outputs import write_text_atomic
-from .objective import WINDOW_BEFORE_ONSET_S
-from .result import TuningResult
+from ._objective import WINDOW_BEFORE_ONSET_S
+from ._result import TuningResult
 
 
 def read_base(path: Path) -> dict[str, Any]:

@@ -22,7 +22,7 @@ from ..config import MODELS, parse_model_yaml, parse_parameter_sets
 from ..errors import OccupantError
 from ..loading import parse_yaml
 from ..outputs import AtomicFile
-from .sets_file import render_parameter_sets
+from ._sets_file import render_parameter_sets
 
 
 class CalibratedFilesError(OccupantError):

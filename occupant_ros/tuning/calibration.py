@@ -42,10 +42,10 @@ from ..errors import OccupantError
 from ..model import ModelConfig, gravity_stiffness, posture_stiffness
 from ..model import manoeuvres as mv
 from ..model.params import anchors, unit_vector
-from .objective import THESIS_WEIGHTS, evaluate
-from .recordings import TuningRecording, load_recording
+from ._objective import THESIS_WEIGHTS, evaluate
+from ._recordings import TuningRecording, load_recording
+from ._swarm import Swarm, SwarmSettings
 from .search import FAMILY_LETTERS, FAMILY_SIZE, batched_stepper, corridor_fraction_traces
-from .swarm import Swarm, SwarmSettings
 from .targets import Figure, Manoeuvre, Targets
 
 FLAT_REFERENCE = {"head_x": 0.005, "head_y": 0.005, "t1_x": 0.005, "t1_y": 0.005, "belt_force": 5.0}  # [m], [N]

@@ -2,7 +2,7 @@
 
 Each PSO iteration evaluates every particle of every target swarm in ONE
 batched simulation per recording (Stepper over all lanes, the recording's
-vehicle samples shared by the lanes); the objective (occupant_ros.tuning.objective)
+vehicle samples shared by the lanes); the objective (occupant_ros.tuning._objective)
 then scores each lane against its target's reference on a common time grid.
 
 Targets (docs/tuning.md):
@@ -13,7 +13,7 @@ Targets (docs/tuning.md):
               head excursion among those fitting better than the median.
 
 The result is merged into the base parameter-set file (--output if it exists,
-else the shipped config/parameter_sets.yaml) by occupant_ros.tuning.sets_file.
+else the shipped config/parameter_sets.yaml) by occupant_ros.tuning._sets_file.
 """
 
 from __future__ import annotations
@@ -30,10 +30,10 @@ from ..config import MODELS, PARAMETER_KEYS, parameter_set_from_values
 from ..errors import ConfigError, OccupantError, TuningError, is_finite_number, quote
 from ..evaluation import interpolate
 from ..model import EquilibriumError, ModelConfig, Stepper
-from .objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate, renormalised_weights
-from .recordings import TuningRecording
-from .result import TunedSet, TuningResult
-from .swarm import Swarm, SwarmSettings
+from ._objective import CHANNELS, THESIS_WEIGHTS, ObjectiveValue, evaluate, renormalised_weights
+from ._recordings import TuningRecording
+from ._result import TunedSet, TuningResult
+from ._swarm import Swarm, SwarmSettings
 
 TARGETS = ("mean", "corridor", "volunteers")
 FAMILY_SIZE = 7
