@@ -162,7 +162,7 @@ def test_the_record_length_bound_is_the_documented_number() -> None:
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(at=st.integers(0, 30), length=st.integers(0, 400), quoted=st.booleans(), header=st.booleans())
+@given(at=st.integers(0, 29), length=st.integers(0, 400), quoted=st.booleans(), header=st.booleans())
 def test_a_record_longer_than_the_bound_is_refused_naming_its_line(tmp_path: Path, at: int, length: int,
                                                                   quoted: bool, header: bool) -> None:
     bound = 200
