@@ -31,13 +31,14 @@ $(STAMP): requirements.txt requirements-dev.txt setup.py setup.cfg package.xml |
 
 # numba checks a cached function against its own file only: a compiled function keeps an old copy of
 # one it calls in another module after that module changes. So when any source that uses numba
-# changes (by content), the package's numba cache is rebuilt before the tests run.
+# changes (by content), the numba cache (the package's, and $NUMBA_CACHE_DIR when set) is rebuilt
+# before the tests run.
 NUMBA_HASH := $(VENV)/.numba-sources
 NUMBA_HASH_CMD = grep -rlZ --include='*.py' numba occupant_ros | sort -z | xargs -0 cat | sha256sum
 numba-cache: venv
 	@if [ "$$($(NUMBA_HASH_CMD))" != "$$(cat $(NUMBA_HASH) 2>/dev/null)" ]; then \
 		echo "make: a compiled source changed: rebuilding numba's cache (occupant warmup)"; \
-		find occupant_ros -name '*.nbi' -delete -o -name '*.nbc' -delete; \
+		find occupant_ros $${NUMBA_CACHE_DIR:+"$$NUMBA_CACHE_DIR"} -name '*.nbi' -delete -o -name '*.nbc' -delete; \
 		$(ROS_ENV) $(VENV)/bin/occupant warmup && $(NUMBA_HASH_CMD) > $(NUMBA_HASH); \
 	fi
 
